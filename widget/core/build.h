@@ -1,0 +1,44 @@
+// Building a coefficient grid from any FieldInput: sampling (or resampling), prefilter, bounds.
+// This is the Qt-free function that the widget's background worker and the tools call.
+#pragma once
+
+#include "core/bounds.h"
+#include "core/bspline.h"
+#include "core/field.h"
+
+#include <memory>
+
+namespace polyiso {
+
+/// A spline as a FieldSource: lets a volume be resampled to another resolution through its own
+/// C1 spline (native-resolution spline first, then sampled at the new cell centres).
+class SplineSource : public FieldSource {
+public:
+    explicit SplineSource(std::shared_ptr<const CoefficientGrid> grid) : m_grid(std::move(grid)) {}
+    double value(const glm::dvec3& p) const override { return m_grid->evalWS(p); }
+    Box3 domain() const override { return m_grid->grid().box; }
+
+private:
+    std::shared_ptr<const CoefficientGrid> m_grid;
+};
+
+struct BuildOptions {
+    /// Cells along the longest axis; 0 = the volume's native resolution (required > 0 for
+    /// sources that are not volumes).
+    int cellsLongest = 0;
+    int brickCells = 4; ///< base brick of the bounds pyramid
+};
+
+struct BuiltGrid {
+    std::shared_ptr<const CoefficientGrid> grid;
+    std::shared_ptr<const BoundsPyramid> pyramid;
+    glm::dvec2 sampleRange{0.0}; ///< min/max of the samples the spline interpolates
+    double sampleMs = 0.0;
+    double prefilterMs = 0.0;
+    double boundsMs = 0.0;
+};
+
+/// Samples, prefilters and bounds `input`. Throws InputError, BuildCancelled.
+BuiltGrid buildGrid(const FieldInput& input, const BuildOptions& opt, Interrupter* intr = nullptr);
+
+} // namespace polyiso
