@@ -17,6 +17,8 @@ public:
     explicit SplineSource(std::shared_ptr<const CoefficientGrid> grid) : m_grid(std::move(grid)) {}
     double value(const glm::dvec3& p) const override { return m_grid->evalWS(p); }
     Box3 domain() const override { return m_grid->grid().box; }
+    /// The spline is exact on the closed domain, faces included (evaluation clamps into it).
+    bool definedOutside() const override { return true; }
 
 private:
     std::shared_ptr<const CoefficientGrid> m_grid;
@@ -37,6 +39,10 @@ struct BuiltGrid {
     double prefilterMs = 0.0;
     double boundsMs = 0.0;
 };
+
+/// Peak host memory (bytes) that buildGrid needs for a grid of `dims` cells: the double
+/// collocation/coefficient array, the float samples and the bounds. Tools check it first.
+std::int64_t estimateBuildBytes(const glm::ivec3& dims);
 
 /// Samples, prefilters and bounds `input`. Throws InputError, BuildCancelled.
 BuiltGrid buildGrid(const FieldInput& input, const BuildOptions& opt, Interrupter* intr = nullptr);

@@ -42,6 +42,8 @@ private:
     glm::ivec3 m_step{0};
     glm::dvec3 m_tMax{0.0};
     glm::dvec3 m_tDelta{0.0};
+    glm::dvec3 m_origin{0.0};
+    glm::dvec3 m_dir{0.0};
     double m_t = 0.0;
     double m_t1 = 0.0;
     int m_budget = 0;

@@ -1,0 +1,275 @@
+// polyiso-render: render an isosurface of a field to PNG/PFM without a display, or print the
+// field error of the spline against the exact field. Errors in the arguments or the input exit
+// with status 2 and a one-line message; nothing here may crash on bad input.
+#include "render/imageio.h"
+#include "render/inputs.h"
+
+#include "core/build.h"
+#include "core/parallel.h"
+#include "core/tracer.h"
+
+#include <QCommandLineParser>
+#include <QCoreApplication>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTextStream>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <random>
+
+using namespace polyiso;
+
+namespace {
+
+/// A usage error: reported as one line, exit status 2.
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct Options {
+    QString input;
+    std::optional<double> iso;
+    int grid = 0; // 0 = default (64 for analytic sources, native for volumes)
+    int width = 512, height = 512;
+    bool ortho = false;
+    double azimuth = 30.0, elevation = 20.0, distance = 1.6, fov = 30.0;
+    QString out, depth;
+    bool json = false;
+    bool reference = false;
+    bool fieldError = false;
+    std::int64_t samples = 1000000;
+    unsigned seed = 1;
+    std::int64_t memoryLimit = std::int64_t(8) << 30;
+};
+
+double parseNumber(const QString& text, const char* what)
+{
+    bool ok = false;
+    const double v = text.toDouble(&ok);
+    if (!ok || !std::isfinite(v))
+        throw UsageError(std::string("bad ") + what + " '" + text.toStdString() + "'");
+    return v;
+}
+
+std::int64_t parseInteger(const QString& text, const char* what, std::int64_t lo, std::int64_t hi)
+{
+    bool ok = false;
+    const qlonglong v = text.toLongLong(&ok);
+    if (!ok || v < lo || v > hi)
+        throw UsageError(std::string("bad ") + what + " '" + text.toStdString() + "' (expected an integer in [" +
+                         std::to_string(lo) + ", " + std::to_string(hi) + "])");
+    return v;
+}
+
+Options parseOptions(const QCoreApplication& app)
+{
+    QCommandLineParser p;
+    p.setApplicationDescription(QStringLiteral(
+        "Render an isosurface of a smooth field (quadratic B-spline ray casting) to an image.\n"
+        "INPUT: analytic:sphere|torus|tangle|marschner-lobb|hydrogen|thin-shell, expr:..., or a volume file."));
+    p.addHelpOption();
+    p.addPositionalArgument(QStringLiteral("INPUT"), QStringLiteral("field to render"));
+    const QCommandLineOption iso(QStringLiteral("iso"), QStringLiteral("isovalue (default: the field's)"), QStringLiteral("V"));
+    const QCommandLineOption grid(QStringLiteral("grid"), QStringLiteral("cells along the longest axis (default 64; volumes: native)"), QStringLiteral("N"));
+    const QCommandLineOption size(QStringLiteral("size"), QStringLiteral("image size (default 512x512)"), QStringLiteral("WxH"));
+    const QCommandLineOption ortho(QStringLiteral("ortho"), QStringLiteral("orthographic view along -z covering the domain's x-y extent"));
+    const QCommandLineOption camera(QStringLiteral("camera"), QStringLiteral("perspective orbit camera: degrees, degrees, box diagonals, degrees (default 30,20,1.6,30)"), QStringLiteral("AZ,EL,DIST[,FOV]"));
+    const QCommandLineOption out(QStringLiteral("out"), QStringLiteral("write the image as PNG"), QStringLiteral("FILE.png"));
+    const QCommandLineOption depth(QStringLiteral("depth"), QStringLiteral("write hit distances as a 1-channel PFM (+inf = no hit)"), QStringLiteral("FILE.pfm"));
+    const QCommandLineOption json(QStringLiteral("json"), QStringLiteral("print one JSON object describing the run"));
+    const QCommandLineOption reference(QStringLiteral("reference"), QStringLiteral("render with the double-precision CPU reference tracer"));
+    const QCommandLineOption fieldError(QStringLiteral("field-error"), QStringLiteral("print max/mean relative field error |f-g|/(max f - min f) at random points"));
+    const QCommandLineOption samples(QStringLiteral("samples"), QStringLiteral("random points for --field-error (default 1000000)"), QStringLiteral("M"));
+    const QCommandLineOption seed(QStringLiteral("seed"), QStringLiteral("random seed for --field-error (default 1)"), QStringLiteral("S"));
+    const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("refuse builds needing more host memory (default 8 GiB)"), QStringLiteral("BYTES"));
+    p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit});
+    if (!p.parse(app.arguments()))
+        throw UsageError(p.errorText().toStdString());
+    if (p.isSet(QStringLiteral("help"))) {
+        QTextStream(stdout) << p.helpText();
+        std::exit(0);
+    }
+    const QStringList pos = p.positionalArguments();
+    if (pos.size() != 1)
+        throw UsageError(pos.isEmpty() ? "missing INPUT (try --help)" : "exactly one INPUT expected");
+    Options o;
+    o.input = pos.front();
+    if (p.isSet(iso))
+        o.iso = parseNumber(p.value(iso), "--iso");
+    if (p.isSet(grid))
+        o.grid = int(parseInteger(p.value(grid), "--grid", 1, kMaxCellsPerAxis));
+    if (p.isSet(size)) {
+        const QStringList wh = p.value(size).split(QLatin1Char('x'));
+        if (wh.size() != 2)
+            throw UsageError("bad --size '" + p.value(size).toStdString() + "' (expected WxH)");
+        o.width = int(parseInteger(wh[0], "--size width", 1, 16384));
+        o.height = int(parseInteger(wh[1], "--size height", 1, 16384));
+    }
+    o.ortho = p.isSet(ortho);
+    if (p.isSet(camera)) {
+        const QStringList v = p.value(camera).split(QLatin1Char(','));
+        if (v.size() < 3 || v.size() > 4)
+            throw UsageError("bad --camera '" + p.value(camera).toStdString() + "' (expected AZ,EL,DIST[,FOV])");
+        o.azimuth = parseNumber(v[0], "--camera azimuth");
+        o.elevation = parseNumber(v[1], "--camera elevation");
+        o.distance = parseNumber(v[2], "--camera distance");
+        if (v.size() == 4)
+            o.fov = parseNumber(v[3], "--camera fov");
+        if (o.distance <= 0.0 || o.fov <= 0.0 || o.fov >= 180.0)
+            throw UsageError("bad --camera: distance must be > 0 and fov in (0, 180)");
+    }
+    o.out = p.value(out);
+    o.depth = p.value(depth);
+    o.json = p.isSet(json);
+    o.reference = p.isSet(reference);
+    o.fieldError = p.isSet(fieldError);
+    if (p.isSet(samples))
+        o.samples = parseInteger(p.value(samples), "--samples", 1, 100000000);
+    if (p.isSet(seed))
+        o.seed = unsigned(parseInteger(p.value(seed), "--seed", 0, 4294967295LL));
+    if (p.isSet(memLimit))
+        o.memoryLimit = parseInteger(p.value(memLimit), "--memory-limit", 1, std::int64_t(1) << 50);
+    return o;
+}
+
+QJsonArray toJson(const glm::dvec3& v) { return QJsonArray{v.x, v.y, v.z}; }
+
+double msSince(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Max and mean of |f - g| / (max f - min f) at `count` uniform random points of the domain.
+struct FieldError {
+    double maxRel = 0.0, meanRel = 0.0, range = 0.0;
+};
+
+FieldError measureFieldError(const FieldSource& f, const CoefficientGrid& g, std::int64_t count, unsigned seed)
+{
+    const Box3 box = g.grid().box;
+    std::vector<glm::dvec3> pts(static_cast<std::size_t>(count));
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    for (auto& p : pts)
+        p = box.lo + glm::dvec3(u01(rng), u01(rng), u01(rng)) * box.extent();
+    std::vector<double> fv(pts.size()), err(pts.size());
+    parallelFor(count, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t i = b; i < e; ++i) {
+            fv[std::size_t(i)] = f.value(pts[std::size_t(i)]);
+            err[std::size_t(i)] = std::abs(fv[std::size_t(i)] - g.evalWS(pts[std::size_t(i)]));
+        }
+    });
+    const auto mm = std::minmax_element(fv.begin(), fv.end());
+    FieldError r;
+    r.range = *mm.second - *mm.first;
+    const double denom = r.range > 0.0 ? r.range : 1.0;
+    double sum = 0.0;
+    for (double e : err) {
+        r.maxRel = std::max(r.maxRel, e / denom);
+        sum += e / denom;
+    }
+    r.meanRel = sum / double(count);
+    return r;
+}
+
+int run(const Options& o)
+{
+    const FieldInput input = tool::openRenderInput(o.input.toStdString());
+    BuildOptions bopt;
+    bopt.cellsLongest = o.grid > 0 ? o.grid : (input.volume ? 0 : 64);
+    const glm::ivec3 dims = bopt.cellsLongest > 0 ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest).dims
+                                                  : input.volume->grid.dims;
+    const std::int64_t need = estimateBuildBytes(dims);
+    if (need > o.memoryLimit)
+        throw InputError("a " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z) +
+                         " grid needs about " + std::to_string(need >> 20) + " MiB, over the memory limit of " +
+                         std::to_string(o.memoryLimit >> 20) + " MiB (see --memory-limit)");
+
+    const auto tBuild = std::chrono::steady_clock::now();
+    const BuiltGrid built = buildGrid(input, bopt);
+    const double buildMs = msSince(tBuild);
+    const GridSpec& spec = built.grid->grid();
+
+    QJsonObject j;
+    j[QStringLiteral("input")] = o.input;
+    j[QStringLiteral("domain")] = QJsonObject{{QStringLiteral("lo"), toJson(spec.box.lo)}, {QStringLiteral("hi"), toJson(spec.box.hi)}};
+    j[QStringLiteral("grid")] = QJsonArray{spec.dims.x, spec.dims.y, spec.dims.z};
+    j[QStringLiteral("coefficient_bytes")] = double(built.grid->floatBytes());
+    j[QStringLiteral("bounds_bytes")] = double(built.pyramid->bytes());
+    j[QStringLiteral("build_ms")] = buildMs;
+    j[QStringLiteral("sample_ms")] = built.sampleMs;
+    j[QStringLiteral("prefilter_ms")] = built.prefilterMs;
+    j[QStringLiteral("bounds_ms")] = built.boundsMs;
+    j[QStringLiteral("threads")] = workerCount();
+
+    if (o.fieldError) {
+        if (!input.source)
+            throw InputError("--field-error needs an analytic input (the exact field), not a volume");
+        const FieldError fe = measureFieldError(*input.source, *built.grid, o.samples, o.seed);
+        j[QStringLiteral("field_error_max")] = fe.maxRel;
+        j[QStringLiteral("field_error_mean")] = fe.meanRel;
+        j[QStringLiteral("field_error_points")] = double(o.samples);
+        if (o.json) {
+            QTextStream(stdout) << QJsonDocument(j).toJson(QJsonDocument::Compact) << '\n';
+        } else {
+            QTextStream(stdout) << QStringLiteral("%1  N=%2x%3x%4  max rel error %5  mean rel error %6  build %7 ms  %8 bytes\n")
+                                       .arg(o.input)
+                                       .arg(spec.dims.x)
+                                       .arg(spec.dims.y)
+                                       .arg(spec.dims.z)
+                                       .arg(fe.maxRel, 0, 'e', 3)
+                                       .arg(fe.meanRel, 0, 'e', 3)
+                                       .arg(buildMs, 0, 'f', 1)
+                                       .arg(double(built.grid->floatBytes()), 0, 'f', 0);
+        }
+        return 0;
+    }
+
+    const double iso = o.iso ? *o.iso : input.defaultIsovalue;
+    const Camera cam = o.ortho ? Camera::orthoFront(spec.box) : Camera::orbit(spec.box, o.azimuth, o.elevation, o.distance, o.fov);
+    j[QStringLiteral("isovalues")] = QJsonArray{iso};
+    j[QStringLiteral("size")] = QJsonArray{o.width, o.height};
+
+    const auto tRender = std::chrono::steady_clock::now();
+    const RenderImage img = renderReference(*built.grid, built.pyramid.get(), cam, o.width, o.height, iso);
+    j[QStringLiteral("render_ms")] = msSince(tRender);
+    j[QStringLiteral("renderer")] = QStringLiteral("reference");
+    j[QStringLiteral("hit_pixels")] = double(img.hitCount());
+
+    QString err;
+    if (!o.out.isEmpty() && !tool::writePng(o.out, img.width, img.height, img.rgba, &err))
+        throw InputError(err.toStdString());
+    if (!o.depth.isEmpty() && !tool::writePfm(o.depth, img.width, img.height, img.depth, &err))
+        throw InputError(err.toStdString());
+    if (o.json)
+        QTextStream(stdout) << QJsonDocument(j).toJson(QJsonDocument::Compact) << '\n';
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    QCoreApplication app(argc, argv);
+    QCoreApplication::setApplicationName(QStringLiteral("polyiso-render"));
+    try {
+        return run(parseOptions(app));
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
+        return 2;
+    } catch (const InputError& e) {
+        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "polyiso-render: out of memory\n");
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
+        return 1;
+    }
+}
