@@ -158,6 +158,12 @@ double firstRootBernstein(const double* b, int n, const RootOptions& opt)
     root.lo = 0.0, root.hi = 1.0, root.depth = 0;
     std::copy(b, b + n + 1, root.c);
     const int maxDepth = std::clamp(opt.maxDepth, 1, 60);
+    // Coefficients within rounding noise of zero count as zero, so that an exact tangency is
+    // reported as a contact (deterministically) instead of depending on the last bit.
+    double scale = 0.0;
+    for (int i = 0; i <= n; ++i)
+        scale = std::max(scale, std::abs(b[i]));
+    const double noise = opt.zeroTolerance * scale;
     while (top > 0) {
         const Item it = stack[--top];
         const double* c = it.c;
@@ -166,7 +172,7 @@ double firstRootBernstein(const double* b, int n, const RootOptions& opt)
             mn = std::min(mn, c[i]);
             mx = std::max(mx, c[i]);
         }
-        if (mn > 0.0 || mx < 0.0 || !(mn == mn) || !(mx == mx))
+        if (mn > noise || mx < -noise || !(mn == mn) || !(mx == mx))
             continue; // no root here (or non-finite input: treated as no root)
         if (c[0] == 0.0)
             return it.lo;

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# PolyIso set-up script for a fresh Debian 12 machine (run as root, or with sudo available).
+#   ./polyiso.sh run    install what is missing, build, and run PolyIso on its built-in default
+#   ./polyiso.sh test   install what is missing, build, and run the whole test suite
+# Environment: BUILD_DIR (default: build), JOBS (default: number of cores).
+set -euo pipefail
+cd "$(dirname "$0")"
+
+BUILD_DIR=${BUILD_DIR:-build}
+JOBS=${JOBS:-$(nproc)}
+
+# Debian packages PolyIso needs to build, test and run headless (see README "Dependencies").
+PACKAGES=(
+  cmake ninja-build g++ pkg-config
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev qt6-tools-dev qt6-tools-dev-tools qt6-l10n-tools
+  libglm-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
+  libosmesa6-dev libegl-dev libgl1-mesa-dri mesa-utils xvfb xauth
+  libteem-dev libniftiio-dev libnifti2-dev libmuparser-dev libeigen3-dev libnanoflann-dev zlib1g-dev libbz2-dev
+  clang libclang-rt-14-dev
+)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    return
+  fi
+  echo "polyiso.sh: installing ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+# A private runtime dir silences Qt's XDG_RUNTIME_DIR warning under Xvfb.
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d /tmp/polyiso-xdg.XXXXXX)}
+chmod 700 "$XDG_RUNTIME_DIR"
+
+case "${1:-}" in
+  run)
+    install_missing
+    build
+    out=polyiso-hydrogen.png
+    "$BUILD_DIR/demo/polyiso-render" analytic:hydrogen --grid 64 --size 512x512 --out "$out" --json
+    echo "polyiso.sh: wrote $out"
+    ;;
+  test)
+    install_missing
+    build
+    cd "$BUILD_DIR"
+    # Widget tests need a display: run the suite under Xvfb with the xcb platform.
+    QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1280x1024x24" \
+      ctest --output-on-failure -j 2 --timeout 900
+    ;;
+  *)
+    echo "usage: $0 run|test" >&2
+    exit 2
+    ;;
+esac

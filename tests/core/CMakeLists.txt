@@ -1,0 +1,8 @@
+polyiso_add_test(tst_prefilter SOURCES tst_prefilter.cpp LIBS polyiso_core)
+polyiso_add_test(tst_evaluation SOURCES tst_evaluation.cpp LIBS polyiso_core)
+polyiso_add_test(tst_ray SOURCES tst_ray.cpp LIBS polyiso_core)
+polyiso_add_test(tst_roots SOURCES tst_roots.cpp LIBS polyiso_core)
+polyiso_add_test(tst_tracer SOURCES tst_tracer.cpp LIBS polyiso_core)
+polyiso_add_test(tst_render_cli SOURCES tst_render_cli.cpp LIBS Qt6::Gui)
+target_compile_definitions(tst_render_cli PRIVATE POLYISO_RENDER_EXE="$<TARGET_FILE:polyiso-render>")
+add_dependencies(tst_render_cli polyiso-render)

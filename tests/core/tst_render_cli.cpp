@@ -1,0 +1,129 @@
+// polyiso-render as a user runs it: bad arguments exit 2 with one line, good runs write what
+// they promise (JSON, PNG, PFM depth matching the analytic sphere).
+#include <QtTest>
+
+#include <QDir>
+#include <QImage>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+
+#include <cmath>
+#include <cstring>
+
+namespace {
+struct Result {
+    int code = -1;
+    QByteArray out, err;
+};
+Result runTool(const QStringList& args)
+{
+    QProcess p;
+    p.start(QStringLiteral(POLYISO_RENDER_EXE), args);
+    Result r;
+    if (!p.waitForFinished(120000)) {
+        p.kill();
+        p.waitForFinished();
+        r.err = "timeout";
+        return r;
+    }
+    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
+    r.out = p.readAllStandardOutput();
+    r.err = p.readAllStandardError();
+    return r;
+}
+} // namespace
+
+class TestRenderCli : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() { QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT)); }
+
+    void badInputExitsTwoWithOneLine_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("mentions");
+        QTest::newRow("unknown analytic") << QStringList{"analytic:teapot"} << "teapot";
+        QTest::newRow("grid 0") << QStringList{"analytic:sphere", "--grid", "0"} << "--grid";
+        QTest::newRow("grid negative") << QStringList{"analytic:sphere", "--grid", "-5"} << "--grid";
+        QTest::newRow("grid absurd") << QStringList{"analytic:sphere", "--grid", "1000000"} << "--grid";
+        QTest::newRow("grid over cell limit") << QStringList{"analytic:sphere", "--grid", "4000"} << "limit";
+        QTest::newRow("grid over memory") << QStringList{"analytic:sphere", "--grid", "256", "--memory-limit", "1000000"} << "memory";
+        QTest::newRow("bad size") << QStringList{"analytic:sphere", "--size", "12by7"} << "--size";
+        QTest::newRow("zero size") << QStringList{"analytic:sphere", "--size", "0x10"} << "--size";
+        QTest::newRow("bad iso") << QStringList{"analytic:sphere", "--iso", "nan"} << "--iso";
+        QTest::newRow("no input") << QStringList{} << "INPUT";
+        QTest::newRow("unknown option") << QStringList{"analytic:sphere", "--frobnicate"} << "frobnicate";
+        QTest::newRow("bad camera") << QStringList{"analytic:sphere", "--camera", "1,2"} << "--camera";
+        QTest::newRow("field error on nothing") << QStringList{"nofile.xyz123", "--field-error"} << "nofile.xyz123";
+    }
+    void badInputExitsTwoWithOneLine()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, mentions);
+        const Result r = runTool(args);
+        QCOMPARE(r.code, 2);
+        const QByteArray err = r.err.trimmed();
+        QVERIFY2(!err.isEmpty() && !err.contains('\n'), err.constData());
+        QVERIFY2(err.contains(mentions.toUtf8()), err.constData());
+    }
+
+    void jsonPngAndDepth()
+    {
+        const QString png = QStringLiteral(POLYISO_TEST_OUT "/cli_sphere.png");
+        const QString pfm = QStringLiteral(POLYISO_TEST_OUT "/cli_sphere.pfm");
+        QFile::remove(png);
+        QFile::remove(pfm);
+        const Result r = runTool({"analytic:sphere", "--reference", "--grid", "16", "--size", "48x32", "--ortho", "--out", png,
+                                  "--depth", pfm, "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject j = QJsonDocument::fromJson(r.out).object();
+        QCOMPARE(j.value("renderer").toString(), QStringLiteral("reference"));
+        QCOMPARE(j.value("grid").toArray().at(0).toInt(), 16);
+        QCOMPARE(j.value("coefficient_bytes").toDouble(), 18.0 * 18 * 18 * 4);
+        QCOMPARE(j.value("isovalues").toArray().at(0).toDouble(), 0.36);
+        QVERIFY(j.value("build_ms").toDouble() >= 0.0);
+        QVERIFY(j.contains("render_ms"));
+        const QImage img(png);
+        QCOMPARE(img.size(), QSize(48, 32));
+        // PFM: bottom-up rows; compare the depth at every pixel with the analytic sphere.
+        QFile f(pfm);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readLine(), QByteArray("Pf\n"));
+        QCOMPARE(f.readLine(), QByteArray("48 32\n"));
+        QCOMPARE(f.readLine(), QByteArray("-1.0\n"));
+        const QByteArray data = f.readAll();
+        QCOMPARE(data.size(), 48 * 32 * 4);
+        int hits = 0;
+        for (int row = 0; row < 32; ++row)
+            for (int i = 0; i < 48; ++i) {
+                float d;
+                std::memcpy(&d, data.constData() + (row * 48 + i) * 4, 4);
+                const double x = -1.0 + (i + 0.5) / 48 * 2.0, y = -1.0 + (row + 0.5) / 32 * 2.0; // row 0 = bottom
+                const double q = 0.36 - x * x - y * y;
+                QCOMPARE(std::isfinite(d), q > 0);
+                if (q > 0) {
+                    ++hits;
+                    QVERIFY(std::abs(double(d) - (1.0 - std::sqrt(q))) < 1e-5);
+                }
+            }
+        QCOMPARE(j.value("hit_pixels").toInt(), hits);
+    }
+
+    void fieldErrorTable()
+    {
+        const Result r = runTool({"analytic:sphere", "--field-error", "--grid", "12", "--samples", "20000", "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject j = QJsonDocument::fromJson(r.out).object();
+        // The sphere field is quadratic: reproduced to rounding error.
+        QVERIFY(j.value("field_error_max").toDouble() < 1e-12);
+        const Result m = runTool({"analytic:marschner-lobb", "--field-error", "--grid", "16", "--samples", "20000", "--json"});
+        QCOMPARE(m.code, 0);
+        const double ml = QJsonDocument::fromJson(m.out).object().value("field_error_max").toDouble();
+        QVERIFY(ml > 1e-3 && ml < 1.0); // Marschner-Lobb is badly under-resolved at N=16
+    }
+};
+
+QTEST_GUILESS_MAIN(TestRenderCli)
+#include "tst_render_cli.moc"
