@@ -1,0 +1,31 @@
+# polyiso_io: field sources (volume file readers, analytic and expression fields).
+# Debian's TeemConfig.cmake and NIFTIConfig.cmake are broken (see DEPENDENCIES.md), so both are
+# found by header + library.
+find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
+find_library(TEEM_LIBRARY teem REQUIRED)
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
+find_library(ZNZ_LIBRARY znz REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(muparser CONFIG REQUIRED)
+if(NOT TARGET OpenVDB::openvdb)
+  list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+  find_package(OpenVDB REQUIRED)
+endif()
+
+add_library(polyiso_io STATIC
+  open.h open.cpp
+  readers.h common.cpp
+  nrrd.cpp nifti.cpp metaimage.cpp mrc.cpp cube.cpp vdb.cpp expr.cpp)
+target_include_directories(polyiso_io PUBLIC "${PROJECT_SOURCE_DIR}/widget")
+target_include_directories(polyiso_io SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}" "${NIFTI_INCLUDE_DIR}")
+target_link_libraries(polyiso_io
+  PUBLIC polyiso_core
+  PRIVATE ${TEEM_LIBRARY} ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB muparser::muparser OpenVDB::openvdb)
+polyiso_warnings(polyiso_io)
+
+# libFuzzer targets, one per reader (clang only): see scripts/run-fuzzers.sh.
+option(POLYISO_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(POLYISO_FUZZ)
+  add_subdirectory("${PROJECT_SOURCE_DIR}/fuzz" "${CMAKE_BINARY_DIR}/fuzz")
+endif()

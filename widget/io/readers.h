@@ -1,0 +1,77 @@
+// Internal interface between openInput and the format readers (not installed, not for users).
+// Every reader returns a volume in the file's own axis order together with the world step of
+// each file axis; open.cpp reorients it to positive world axes (see open.h).
+#pragma once
+
+#include "io/open.h"
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace polyiso::io {
+
+/// The path with every byte that is not part of valid UTF-8 written as \xNN (for messages).
+std::string displayPath(const std::string& path);
+
+/// Throws InputError("<path>: <problem>").
+[[noreturn]] void fail(const std::string& path, const std::string& problem);
+
+/// A volume as stored in a file.
+struct FileVolume {
+    glm::ivec3 dims{1};           ///< voxels along file axes i, j, k (i fastest in `values`)
+    glm::dmat3 axes{1.0};         ///< column a = world step between neighbours along file axis a
+    glm::dvec3 origin{0.0};       ///< world position of the centre of voxel (0,0,0)
+    std::vector<float> values;    ///< dims.x*dims.y*dims.z values, i fastest
+    std::string format;           ///< format name for VolumeInfo
+    ValueType type = ValueType::Float32;
+    std::vector<std::string> warnings;
+    std::vector<VdbGridEntry> vdbGrids;
+    std::string vdbGrid;
+    std::optional<double> isoHint; ///< e.g. 0 for a level set
+};
+
+/// Validates a header's dimension claim before anything is allocated: each dimension in
+/// [1, kMaxCellsPerAxis], the product within kMaxTotalCells, and the float copy plus
+/// `bytesPerVoxel` bytes per voxel of file data within opt.memoryLimitBytes. Works on 64-bit
+/// claims without overflow. Returns the voxel count.
+std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
+                             const OpenOptions& opt);
+
+/// Size of a regular file in bytes; fails clearly for missing files and directories.
+std::int64_t fileSize(const std::string& path);
+
+/// Reads exactly `count` bytes at `offset`; fails naming the shortfall.
+std::vector<unsigned char> readFileRange(const std::string& path, std::int64_t offset, std::int64_t count);
+
+/// Reads a whole (small or checked) file.
+std::vector<unsigned char> readWholeFile(const std::string& path, std::int64_t maxBytes);
+
+/// Decompresses a zlib or gzip stream into exactly `expected` bytes; fails if the stream is
+/// corrupt or shorter.
+std::vector<unsigned char> inflateExactly(const std::string& path, const unsigned char* data, std::size_t size,
+                                          std::int64_t expected);
+
+bool hostIsBigEndian();
+
+/// Converts `count` values of type `t` (byte-swapped first if `swap`) to float, in parallel.
+void convertToFloat(const unsigned char* src, std::int64_t count, ValueType t, bool swap, float* dst);
+
+/// Case-insensitive name lookup for value types ("uint16", "ushort", "float32" ...).
+std::optional<ValueType> valueTypeFromName(const std::string& name);
+
+FileVolume readNrrd(const std::string& path, const OpenOptions& opt);
+FileVolume readNifti(const std::string& path, const OpenOptions& opt);
+FileVolume readMetaImage(const std::string& path, const OpenOptions& opt);
+FileVolume readRaw(const std::string& path, const RawLayout& layout, const OpenOptions& opt);
+FileVolume readVdb(const std::string& path, const OpenOptions& opt);
+FileVolume readMrc(const std::string& path, const OpenOptions& opt);
+FileVolume readCube(const std::string& path, const OpenOptions& opt);
+
+/// The muparser expression source ("expr:" specs). `text` is the part after "expr:".
+std::shared_ptr<const FieldSource> makeExpressionSource(const std::string& text, const Box3& defaultBox);
+
+} // namespace polyiso::io
