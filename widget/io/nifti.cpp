@@ -70,8 +70,9 @@ bool endsWith(const std::string& s, const char* suffix)
     return true;
 }
 
-/// Reads the first bytes through zlib (plain or gzip) and checks the header size field.
-void checkNiftiMagic(const std::string& path)
+/// Reads the first bytes through zlib (plain or gzip) and checks the header size field;
+/// returns 1 (348-byte NIfTI-1/Analyze header) or 2 (540-byte NIfTI-2 header).
+int checkNiftiMagic(const std::string& path)
 {
     fileSize(path); // clear message for missing files and directories
     GzHandle g;
@@ -89,14 +90,22 @@ void checkNiftiMagic(const std::string& path)
     }
     if (le != 348 && be != 348 && le != 540 && be != 540)
         fail(path, "is not a NIfTI file: its header size field is " + std::to_string(le) + " (expected 348 or 540)");
+    return le == 540 || be == 540 ? 2 : 1;
 }
 
 } // namespace
 
 FileVolume readNifti(const std::string& path, const OpenOptions& opt)
 {
+    const bool named = endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") || endsWith(path, ".hdr.gz") ||
+                       endsWith(path, ".img") || endsWith(path, ".img.gz");
+    int version = 0;
     if (!endsWith(path, ".img") && !endsWith(path, ".img.gz"))
-        checkNiftiMagic(path);
+        version = checkNiftiMagic(path);
+
+    if (!named)
+        fail(path, "looks like NIfTI/Analyze, but such files must be named .nii, .nii.gz, .hdr or .img (nifticlib finds the "
+                   "header and image by their extensions)");
 
     std::lock_guard<std::mutex> lock(niftiMutex());
     nifti_set_debug_level(0);
@@ -175,7 +184,9 @@ FileVolume readNifti(const std::string& path, const OpenOptions& opt)
     }
 
     FileVolume v;
-    v.format = nim->nifti_type >= NIFTI_FTYPE_NIFTI2_1 ? "NIfTI-2" : nim->nifti_type == NIFTI_FTYPE_ANALYZE ? "Analyze 7.5" : "NIfTI-1";
+    v.format = nim->nifti_type == NIFTI_FTYPE_ANALYZE ? "Analyze 7.5"
+               : (version == 2 || nim->nifti_type >= NIFTI_FTYPE_NIFTI2_1) ? "NIfTI-2"
+                                                                            : "NIfTI-1";
     v.type = *type;
     v.dims = glm::ivec3(int(dims[0]), int(dims[1]), int(dims[2]));
     v.values.resize(std::size_t(count));

@@ -5,6 +5,7 @@
 
 #include <teem/nrrd.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -171,7 +172,10 @@ FileVolume readNrrd(const std::string& path, const OpenOptions& opt)
         fail(path, "the NRRD data read does not match its header");
 
     FileVolume v;
-    v.format = std::string("NRRD (") + d.nio->encoding->name + ")";
+    std::string encoding = d.nio->encoding->name;
+    for (char& c : encoding)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    v.format = "NRRD (" + encoding + ")";
     v.type = *type;
     v.dims = glm::ivec3(int(dims[0]), int(dims[1]), int(dims[2]));
     v.values.resize(std::size_t(count));

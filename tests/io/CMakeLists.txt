@@ -1,0 +1,14 @@
+# io tests: readers against files the tests write, real files, expressions, bad input, OpenVDB.
+find_package(BZip2 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_path(NIFTI_TEST_INCLUDE_DIR nifti1.h PATH_SUFFIXES nifti REQUIRED)
+
+# Byte-level writers of every format (also used by the fuzzers' seed generator).
+add_library(polyiso_io_testwriters STATIC testwriters.cpp testwriters.h)
+target_include_directories(polyiso_io_testwriters PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_include_directories(polyiso_io_testwriters SYSTEM PRIVATE "${NIFTI_TEST_INCLUDE_DIR}")
+target_link_libraries(polyiso_io_testwriters PUBLIC polyiso_io PRIVATE ZLIB::ZLIB BZip2::BZip2)
+polyiso_warnings(polyiso_io_testwriters)
+
+set(IO_LIBS polyiso_io polyiso_io_testwriters)
+polyiso_add_test(tst_io_formats SOURCES tst_io_formats.cpp iotest.h LIBS ${IO_LIBS} TIMEOUT 120)
