@@ -12,3 +12,5 @@ polyiso_warnings(polyiso_io_testwriters)
 
 set(IO_LIBS polyiso_io polyiso_io_testwriters)
 polyiso_add_test(tst_io_formats SOURCES tst_io_formats.cpp iotest.h LIBS ${IO_LIBS} TIMEOUT 120)
+polyiso_add_test(tst_io_real SOURCES tst_io_real.cpp iotest.h LIBS ${IO_LIBS} ZLIB::ZLIB TIMEOUT 120)
+polyiso_add_test(tst_io_expr SOURCES tst_io_expr.cpp iotest.h LIBS ${IO_LIBS} TIMEOUT 120)
