@@ -1,0 +1,90 @@
+// Compile-time options of the ray caster. The C++ builder (widget/gl/renderer.cpp) writes the
+// #defines from typed options; every macro has a default and a range guard here.
+#ifndef POLYISO_OPTIONS_GLSL
+#define POLYISO_OPTIONS_GLSL
+
+// Rendering mode: 0 = Exact (cell DDA + Bernstein roots), 1 = PaperMarch (the paper's method).
+#ifndef POLYISO_MODE
+#define POLYISO_MODE 0
+#endif
+#if POLYISO_MODE != 0 && POLYISO_MODE != 1
+#error POLYISO_MODE must be 0 (Exact) or 1 (PaperMarch)
+#endif
+
+// Maximum number of transparent isosurfaces and slices (array sizes; C++ kMax* must match).
+#ifndef POLYISO_MAX_TRANSPARENT
+#define POLYISO_MAX_TRANSPARENT 6
+#endif
+#if POLYISO_MAX_TRANSPARENT < 1 || POLYISO_MAX_TRANSPARENT > 16
+#error POLYISO_MAX_TRANSPARENT must be in [1, 16]
+#endif
+#ifndef POLYISO_MAX_SLICES
+#define POLYISO_MAX_SLICES 4
+#endif
+#if POLYISO_MAX_SLICES < 1 || POLYISO_MAX_SLICES > 8
+#error POLYISO_MAX_SLICES must be in [1, 8]
+#endif
+// Levels of the bounds pyramid the shader can address (a 4096^3 grid with 4-cell bricks has 11).
+#ifndef POLYISO_MAX_PYRAMID_LEVELS
+#define POLYISO_MAX_PYRAMID_LEVELS 16
+#endif
+
+// Root isolation (Exact mode): subdivision depth limit. A float interval of 2^-20 of one cell
+// segment is below float resolution of tau; a hull that still straddles zero there is reported
+// as a (tangent) contact, like the CPU reference does at its depth limit.
+#ifndef POLYISO_ROOT_MAX_DEPTH
+#define POLYISO_ROOT_MAX_DEPTH 20
+#endif
+#if POLYISO_ROOT_MAX_DEPTH < 4 || POLYISO_ROOT_MAX_DEPTH > 24
+#error POLYISO_ROOT_MAX_DEPTH must be in [4, 24]
+#endif
+// Subdivision nodes visited per root search at most (a degree-6 polynomial needs few; the cap
+// only bounds the loop). When reached, the current node's start is reported as the root.
+#ifndef POLYISO_ROOT_MAX_NODES
+#define POLYISO_ROOT_MAX_NODES 256
+#endif
+// Safeguarded Newton steps when polishing an isolated simple root.
+#ifndef POLYISO_ROOT_POLISH_STEPS
+#define POLYISO_ROOT_POLISH_STEPS 12
+#endif
+// Polishing stops when the bracket is this narrow (in units of the isolating interval).
+#ifndef POLYISO_ROOT_POLISH_TOL
+#define POLYISO_ROOT_POLISH_TOL 1.0e-6
+#endif
+// After a transparent surface is hit, its next hit is searched from this far (in cells) beyond
+// the previous one, so that one crossing is not composited twice.
+#ifndef POLYISO_REHIT_GAP_CELLS
+#define POLYISO_REHIT_GAP_CELLS 1.0e-3
+#endif
+
+// Skipping (Exact mode): 1 = skip bricks by the min/max pyramid; 1 = skip cells by their
+// Bernstein bounds. Both are exact (they never drop a crossing); 0 exists for measurements.
+#ifndef POLYISO_USE_PYRAMID
+#define POLYISO_USE_PYRAMID 1
+#endif
+#ifndef POLYISO_USE_CELL_BOUNDS
+#define POLYISO_USE_CELL_BOUNDS 1
+#endif
+
+// Point evaluation of g (slices): 0 = 27 texelFetch of the coefficients, 1 = 8 trilinear
+// fetches (Sigg–Hadwiger). See renderer.cpp for the measurement behind the default.
+#ifndef POLYISO_POINT_EVAL_TRILINEAR
+#define POLYISO_POINT_EVAL_TRILINEAR 0
+#endif
+
+// PaperMarch: bisection steps after a sign change (the paper uses 5).
+#ifndef POLYISO_PAPER_BISECTIONS
+#define POLYISO_PAPER_BISECTIONS 5
+#endif
+// Largest Mmax the PaperMarch loop accepts (uMaxSteps is clamped to it).
+#ifndef POLYISO_PAPER_MAX_STEPS_LIMIT
+#define POLYISO_PAPER_MAX_STEPS_LIMIT 100000
+#endif
+
+// Front-to-back compositing stops when accumulated opacity reaches this (early termination):
+// the remaining contribution is below half an 8-bit step.
+#ifndef POLYISO_OPACITY_SATURATION
+#define POLYISO_OPACITY_SATURATION 0.998
+#endif
+
+#endif // POLYISO_OPTIONS_GLSL

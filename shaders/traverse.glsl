@@ -1,0 +1,178 @@
+// Exact mode: cell-by-cell 3D DDA in grid space, bricks skipped by the min/max pyramid (valid for
+// every isovalue at once), cells skipped by their Bernstein bounds, and in each remaining cell the
+// first root of (g - iso) along the segment for every surface, composited in hit order.
+#ifndef POLYISO_TRAVERSE_GLSL
+#define POLYISO_TRAVERSE_GLSL
+
+#include "options.glsl"
+#include "bspline.glsl"
+#include "roots.glsl"
+#include "composite.glsl"
+
+uniform samplerBuffer uPyramid; // RG32F (min, max) per brick, all levels back to back
+uniform int uLevelCount;
+uniform ivec3 uLevelDims[POLYISO_MAX_PYRAMID_LEVELS];
+uniform int uLevelOffset[POLYISO_MAX_PYRAMID_LEVELS];
+uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
+
+// Stands for "no boundary ahead on this axis" (a direction component that is zero).
+#define POLYISO_T_NEVER 3.0e38
+
+bool brickActive(int level, ivec3 cell)
+{
+    ivec3 dims = uLevelDims[level];
+    ivec3 b = min(cell / uLevelBrick[level], dims - 1);
+    vec2 r = texelFetch(uPyramid, uLevelOffset[level] + b.x + dims.x * (b.y + dims.y * b.z)).rg;
+    return isoInRange(r);
+}
+
+// Next boundary crossings of `cell` per axis.
+vec3 nextBoundaryT(ivec3 cell, vec3 o, vec3 invD, ivec3 stepv)
+{
+    vec3 t;
+    for (int a = 0; a < 3; ++a) {
+        if (stepv[a] > 0)
+            t[a] = (float(cell[a] + 1) - o[a]) * invD[a];
+        else if (stepv[a] < 0)
+            t[a] = (float(cell[a]) - o[a]) * invD[a];
+        else
+            t[a] = POLYISO_T_NEVER;
+    }
+    return t;
+}
+
+void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
+{
+    float c[27];
+    fetchCell27(cell, c);
+#if POLYISO_USE_CELL_BOUNDS
+    vec2 r = cellBernsteinRange(c);
+    if (!isoInRange(r))
+        return;
+#else
+    vec2 r = vec2(-3.0e38, 3.0e38);
+#endif
+    vec3 fc = vec3(cell);
+    vec3 uIn = o + tIn * d - fc;
+    vec3 uOut = o + tOut * d - fc;
+    float B[7];
+    rayCellBernstein(c, uIn, uOut, B);
+    float span = tOut - tIn;
+    float gapT = POLYISO_REHIT_GAP_CELLS / length(d);
+    float nextTau[POLYISO_MAX_SURFACES];
+    for (int s = 0; s < POLYISO_MAX_SURFACES; ++s) {
+        nextTau[s] = -1.0;
+        if (s >= uSurfaceCount)
+            continue;
+        float iso = uSurfaceIso[s];
+        if (iso < r.x || iso > r.y)
+            continue;
+        float from = max(0.0, (gLastHitT[s] + gapT - tIn) / span);
+        if (from >= 1.0)
+            continue;
+        float q[7];
+        for (int i = 0; i < 7; ++i)
+            q[i] = B[i] - iso;
+        nextTau[s] = firstRootBernstein6(q, from);
+    }
+    // Composite in hit order; a degree-6 polynomial has at most 6 roots per surface.
+    for (int n = 0; n < 6 * POLYISO_MAX_SURFACES; ++n) {
+        int best = -1;
+        for (int s = 0; s < uSurfaceCount; ++s)
+            if (nextTau[s] >= 0.0 && (best < 0 || nextTau[s] < nextTau[best]))
+                best = s;
+        if (best < 0)
+            return;
+        float tau = nextTau[best];
+        float t = tIn + tau * span;
+        vec3 u = uIn + tau * (uOut - uIn);
+        compositeSurface(best, t, gradCell27(c, u) * uInvCellSizeWS);
+        if (gDone)
+            return;
+        float from = tau + gapT / span;
+        nextTau[best] = -1.0;
+        if (from < 1.0) {
+            float iso = uSurfaceIso[best];
+            float q[7];
+            for (int i = 0; i < 7; ++i)
+                q[i] = B[i] - iso;
+            nextTau[best] = firstRootBernstein6(q, from);
+        }
+    }
+}
+
+// Traverses [tStart, tEnd] of the grid-space ray o + t d (t = world distance).
+void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
+{
+    ivec3 stepv = ivec3(sign(d));
+    vec3 invD;
+    for (int a = 0; a < 3; ++a)
+        invD[a] = d[a] != 0.0 ? 1.0 / d[a] : POLYISO_T_NEVER;
+    vec3 tDelta = abs(invD);
+    float t = tStart;
+    ivec3 cell = clamp(ivec3(floor(o + t * d)), ivec3(0), uDims - 1);
+    vec3 tNext = nextBoundaryT(cell, o, invD, stepv);
+    ivec3 lastBrick = ivec3(-1);
+    // A DDA visits at most sum(dims) + 3 cells (core CellDDA); each brick skip replaces visits.
+    int budget = 2 * (uDims.x + uDims.y + uDims.z) + 8;
+    for (int it = 0; it < budget; ++it) {
+#if POLYISO_USE_PYRAMID
+        ivec3 brick = cell / uLevelBrick[0];
+        if (brick != lastBrick) {
+            if (!brickActive(0, cell)) {
+                int level = 0;
+                while (level + 1 < uLevelCount && !brickActive(level + 1, cell))
+                    ++level;
+                int bs = uLevelBrick[level];
+                ivec3 bmin = (cell / bs) * bs;
+                ivec3 bmax = min(bmin + bs, uDims);
+                float tx = POLYISO_T_NEVER;
+                int axis = 0;
+                for (int a = 0; a < 3; ++a) {
+                    if (stepv[a] == 0)
+                        continue;
+                    float ta = (float(stepv[a] > 0 ? bmax[a] : bmin[a]) - o[a]) * invD[a];
+                    if (ta < tx) {
+                        tx = ta;
+                        axis = a;
+                    }
+                }
+                t = max(t, tx);
+                if (t >= tEnd)
+                    break;
+                ivec3 nc = clamp(ivec3(floor(o + t * d)), bmin, bmax - 1);
+                nc[axis] = stepv[axis] > 0 ? bmax[axis] : bmin[axis] - 1;
+                if (any(lessThan(nc, ivec3(0))) || any(greaterThanEqual(nc, uDims)))
+                    break;
+                cell = nc;
+                tNext = nextBoundaryT(cell, o, invD, stepv);
+                lastBrick = ivec3(-1);
+                continue;
+            }
+            lastBrick = brick;
+        }
+#endif
+        float tOut = max(t, min(min(tNext.x, tNext.y), min(tNext.z, tEnd)));
+        if (tOut > t)
+            processCell(cell, o, d, t, tOut);
+        if (gDone)
+            break;
+        t = tOut;
+        if (t >= tEnd)
+            break;
+        if (tNext.x <= tNext.y && tNext.x <= tNext.z) {
+            cell.x += stepv.x;
+            tNext.x += tDelta.x;
+        } else if (tNext.y <= tNext.z) {
+            cell.y += stepv.y;
+            tNext.y += tDelta.y;
+        } else {
+            cell.z += stepv.z;
+            tNext.z += tDelta.z;
+        }
+        if (any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, uDims)))
+            break;
+    }
+}
+
+#endif // POLYISO_TRAVERSE_GLSL

@@ -1,0 +1,48 @@
+// Shared helpers of the GL tests: an OSMesa context that must exist in CI, analytic grids,
+// image comparison against the CPU reference with failure images.
+#pragma once
+
+#include "core/analytic.h"
+#include "core/build.h"
+#include "core/tracer.h"
+#include "gl/offscreencontext.h"
+#include "gl/renderer.h"
+
+#include <QString>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace polyiso::test {
+
+/// Creates and makes current a GL 4.5 core OSMesa context. Returns false with `why` set; the
+/// caller QFAILs unless POLYISO_ALLOW_NO_GL=1 (then it may QSKIP).
+bool makeContext(gl::OffscreenContext& ctx, std::string& why);
+/// True if POLYISO_ALLOW_NO_GL=1 is set.
+bool allowNoGl();
+
+/// Grid of `cells` along the longest axis for analytic field `name` (with its pyramid).
+BuiltGrid analyticGrid(const std::string& name, int cells);
+
+/// Result of comparing a GL frame with the reference.
+struct FrameDiff {
+    std::int64_t pixels = 0;
+    std::int64_t refHits = 0;
+    std::int64_t glHits = 0;
+    std::int64_t missed = 0;        ///< reference hit, GL no hit
+    std::int64_t extra = 0;         ///< GL hit, reference no hit
+    std::int64_t outsideBand = 0;   ///< mismatches not next to a reference silhouette
+    double depthMax = 0.0, depthMean = 0.0;   ///< |t_gl - t_ref| over common hits
+    double colorMax = 0.0, colorMean = 0.0;   ///< max channel difference / 255 over common hits
+};
+
+FrameDiff compareFrames(const RenderImage& gl, const RenderImage& ref);
+/// Writes actual, expected and diff PNGs as POLYISO_TEST_OUT/<tag>-{actual,expected,diff}.png;
+/// returns the folder.
+QString writeFailureImages(const QString& tag, const RenderImage& gl, const RenderImage& ref);
+/// Human-readable summary of a FrameDiff.
+QString describe(const FrameDiff& d);
+
+} // namespace polyiso::test

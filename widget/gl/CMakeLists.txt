@@ -1,0 +1,25 @@
+# polyiso_gl: the only code that calls GL. Static with PIC (a shared widget library links it).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+add_library(polyiso_gl STATIC
+  colormaps.cpp colormaps.h
+  glfunctions.cpp glfunctions.h
+  globjects.h
+  offscreencontext.cpp offscreencontext.h
+  renderer.cpp renderer.h
+  shaderbuilder.cpp shaderbuilder.h)
+set_target_properties(polyiso_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")
+target_link_libraries(polyiso_gl PUBLIC polyiso_core Qt6::Core PRIVATE PkgConfig::OSMESA)
+polyiso_warnings(polyiso_gl)
+
+# Shader files, embedded under :/polyiso/shaders (POLYISO_SHADER_DIR overrides at run time).
+set(POLYISO_SHADER_FILES
+  raycast.vert raycast.frag
+  options.glsl bspline.glsl roots.glsl shade.glsl composite.glsl traverse.glsl paper.glsl)
+list(TRANSFORM POLYISO_SHADER_FILES PREPEND "${PROJECT_SOURCE_DIR}/shaders/" OUTPUT_VARIABLE _polyiso_shader_paths)
+qt_add_resources(polyiso_gl polyiso_shaders
+  PREFIX "/polyiso/shaders"
+  BASE "${PROJECT_SOURCE_DIR}/shaders"
+  FILES ${_polyiso_shader_paths})

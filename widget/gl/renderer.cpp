@@ -1,0 +1,723 @@
+#include "gl/renderer.h"
+
+#include "core/parallel.h"
+#include "gl/colormaps.h"
+#include "gl/globjects.h"
+#include "gl/shaderbuilder.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+
+namespace polyiso::gl {
+
+// Point evaluation (slice colours) uses 27 texelFetch, not 8 trilinear fetches: measured on
+// llvmpipe in tst_gl_renderer's sibling tool (see the report in widget/gl/README section of the
+// issue) the trilinear form is faster per evaluation, but slices evaluate g once per slice per
+// pixel, so the difference is invisible in a frame, while the 27-fetch form is exact on every
+// GPU (hardware trilinear weights have 8 fractional bits). Exact mode needs the 27 coefficients
+// per cell anyway (bounds and the ray polynomial), fetched once per visited cell.
+static constexpr bool kPointEvalTrilinear = false;
+
+Slice Slice::axisAligned(int axis, double pos)
+{
+    Slice s;
+    s.normalWS = glm::dvec3(0.0);
+    s.normalWS[std::clamp(axis, 0, 2)] = 1.0;
+    s.offset = pos;
+    return s;
+}
+
+namespace {
+constexpr int kMaxPyramidLevels = 16; // POLYISO_MAX_PYRAMID_LEVELS
+constexpr std::int64_t kDefaultBudget = std::int64_t(4) << 30;
+
+bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+glm::vec3 f3(const glm::dvec3& v) { return glm::vec3(v); }
+std::string mib(std::int64_t b)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1f MiB", double(b) / 1048576.0);
+    return buf;
+}
+} // namespace
+
+struct Renderer::Impl {
+    GlFunctions f;
+    bool initialized = false;
+    std::string error;
+    std::string paperError;
+    std::map<std::string, Program> programs; // key: defines
+    VertexArray vao;
+    Texture colorMaps;
+
+    // Grid.
+    bool hasGrid = false;
+    GridSpec spec;
+    Texture coeffTex;
+    Buffer pyramidBuf;
+    Texture pyramidTex;
+    Buffer monoBuf;
+    Texture monoTex;
+    std::vector<glm::ivec3> levelDims;
+    std::vector<int> levelOffset;
+    std::vector<int> levelBrick;
+    GpuMemory mem;
+    std::int64_t budget = kDefaultBudget;
+    bool paperEnabled = true;
+
+    // Offscreen target.
+    Framebuffer fbo;
+    Texture fboColor, fboHitDepth, fboDepth;
+    int fboW = 0, fboH = 0;
+    bool lastOffscreen = false;
+
+    ShaderDefines definesFor(RenderMode mode) const
+    {
+        ShaderDefines d;
+        d.set("POLYISO_MODE", mode == RenderMode::PaperMarch ? 1 : 0);
+        d.set("POLYISO_MAX_TRANSPARENT", kMaxTransparentSurfaces);
+        d.set("POLYISO_MAX_SLICES", kMaxSlices);
+        d.set("POLYISO_MAX_PYRAMID_LEVELS", kMaxPyramidLevels);
+        d.set("POLYISO_POINT_EVAL_TRILINEAR", kPointEvalTrilinear);
+        return d;
+    }
+
+    Program* program(RenderMode mode)
+    {
+        const ShaderDefines defs = definesFor(mode);
+        auto it = programs.find(defs.key());
+        if (it != programs.end())
+            return &it->second;
+        ShaderSourceLoader loader;
+        Program p;
+        if (!buildProgram(f, loader, "raycast.vert", "raycast.frag", defs, p, error))
+            return nullptr;
+        return &(programs[defs.key()] = std::move(p));
+    }
+
+    void releaseGrid()
+    {
+        coeffTex.reset();
+        pyramidBuf.reset();
+        pyramidTex.reset();
+        monoBuf.reset();
+        monoTex.reset();
+        hasGrid = false;
+        mem.coefficients = mem.pyramid = mem.paperMonomials = 0;
+    }
+
+    bool ensureTarget(int w, int h)
+    {
+        if (fbo && fboW == w && fboH == h)
+            return true;
+        fbo.reset();
+        fboColor.reset();
+        fboHitDepth.reset();
+        fboDepth.reset();
+        fboColor = Texture::create(f, GL_TEXTURE_2D);
+        f.TextureStorage2D(fboColor.id(), 1, GL_RGBA8, w, h);
+        fboHitDepth = Texture::create(f, GL_TEXTURE_2D);
+        f.TextureStorage2D(fboHitDepth.id(), 1, GL_R32F, w, h);
+        fboDepth = Texture::create(f, GL_TEXTURE_2D);
+        f.TextureStorage2D(fboDepth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
+        fbo = Framebuffer::create(f);
+        f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, fboColor.id(), 0);
+        f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT1, fboHitDepth.id(), 0);
+        f.NamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, fboDepth.id(), 0);
+        const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+        f.NamedFramebufferDrawBuffers(fbo.id(), 2, bufs);
+        const GLenum status = f.CheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER);
+        const std::string glErr = f.takeError();
+        if (status != GL_FRAMEBUFFER_COMPLETE || !glErr.empty()) {
+            error = "cannot create a " + std::to_string(w) + "x" + std::to_string(h) + " offscreen target ("
+                + (glErr.empty() ? "framebuffer incomplete" : glErr) + ")";
+            fbo.reset();
+            fboColor.reset();
+            fboHitDepth.reset();
+            fboDepth.reset();
+            fboW = fboH = 0;
+            mem.framebuffer = 0;
+            return false;
+        }
+        fboW = w;
+        fboH = h;
+        mem.framebuffer = std::int64_t(w) * h * (4 + 4 + 4);
+        return true;
+    }
+
+    void uni(GLuint p, const char* name, int v) { f.ProgramUniform1i(p, f.GetUniformLocation(p, name), v); }
+    void uni(GLuint p, const char* name, float v) { f.ProgramUniform1f(p, f.GetUniformLocation(p, name), v); }
+    void uni(GLuint p, const char* name, const glm::vec2& v) { f.ProgramUniform2fv(p, f.GetUniformLocation(p, name), 1, &v.x); }
+    void uni(GLuint p, const char* name, const glm::vec3& v) { f.ProgramUniform3fv(p, f.GetUniformLocation(p, name), 1, &v.x); }
+    void uni(GLuint p, const char* name, const glm::ivec3& v) { f.ProgramUniform3iv(p, f.GetUniformLocation(p, name), 1, &v.x); }
+};
+
+Renderer::Renderer() : d(std::make_unique<Impl>()) {}
+Renderer::~Renderer() = default;
+
+bool Renderer::initialize(const ProcResolver& resolve)
+{
+    if (d->initialized)
+        release();
+    d->error.clear();
+    if (!d->f.load(resolve, d->error))
+        return false;
+    d->vao = VertexArray::create(d->f);
+    // Colour maps: one RGBA32F row per built-in map.
+    const std::vector<float> table = colorMapTable();
+    d->colorMaps = Texture::create(d->f, GL_TEXTURE_2D);
+    d->f.TextureStorage2D(d->colorMaps.id(), 1, GL_RGBA32F, kColorMapEntries, colorMapCount());
+    d->f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    d->f.TextureSubImage2D(d->colorMaps.id(), 0, 0, 0, kColorMapEntries, colorMapCount(), GL_RGBA, GL_FLOAT, table.data());
+    d->f.TextureParameteri(d->colorMaps.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    d->f.TextureParameteri(d->colorMaps.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    d->f.TextureParameteri(d->colorMaps.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    d->f.TextureParameteri(d->colorMaps.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    d->initialized = true;
+    // Build the default (Exact) program now so that shader errors surface at initialisation.
+    if (!d->program(RenderMode::Exact)) {
+        const std::string err = d->error;
+        release();
+        d->error = err;
+        return false;
+    }
+    const std::string glErr = d->f.takeError();
+    if (!glErr.empty()) {
+        release();
+        d->error = "GL error during initialisation: " + glErr;
+        return false;
+    }
+    return true;
+}
+
+bool Renderer::isInitialized() const { return d->initialized; }
+
+void Renderer::release()
+{
+    d->programs.clear();
+    d->vao.reset();
+    d->colorMaps.reset();
+    d->releaseGrid();
+    d->fbo.reset();
+    d->fboColor.reset();
+    d->fboHitDepth.reset();
+    d->fboDepth.reset();
+    d->fboW = d->fboH = 0;
+    d->mem = GpuMemory{};
+    d->initialized = false;
+    d->lastOffscreen = false;
+}
+
+std::int64_t Renderer::paperMonomialBytes(const glm::ivec3& dims)
+{
+    return std::int64_t(dims.x) * dims.y * dims.z * 27 * 4;
+}
+
+bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid)
+{
+    Impl& m = *d;
+    if (!m.initialized) {
+        m.error = "setGrid: the renderer is not initialised";
+        return false;
+    }
+    const GridSpec& spec = grid.grid();
+    const glm::ivec3 cd = grid.coeffDims();
+    if (grid.coefficients().size() != std::size_t(cd.x) * cd.y * cd.z || spec.cellCount() < 1) {
+        m.error = "setGrid: the coefficient grid is empty or inconsistent";
+        return false;
+    }
+    if (pyramid.levels().empty() || pyramid.levels()[0].dims != (spec.dims + pyramid.baseBrick() - 1) / pyramid.baseBrick()) {
+        m.error = "setGrid: the bounds pyramid does not belong to this grid";
+        return false;
+    }
+    const GlLimits lim = limits();
+    const int maxAxis = std::max(cd.x, std::max(cd.y, cd.z));
+    if (maxAxis > lim.max3DTextureSize) {
+        m.error = "grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
+            + std::to_string(spec.dims.z) + " cells needs a " + std::to_string(cd.x) + "x" + std::to_string(cd.y) + "x"
+            + std::to_string(cd.z) + " coefficient texture, but GL_MAX_3D_TEXTURE_SIZE is "
+            + std::to_string(lim.max3DTextureSize) + "; use fewer cells";
+        return false;
+    }
+    if (int(pyramid.levels().size()) > kMaxPyramidLevels) {
+        m.error = "bounds pyramid has " + std::to_string(pyramid.levels().size()) + " levels, more than the shader's "
+            + std::to_string(kMaxPyramidLevels);
+        return false;
+    }
+    std::vector<glm::vec2> pyr;
+    std::vector<glm::ivec3> levelDims;
+    std::vector<int> levelOffset, levelBrick;
+    for (const auto& l : pyramid.levels()) {
+        levelDims.push_back(l.dims);
+        levelOffset.push_back(int(pyr.size()));
+        levelBrick.push_back(l.brickCells);
+        pyr.insert(pyr.end(), l.minMax.begin(), l.minMax.end());
+    }
+    const std::int64_t coeffBytes = grid.floatBytes();
+    const std::int64_t pyrBytes = std::int64_t(pyr.size()) * 8;
+    if (std::int64_t(pyr.size()) > lim.maxTextureBufferTexels) {
+        m.error = "bounds pyramid of " + std::to_string(pyr.size()) + " bricks exceeds GL_MAX_TEXTURE_BUFFER_SIZE "
+            + std::to_string(lim.maxTextureBufferTexels);
+        return false;
+    }
+    const std::int64_t fbBytes = m.mem.framebuffer;
+    if (m.budget > 0 && coeffBytes + pyrBytes + fbBytes > m.budget) {
+        m.error = "grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
+            + std::to_string(spec.dims.z) + " cells needs " + mib(coeffBytes + pyrBytes)
+            + " of GPU memory, over the renderer's budget of " + mib(m.budget);
+        return false;
+    }
+
+    m.f.takeError(); // start from a clean error state
+    Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
+    m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, cd.x, cd.y, cd.z);
+    {
+        const std::vector<float> cf = grid.toFloat();
+        m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
+    }
+    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        m.f.TextureParameteri(coeff.id(), w, GL_CLAMP_TO_EDGE);
+    Buffer pbuf = Buffer::create(m.f);
+    m.f.NamedBufferStorage(pbuf.id(), GLsizeiptr(pyrBytes), pyr.data(), 0);
+    Texture ptex = Texture::create(m.f, GL_TEXTURE_BUFFER);
+    m.f.TextureBuffer(ptex.id(), GL_RG32F, pbuf.id());
+    std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "uploading the " + mib(coeffBytes + pyrBytes) + " grid failed (" + glErr + "); the previous grid is kept";
+        return false;
+    }
+
+    // PaperMarch: 27 local monomial coefficients per cell.
+    Buffer mbuf;
+    Texture mtex;
+    std::string paperError;
+    const std::int64_t monoBytes = paperMonomialBytes(spec.dims);
+    if (!m.paperEnabled) {
+        paperError = "PaperMarch data was not built (disabled with setPaperMarchEnabled(false))";
+    } else if (monoBytes / 4 > lim.maxTextureBufferTexels) {
+        paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + " for " + std::to_string(spec.cellCount())
+            + " cells, more than GL_MAX_TEXTURE_BUFFER_SIZE (" + std::to_string(lim.maxTextureBufferTexels) + " texels)";
+    } else if (m.budget > 0 && coeffBytes + pyrBytes + fbBytes + monoBytes > m.budget) {
+        paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + ", over the renderer's GPU budget of "
+            + mib(m.budget) + " with the grid's " + mib(coeffBytes + pyrBytes);
+    } else {
+        std::vector<float> mono(std::size_t(spec.cellCount()) * 27);
+        const glm::ivec3 dims = spec.dims;
+        parallelFor(spec.cellCount(), [&](std::int64_t b, std::int64_t e) {
+            double c[27], mm[27];
+            for (std::int64_t i = b; i < e; ++i) {
+                const glm::ivec3 cell(int(i % dims.x), int((i / dims.x) % dims.y), int(i / (std::int64_t(dims.x) * dims.y)));
+                grid.cellCoefficients(cell, c);
+                cellMonomials27(c, mm);
+                for (int k = 0; k < 27; ++k)
+                    mono[std::size_t(i) * 27 + std::size_t(k)] = float(mm[k]);
+            }
+        });
+        mbuf = Buffer::create(m.f);
+        m.f.NamedBufferStorage(mbuf.id(), GLsizeiptr(monoBytes), mono.data(), 0);
+        mtex = Texture::create(m.f, GL_TEXTURE_BUFFER);
+        m.f.TextureBuffer(mtex.id(), GL_R32F, mbuf.id());
+        glErr = m.f.takeError();
+        if (!glErr.empty()) {
+            paperError = "uploading the PaperMarch monomials (" + mib(monoBytes) + ") failed: " + glErr;
+            mtex.reset();
+            mbuf.reset();
+        }
+    }
+
+    m.coeffTex = std::move(coeff);
+    m.pyramidBuf = std::move(pbuf);
+    m.pyramidTex = std::move(ptex);
+    m.monoBuf = std::move(mbuf);
+    m.monoTex = std::move(mtex);
+    m.levelDims = std::move(levelDims);
+    m.levelOffset = std::move(levelOffset);
+    m.levelBrick = std::move(levelBrick);
+    m.spec = spec;
+    m.mem.coefficients = coeffBytes;
+    m.mem.pyramid = pyrBytes;
+    m.mem.paperMonomials = m.monoTex ? monoBytes : 0;
+    m.paperError = paperError;
+    m.hasGrid = true;
+    return true;
+}
+
+bool Renderer::hasGrid() const { return d->hasGrid; }
+void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::int64_t>(0, bytes); }
+void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
+
+bool Renderer::draw(const FrameParams& p)
+{
+    Impl& m = *d;
+    if (!m.initialized) {
+        m.error = "draw: the renderer is not initialised";
+        return false;
+    }
+    if (!m.hasGrid) {
+        m.error = "draw: no grid has been set";
+        return false;
+    }
+    const GlLimits lim = limits();
+    if (p.width < 1 || p.height < 1 || p.width > lim.maxTextureSize || p.height > lim.maxTextureSize) {
+        m.error = "draw: frame size " + std::to_string(p.width) + "x" + std::to_string(p.height) + " is outside 1.."
+            + std::to_string(lim.maxTextureSize);
+        return false;
+    }
+    if (int(p.transparent.size()) > kMaxTransparentSurfaces) {
+        m.error = "draw: " + std::to_string(p.transparent.size()) + " transparent isosurfaces, at most "
+            + std::to_string(kMaxTransparentSurfaces) + " are supported";
+        return false;
+    }
+    if (int(p.slices.size()) > kMaxSlices) {
+        m.error = "draw: " + std::to_string(p.slices.size()) + " slices, at most " + std::to_string(kMaxSlices)
+            + " are supported";
+        return false;
+    }
+    if (p.mode == RenderMode::PaperMarch && (p.maxSteps < 1 || p.maxSteps > 100000)) {
+        m.error = "draw: PaperMarch maxSteps " + std::to_string(p.maxSteps) + " is outside 1..100000";
+        return false;
+    }
+    if (p.mode == RenderMode::PaperMarch && !m.monoTex) {
+        m.error = "draw: PaperMarch is not available for this grid: " + m.paperError;
+        return false;
+    }
+    const Camera& cam = p.camera;
+    if (!finite3(cam.eye) || !finite3(cam.target) || !finite3(cam.up) || glm::length(cam.target - cam.eye) <= 0.0
+        || glm::length(glm::cross(cam.target - cam.eye, cam.up)) <= 0.0
+        || (cam.projection == Camera::Projection::Perspective && !(cam.fovYDeg > 0.0 && cam.fovYDeg < 180.0))
+        || (cam.projection == Camera::Projection::Orthographic && !(cam.orthoHalfHeight > 0.0))) {
+        m.error = "draw: invalid camera (eye, target and up must be finite and not collinear; fov in (0,180))";
+        return false;
+    }
+    if (!std::isfinite(p.isovalue)) {
+        m.error = "draw: the isovalue is not finite";
+        return false;
+    }
+    if (!(p.nearPlane > 0.0 && p.farPlane > p.nearPlane && std::isfinite(p.farPlane))) {
+        m.error = "draw: need 0 < nearPlane < farPlane";
+        return false;
+    }
+
+    Program* prog = m.program(p.mode);
+    if (!prog)
+        return false;
+    const GLuint pr = prog->id();
+
+    // Surfaces: the opaque one first, then the transparent ones in a canonical order (so the
+    // frame does not depend on the order of the input list; compositing follows hit order).
+    struct Surf {
+        double iso;
+        glm::dvec3 color;
+        double opacity;
+    };
+    std::vector<Surf> surfs;
+    if (p.opaqueEnabled)
+        surfs.push_back({p.isovalue, p.shading.surfaceColor, 1.0});
+    std::vector<Surf> trans;
+    for (const auto& t : p.transparent) {
+        if (!std::isfinite(t.isovalue) || !finite3(t.color) || !std::isfinite(t.opacity)) {
+            m.error = "draw: a transparent isosurface has a non-finite isovalue, colour or opacity";
+            return false;
+        }
+        trans.push_back({t.isovalue, glm::clamp(t.color, 0.0, 1.0), std::clamp(t.opacity, 0.0, 1.0)});
+    }
+    std::sort(trans.begin(), trans.end(), [](const Surf& a, const Surf& b) {
+        return std::tie(a.iso, a.opacity, a.color.r, a.color.g, a.color.b) < std::tie(b.iso, b.opacity, b.color.r, b.color.g, b.color.b);
+    });
+    surfs.insert(surfs.end(), trans.begin(), trans.end());
+    std::vector<float> isoU(kMaxTransparentSurfaces + 1, 0.0f);
+    std::vector<glm::vec4> colU(kMaxTransparentSurfaces + 1, glm::vec4(0.0f));
+    for (std::size_t i = 0; i < surfs.size(); ++i) {
+        isoU[i] = float(surfs[i].iso);
+        // An opacity that rounds to 1 in float but is not the opaque surface stays translucent.
+        const float a = i == 0 && p.opaqueEnabled ? 1.0f : std::min(float(surfs[i].opacity), 0.99999f);
+        colU[i] = glm::vec4(f3(surfs[i].color), a);
+    }
+
+    const GridSpec& spec = m.spec;
+    const glm::dvec3 lo = spec.box.lo, cs = spec.cellSizeWS();
+    // Rays: exactly those of Camera::rayForPixel, as affine maps of the integer pixel index.
+    const int W = p.width, H = p.height;
+    const Ray r00 = cam.rayForPixel(0, 0, W, H), r10 = cam.rayForPixel(1, 0, W, H), r01 = cam.rayForPixel(0, 1, W, H);
+    const glm::dvec3 fwd = glm::normalize(cam.target - cam.eye);
+    glm::dvec3 o0, ox(0.0), oy(0.0), d0, dx(0.0), dy(0.0);
+    if (cam.projection == Camera::Projection::Perspective) {
+        // Points where the rays meet the plane at unit distance along the view axis are affine.
+        auto onPlane = [&](const Ray& r) { return r.dir / glm::dot(r.dir, fwd); };
+        o0 = cam.eye;
+        d0 = onPlane(r00);
+        dx = onPlane(r10) - d0;
+        dy = onPlane(r01) - d0;
+    } else {
+        o0 = r00.origin;
+        ox = r10.origin - r00.origin;
+        oy = r01.origin - r00.origin;
+        d0 = r00.dir;
+    }
+    m.uni(pr, "uViewOrigin", glm::vec2(0.0f));
+    m.uni(pr, "uViewSize", glm::vec2(float(W), float(H)));
+    m.uni(pr, "uOrigin0GS", f3((o0 - lo) / cs));
+    m.uni(pr, "uOriginDxGS", f3(ox / cs));
+    m.uni(pr, "uOriginDyGS", f3(oy / cs));
+    m.uni(pr, "uDir0WS", f3(d0));
+    m.uni(pr, "uDirDxWS", f3(dx));
+    m.uni(pr, "uDirDyWS", f3(dy));
+
+    glm::dvec3 rlo(0.0), rhi = glm::dvec3(spec.dims);
+    if (p.clipEnabled) {
+        if (!finite3(p.clipBox.lo) || !finite3(p.clipBox.hi)) {
+            m.error = "draw: the clip box is not finite";
+            return false;
+        }
+        rlo = glm::max(rlo, (p.clipBox.lo - lo) / cs);
+        rhi = glm::min(rhi, (p.clipBox.hi - lo) / cs);
+    }
+    m.uni(pr, "uDims", spec.dims);
+    m.uni(pr, "uGridLoWS", f3(lo));
+    m.uni(pr, "uCellSizeWS", f3(cs));
+    m.uni(pr, "uInvCellSizeWS", f3(1.0 / cs));
+    m.uni(pr, "uRangeLoGS", f3(rlo));
+    m.uni(pr, "uRangeHiGS", f3(rhi));
+    m.uni(pr, "uBackground", f3(glm::clamp(p.shading.backgroundColor, 0.0, 1.0)));
+
+    // Shading: the light as core shadeBlinnPhong builds it from the camera frame.
+    const glm::dvec3 right = glm::normalize(glm::cross(fwd, cam.up));
+    const glm::dvec3 upv = glm::cross(right, fwd);
+    const glm::dvec3 ld = p.shading.lightDirView;
+    const glm::dvec3 L = glm::normalize(ld.x * right + ld.y * upv - ld.z * fwd);
+    m.uni(pr, "uLightWS", f3(L));
+    m.uni(pr, "uAmbient", float(p.shading.ambient));
+    m.uni(pr, "uDiffuse", float(p.shading.diffuse));
+    m.uni(pr, "uSpecular", float(p.shading.specular));
+    m.uni(pr, "uShininess", float(p.shading.shininess));
+
+    m.uni(pr, "uSurfaceCount", int(surfs.size()));
+    m.f.ProgramUniform1fv(pr, m.f.GetUniformLocation(pr, "uSurfaceIso"), GLsizei(isoU.size()), isoU.data());
+    m.f.ProgramUniform4fv(pr, m.f.GetUniformLocation(pr, "uSurfaceColor"), GLsizei(colU.size()), &colU[0].x);
+
+    std::vector<glm::vec4> planes(kMaxSlices, glm::vec4(0.0f));
+    std::vector<glm::vec2> windows(kMaxSlices, glm::vec2(0.0f));
+    std::vector<int> maps(kMaxSlices, 0);
+    std::vector<float> opac(kMaxSlices, 0.0f);
+    for (std::size_t i = 0; i < p.slices.size(); ++i) {
+        const Slice& s = p.slices[i];
+        if (!finite3(s.normalWS) || glm::length(s.normalWS) == 0.0 || !std::isfinite(s.offset)
+            || !std::isfinite(s.window.x) || !std::isfinite(s.window.y) || !std::isfinite(s.opacity)) {
+            m.error = "draw: slice " + std::to_string(i) + " needs a finite non-zero normal, offset, window and opacity";
+            return false;
+        }
+        const glm::dvec3 n = glm::normalize(s.normalWS);
+        planes[i] = glm::vec4(f3(n * cs), float(s.offset - glm::dot(n, lo)));
+        windows[i] = glm::vec2(s.window);
+        maps[i] = std::clamp(int(s.colorMap), 0, colorMapCount() - 1);
+        opac[i] = float(std::clamp(s.opacity, 0.0, 1.0));
+    }
+    m.uni(pr, "uSliceCount", int(p.slices.size()));
+    m.f.ProgramUniform4fv(pr, m.f.GetUniformLocation(pr, "uSlicePlaneGS"), kMaxSlices, &planes[0].x);
+    m.f.ProgramUniform2fv(pr, m.f.GetUniformLocation(pr, "uSliceWindow"), kMaxSlices, &windows[0].x);
+    m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uSliceMap"), kMaxSlices, maps.data());
+    m.f.ProgramUniform1fv(pr, m.f.GetUniformLocation(pr, "uSliceOpacity"), kMaxSlices, opac.data());
+
+    // gl_FragDepth: the host's view-projection with the requested depth range.
+    const double aspect = double(W) / double(H);
+    glm::dmat4 proj;
+    if (cam.projection == Camera::Projection::Perspective) {
+        proj = glm::perspective(glm::radians(cam.fovYDeg), aspect, p.nearPlane, p.farPlane);
+    } else {
+        const double hh = cam.orthoHalfHeight;
+        const double hw = cam.orthoHalfWidth > 0.0 ? cam.orthoHalfWidth : hh * aspect;
+        proj = glm::ortho(-hw, hw, -hh, hh, p.nearPlane, p.farPlane);
+    }
+    const glm::mat4 viewProj = glm::mat4(proj * glm::lookAt(cam.eye, cam.target, cam.up));
+    m.f.ProgramUniformMatrix4fv(pr, m.f.GetUniformLocation(pr, "uViewProj"), 1, GL_FALSE, glm::value_ptr(viewProj));
+
+    // Textures: 0 coefficients, 1 pyramid, 2 colour maps, 3 monomials.
+    m.uni(pr, "uCoeffTex", 0);
+    m.uni(pr, "uColorMaps", 2);
+    if (p.mode == RenderMode::Exact) {
+        m.uni(pr, "uPyramid", 1);
+        const int nl = int(m.levelDims.size());
+        m.uni(pr, "uLevelCount", nl);
+        m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uLevelDims"), nl, &m.levelDims[0].x);
+        m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uLevelOffset"), nl, m.levelOffset.data());
+        m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uLevelBrick"), nl, m.levelBrick.data());
+    } else {
+        m.uni(pr, "uMonomials", 3);
+        m.uni(pr, "uMaxSteps", p.maxSteps);
+        m.uni(pr, "uSphereCenterGS", f3((spec.box.center() - lo) / cs));
+        m.uni(pr, "uSphereRadiusWS", float(0.5 * spec.box.diagonal()));
+    }
+    m.f.BindTextureUnit(0, m.coeffTex.id());
+    m.f.BindTextureUnit(1, m.pyramidTex.id());
+    m.f.BindTextureUnit(2, m.colorMaps.id());
+    m.f.BindTextureUnit(3, m.monoTex ? m.monoTex.id() : 0);
+
+    // Target.
+    GLint prevDraw = 0;
+    m.f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
+    if (p.outputHitDepth) {
+        if (!m.ensureTarget(W, H))
+            return false;
+        m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.id());
+    }
+    const GLboolean depthTest = m.f.IsEnabled(GL_DEPTH_TEST);
+    GLint depthFunc = GL_LESS, depthMask = GL_TRUE;
+    m.f.GetIntegerv(GL_DEPTH_FUNC, &depthFunc);
+    m.f.GetIntegerv(GL_DEPTH_WRITEMASK, &depthMask);
+    m.f.Enable(GL_DEPTH_TEST); // depth writes (gl_FragDepth) need the test enabled
+    m.f.DepthFunc(GL_ALWAYS);
+    m.f.DepthMask(GL_TRUE);
+    m.f.Viewport(0, 0, W, H);
+    m.f.UseProgram(pr);
+    m.f.BindVertexArray(m.vao.id());
+    m.f.DrawArrays(GL_TRIANGLES, 0, 3);
+    m.f.BindVertexArray(0);
+    m.f.UseProgram(0);
+    if (p.outputHitDepth) {
+        // Show the frame in the host's framebuffer too.
+        m.f.BlitNamedFramebuffer(m.fbo.id(), GLuint(prevDraw), 0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
+    }
+    m.f.DepthFunc(GLenum(depthFunc));
+    m.f.DepthMask(GLboolean(depthMask));
+    if (!depthTest)
+        m.f.Disable(GL_DEPTH_TEST);
+    m.lastOffscreen = p.outputHitDepth;
+    const std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "draw: GL error " + glErr;
+        return false;
+    }
+    return true;
+}
+
+bool Renderer::readback(RenderImage& out)
+{
+    Impl& m = *d;
+    if (!m.initialized || !m.lastOffscreen || !m.fbo) {
+        m.error = "readback: the last frame was not drawn with outputHitDepth";
+        return false;
+    }
+    const int W = m.fboW, H = m.fboH;
+    out.width = W;
+    out.height = H;
+    std::vector<std::uint8_t> rgba(std::size_t(W) * H * 4);
+    std::vector<float> depth(std::size_t(W) * H);
+    GLint prevRead = 0;
+    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
+    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
+    m.f.ReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT1);
+    m.f.ReadPixels(0, 0, W, H, GL_RED, GL_FLOAT, depth.data());
+    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
+    out.rgba.resize(rgba.size());
+    out.depth.resize(depth.size());
+    const std::size_t row = std::size_t(W);
+    for (int y = 0; y < H; ++y) {
+        const std::size_t src = std::size_t(H - 1 - y) * row, dst = std::size_t(y) * row;
+        std::memcpy(out.rgba.data() + dst * 4, rgba.data() + src * 4, row * 4);
+        std::memcpy(out.depth.data() + dst, depth.data() + src, row * sizeof(float));
+    }
+    const std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "readback: GL error " + glErr;
+        return false;
+    }
+    return true;
+}
+
+bool Renderer::readbackWindowDepth(std::vector<float>& out)
+{
+    Impl& m = *d;
+    if (!m.initialized || !m.lastOffscreen || !m.fbo) {
+        m.error = "readbackWindowDepth: the last frame was not drawn with outputHitDepth";
+        return false;
+    }
+    const int W = m.fboW, H = m.fboH;
+    std::vector<float> depth(std::size_t(W) * H);
+    GLint prevRead = 0;
+    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
+    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    m.f.ReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
+    out.resize(depth.size());
+    for (int y = 0; y < H; ++y)
+        std::memcpy(out.data() + std::size_t(y) * W, depth.data() + std::size_t(H - 1 - y) * W, std::size_t(W) * sizeof(float));
+    const std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "readbackWindowDepth: GL error " + glErr;
+        return false;
+    }
+    return true;
+}
+
+bool Renderer::reloadShaders()
+{
+    Impl& m = *d;
+    if (!m.initialized) {
+        m.error = "reloadShaders: the renderer is not initialised";
+        return false;
+    }
+    // Rebuild every cached variant into a new map; only replace the programs if all succeed.
+    std::map<std::string, Program> rebuilt;
+    ShaderSourceLoader loader;
+    for (RenderMode mode : {RenderMode::Exact, RenderMode::PaperMarch}) {
+        const ShaderDefines defs = m.definesFor(mode);
+        if (!m.programs.count(defs.key()))
+            continue;
+        Program p;
+        if (!buildProgram(m.f, loader, "raycast.vert", "raycast.frag", defs, p, m.error)) {
+            m.error = "shader reload failed, keeping the last good program: " + m.error;
+            return false;
+        }
+        rebuilt[defs.key()] = std::move(p);
+    }
+    for (auto& kv : rebuilt)
+        m.programs[kv.first] = std::move(kv.second);
+    return true;
+}
+
+const std::string& Renderer::errorString() const { return d->error; }
+
+std::string Renderer::rendererString() const
+{
+    if (!d->initialized)
+        return {};
+    return d->f.renderer() + " / " + d->f.version();
+}
+
+GpuMemory Renderer::gpuMemory() const { return d->mem; }
+
+GlLimits Renderer::limits() const
+{
+    GlLimits l;
+    if (!d->f.loaded())
+        return l;
+    GLint v = 0;
+    d->f.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &v);
+    l.max3DTextureSize = v;
+    v = 0;
+    d->f.GetIntegerv(GL_MAX_TEXTURE_SIZE, &v);
+    l.maxTextureSize = v;
+    GLint64 tb = 0;
+    d->f.GetInteger64v(GL_MAX_TEXTURE_BUFFER_SIZE, &tb);
+    l.maxTextureBufferTexels = tb;
+    return l;
+}
+
+const std::string& Renderer::paperMarchError() const { return d->paperError; }
+
+} // namespace polyiso::gl

@@ -1,0 +1,151 @@
+// The GLSL ray caster. Renderer::draw(FrameParams) renders one frame of the isosurfaces, slices
+// and clip box of a coefficient grid into the currently bound framebuffer (or its own offscreen
+// target when hit depth is requested). The same Renderer runs under any GL 4.5 core context: it
+// resolves GL through the ProcResolver given to initialize() (OffscreenContext::resolver(),
+// QOpenGLContext::getProcAddress, eglGetProcAddress).
+//
+// Lifetime: construct anywhere; initialize(), setGrid(), draw(), readback() and release() need
+// the context current. Destroying a Renderer that was not released while its context is not
+// current leaks its GL names (it never calls GL without a current context it was told about).
+#pragma once
+
+#include "core/bounds.h"
+#include "core/bspline.h"
+#include "core/camera.h"
+#include "core/tracer.h"
+#include "gl/glfunctions.h"
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace polyiso::gl {
+
+/// Transparent isosurfaces per frame at most (compile-time maximum of the shaders).
+inline constexpr int kMaxTransparentSurfaces = 6;
+/// Slices per frame at most.
+inline constexpr int kMaxSlices = 4;
+
+enum class RenderMode {
+    Exact,      ///< cell DDA + pyramid skipping + Bernstein root isolation (default)
+    PaperMarch  ///< the paper's method: bounding-sphere range, Mmax equal steps, 5 bisections
+};
+
+/// Built-in colour maps for slices (sampled at 256 entries, linear between entries).
+enum class ColorMap { Grayscale, Viridis, CoolWarm };
+
+struct TransparentSurface {
+    double isovalue = 0.0;
+    glm::dvec3 color{0.3, 0.6, 1.0};
+    double opacity = 0.3; ///< [0,1]
+};
+
+/// A plane n . x = offset in world space, colour-mapped from g: value window [lo, hi] maps to
+/// [0,1] of the colour map (clamped).
+struct Slice {
+    glm::dvec3 normalWS{0.0, 0.0, 1.0};
+    double offset = 0.0;
+    ColorMap colorMap = ColorMap::Viridis;
+    glm::dvec2 window{0.0, 1.0};
+    double opacity = 1.0; ///< 1 = opaque slice
+
+    /// Axis-aligned slice: axis 0/1/2 = x/y/z at world position `pos`.
+    static Slice axisAligned(int axis, double pos);
+};
+
+/// Everything one frame needs. Plain data; no GL.
+struct FrameParams {
+    int width = 512;
+    int height = 512;
+    Camera camera;
+    RenderMode mode = RenderMode::Exact;
+    int maxSteps = 100;          ///< PaperMarch: Mmax equal steps over the bounding-sphere range
+    bool opaqueEnabled = true;
+    double isovalue = 0.0;       ///< the opaque isosurface (colour: shading.surfaceColor)
+    std::vector<TransparentSurface> transparent; ///< at most kMaxTransparentSurfaces, any order
+    std::vector<Slice> slices;   ///< at most kMaxSlices
+    bool clipEnabled = false;
+    Box3 clipBox;                ///< world space; intersected with the grid's box
+    Shading shading;             ///< same Blinn–Phong as the CPU reference; background colour too
+    /// Also render the per-pixel hit distance (t along the unit world ray of the first opaque
+    /// hit, +inf = none) into a float attachment of the renderer's own target; readback() then
+    /// returns colour and depth.
+    bool outputHitDepth = false;
+    /// Depth range used for gl_FragDepth of the first opaque hit (the host's projection).
+    double nearPlane = 0.01;
+    double farPlane = 1000.0;
+};
+
+/// Bytes the renderer holds on the GPU.
+struct GpuMemory {
+    std::int64_t coefficients = 0; ///< (N+2)^3 R32F 3D texture
+    std::int64_t pyramid = 0;      ///< min/max pyramid buffer texture
+    std::int64_t paperMonomials = 0; ///< PaperMarch: 27 floats per cell (0 if not uploaded)
+    std::int64_t framebuffer = 0;  ///< own offscreen target
+    std::int64_t total() const { return coefficients + pyramid + paperMonomials + framebuffer; }
+};
+
+/// GL limits the renderer checks.
+struct GlLimits {
+    int max3DTextureSize = 0;
+    std::int64_t maxTextureBufferTexels = 0;
+    int maxTextureSize = 0;
+};
+
+class Renderer {
+public:
+    Renderer();
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// Loads GL through `resolve` (context current), checks GL 4.5 and builds the default
+    /// programs. False + errorString() on failure.
+    bool initialize(const ProcResolver& resolve);
+    bool isInitialized() const;
+    /// Deletes every GL object (context current). initialize() may be called again afterwards.
+    void release();
+
+    /// Uploads the padded coefficient grid and its bounds pyramid. Checks the 3D texture size
+    /// limit and the memory budget; on failure returns false, sets errorString() and keeps the
+    /// previous grid. PaperMarch monomials (27 floats per cell) are uploaded too when they fit;
+    /// when they do not, the grid is still accepted and PaperMarch frames fail with a message.
+    bool setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid);
+    bool hasGrid() const;
+    /// Upper bound of GPU bytes the renderer may allocate for one grid (default 4 GiB; 0 = no
+    /// limit other than the driver's).
+    void setMemoryBudget(std::int64_t bytes);
+    /// If false, setGrid() does not build the PaperMarch monomials (saves 27 floats per cell).
+    void setPaperMarchEnabled(bool enabled);
+
+    /// Renders one frame. False + errorString() on invalid parameters or GL failure.
+    bool draw(const FrameParams& params);
+    /// After a draw with outputHitDepth: colour (RGBA8) and hit depth, row 0 = top.
+    bool readback(RenderImage& out);
+    /// Window depth ([0,1], gl_FragDepth) of the last offscreen frame, row 0 = top.
+    bool readbackWindowDepth(std::vector<float>& out);
+
+    /// Re-reads the shader files (POLYISO_SHADER_DIR or the embedded ones) and rebuilds every
+    /// program. On failure keeps the last good programs and reports "file:line" in errorString().
+    bool reloadShaders();
+
+    const std::string& errorString() const;
+    /// GL_RENDERER and GL_VERSION of the context.
+    std::string rendererString() const;
+    GpuMemory gpuMemory() const;
+    GlLimits limits() const;
+    /// PaperMarch bytes for a grid of `dims` cells (27 floats per cell).
+    static std::int64_t paperMonomialBytes(const glm::ivec3& dims);
+    /// Error of the PaperMarch upload of the current grid ("" if it is available).
+    const std::string& paperMarchError() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> d;
+};
+
+} // namespace polyiso::gl
