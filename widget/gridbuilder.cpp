@@ -1,0 +1,109 @@
+#include "gridbuilder.h"
+
+#include <QElapsedTimer>
+#include <QMetaObject>
+
+#include <algorithm>
+#include <cstring>
+#include <new>
+
+namespace polyiso::widget {
+
+namespace {
+
+// Maps the core's stage progress to one monotone percentage for the whole build.
+class JobInterrupter : public Interrupter {
+public:
+    JobInterrupter(BuildJob& job, BuildWorker& worker) : m_job(job), m_worker(worker) {}
+
+    void progress(const char* stage, double fraction) override
+    {
+        struct Range {
+            const char* stage;
+            double lo, hi;
+        };
+        static const Range ranges[] = {{"sampling", 10, 60}, {"prefilter x", 60, 70}, {"prefilter y", 70, 80},
+                                       {"prefilter z", 80, 90}, {"bounds", 90, 99}};
+        double lo = 0, hi = 10; // opening the input: reading, fitting scattered data
+        for (const Range& r : ranges)
+            if (std::strcmp(stage, r.stage) == 0)
+                lo = r.lo, hi = r.hi;
+        const int pct = int(lo + (hi - lo) * std::clamp(fraction, 0.0, 1.0));
+        int last = m_last.load();
+        while (pct > last && !m_last.compare_exchange_weak(last, pct)) {
+        }
+        if (pct > last)
+            emit m_worker.progress(m_job.generation, pct);
+    }
+    bool cancelled() const override { return m_job.cancel.load(); }
+
+private:
+    BuildJob& m_job;
+    BuildWorker& m_worker;
+    std::atomic<int> m_last{0};
+};
+
+} // namespace
+
+void BuildWorker::run(std::shared_ptr<BuildJob> job)
+{
+    QElapsedTimer timer;
+    timer.start();
+    JobInterrupter intr(*job, *this);
+    try {
+        if (job->cancel.load())
+            throw BuildCancelled();
+        job->input = job->open(&intr);
+        if (job->cancel.load())
+            throw BuildCancelled();
+        BuildOptions opt;
+        opt.cellsLongest = job->cellsLongest;
+        if (!job->input.volume && opt.cellsLongest <= 0)
+            opt.cellsLongest = 96;
+        job->built = buildGrid(job->input, opt, &intr);
+        job->ok = true;
+    } catch (const BuildCancelled&) {
+        job->cancelled = true;
+        job->error = QObject::tr("Build cancelled");
+    } catch (const std::bad_alloc&) {
+        job->error = QObject::tr("Not enough memory to build the grid");
+    } catch (const std::exception& e) {
+        job->error = QString::fromUtf8(e.what());
+    }
+    job->totalMs = double(timer.nsecsElapsed()) * 1e-6;
+    emit done(job);
+}
+
+GridBuilder::GridBuilder(QObject* parent) : QObject(parent)
+{
+    qRegisterMetaType<std::shared_ptr<BuildJob>>("std::shared_ptr<polyiso::widget::BuildJob>");
+    m_worker = new BuildWorker;
+    m_worker->moveToThread(&m_thread);
+    connect(&m_thread, &QThread::finished, m_worker, &QObject::deleteLater);
+    connect(m_worker, &BuildWorker::progress, this, &GridBuilder::progress, Qt::QueuedConnection);
+    connect(m_worker, &BuildWorker::done, this, &GridBuilder::done, Qt::QueuedConnection);
+    m_thread.setObjectName(QStringLiteral("PolyIso grid builder"));
+    m_thread.start();
+}
+
+GridBuilder::~GridBuilder()
+{
+    cancel();
+    m_thread.quit();
+    m_thread.wait();
+}
+
+void GridBuilder::submit(std::shared_ptr<BuildJob> job)
+{
+    cancel();
+    m_current = job;
+    QMetaObject::invokeMethod(m_worker, "run", Qt::QueuedConnection, Q_ARG(std::shared_ptr<polyiso::widget::BuildJob>, job));
+}
+
+void GridBuilder::cancel()
+{
+    if (m_current)
+        m_current->cancel.store(true);
+}
+
+} // namespace polyiso::widget

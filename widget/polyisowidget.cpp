@@ -1,0 +1,926 @@
+// The GL layer's headers bring glcorearb.h; they must come before Qt's OpenGL headers, which
+// would otherwise include GL/gl.h first and hide the core-profile typedefs.
+#include "gl/presenter.h"
+#include "gl/renderer.h"
+
+#include <polyiso/polyisowidget.h>
+
+#include "gridbuilder.h"
+
+#include "core/analytic.h"
+#include "core/tracer.h"
+#include "sources/sources.h"
+
+#include <QElapsedTimer>
+#include <QKeyEvent>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QPainter>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QWheelEvent>
+#include <QtMath>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace polyiso;
+
+namespace {
+
+glm::dvec3 toGlm(const QColor& c) { return {c.redF(), c.greenF(), c.blueF()}; }
+glm::dvec3 toGlm(const QVector3D& v) { return {v.x(), v.y(), v.z()}; }
+QVector3D toQt(const glm::dvec3& v) { return QVector3D(float(v.x), float(v.y), float(v.z)); }
+
+bool fuzzyEqual(double a, double b) { return a == b || std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)); }
+
+QVector3D clamp01(const QVector3D& v)
+{
+    return QVector3D(std::clamp(v.x(), 0.0f, 1.0f), std::clamp(v.y(), 0.0f, 1.0f), std::clamp(v.z(), 0.0f, 1.0f));
+}
+
+/// A FieldSource around a user callable (thread-safety is the caller's promise).
+class CallableSource : public FieldSource {
+public:
+    CallableSource(std::function<double(double, double, double)> f, Box3 box, std::string name)
+        : m_f(std::move(f)), m_box(box), m_name(std::move(name))
+    {
+    }
+    double value(const glm::dvec3& p) const override { return m_f(p.x, p.y, p.z); }
+    Box3 domain() const override { return m_box; }
+    bool definedOutside() const override { return true; }
+    std::string description() const override { return m_name; }
+
+private:
+    std::function<double(double, double, double)> m_f;
+    Box3 m_box;
+    std::string m_name;
+};
+
+} // namespace
+
+class PolyIsoWidgetPrivate {
+public:
+    explicit PolyIsoWidgetPrivate(PolyIsoWidget* q) : q(q), camera(new PolyIsoCamera(q)), builder(new widget::GridBuilder(q)) {}
+
+    PolyIsoWidget* q;
+
+    // Scene state (CPU side; everything GL is rebuilt from it).
+    double isovalue = 0.0;
+    QList<PolyIsoSurface> surfaces;
+    QColor surfaceColor = QColor(217, 140, 64);
+    double surfaceOpacity = 1.0;
+    bool sliceEnabled = false;
+    PolyIsoWidget::Axis sliceAxis = PolyIsoWidget::Axis::Z;
+    double slicePosition = 0.5;
+    double sliceOpacity = 1.0;
+    PolyIsoWidget::ColorMap colorMap = PolyIsoWidget::ColorMap::Viridis;
+    QPointF valueWindow{0.0, 1.0};
+    bool valueWindowSet = false;
+    bool clipEnabled = false;
+    QVector3D clipMin{0, 0, 0}, clipMax{1, 1, 1};
+    PolyIsoWidget::RenderMode renderMode = PolyIsoWidget::RenderMode::Exact;
+    int maxSteps = 100;
+    int gridResolution = 0;
+    QColor backgroundColor = QColor(20, 23, 28);
+    QVector3D lightDirection = QVector3D(-0.4f, 0.5f, 1.0f).normalized();
+    bool progressive = true;
+    double interactiveScale = 0.5;
+    int refineDelayMs = 150;
+    PolyIsoCamera* camera;
+    QString source;
+
+    // Grid
+    std::shared_ptr<const CoefficientGrid> grid;
+    std::shared_ptr<const BoundsPyramid> pyramid;
+    FieldInput input;          ///< what the grid was built from (rebuilt on a new resolution)
+    bool uploadPending = false;
+    QPointF valueRange{0.0, 0.0};
+    int buildCount = 0;
+
+    // Build state
+    widget::GridBuilder* builder;
+    quint64 generation = 0;
+    bool building = false;
+    int buildProgress = 0;
+    QString error;
+
+    // GL (only touched with the context current)
+    std::unique_ptr<gl::Renderer> renderer;
+    gl::Presenter presenter;
+    bool glReady = false;
+    QString glError;
+    QMetaObject::Connection contextConnection;
+    double frameTimeMs = 0.0;
+    qint64 gpuBytes = 0;
+
+    // Interaction
+    bool interacting = false;   ///< mouse drag or setInteractive(true)
+    bool appInteractive = false;
+    QTimer refineTimer;
+    QPoint pressPos, lastPos;
+    Qt::MouseButton pressButton = Qt::NoButton;
+    bool dragged = false;
+
+    Box3 domain() const { return grid ? grid->grid().box : Box3{glm::dvec3(-1.0), glm::dvec3(1.0)}; }
+
+    void setError(const QString& e)
+    {
+        if (e == error)
+            return;
+        error = e;
+        emit q->errorStringChanged(error);
+    }
+
+    void setBuilding(bool b)
+    {
+        if (b == building)
+            return;
+        building = b;
+        emit q->buildingChanged(building);
+    }
+
+    Camera coreCamera(int w, int h) const
+    {
+        const Box3 box = domain();
+        const double az = qDegreesToRadians(camera->azimuth()), el = qDegreesToRadians(camera->elevation());
+        const double dist = camera->distance() * box.diagonal();
+        Camera c;
+        c.target = toGlm(camera->target());
+        c.eye = c.target + dist * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+        c.up = glm::dvec3(0.0, 1.0, 0.0);
+        c.fovYDeg = camera->fieldOfView();
+        if (camera->projection() == PolyIsoCamera::Projection::Orthographic) {
+            c.projection = Camera::Projection::Orthographic;
+            c.orthoHalfHeight = dist * std::tan(qDegreesToRadians(camera->fieldOfView()) * 0.5);
+        }
+        (void)w, (void)h;
+        return c;
+    }
+
+    gl::FrameParams frameParams(int w, int h) const
+    {
+        gl::FrameParams p;
+        p.width = w;
+        p.height = h;
+        p.camera = coreCamera(w, h);
+        p.mode = renderMode == PolyIsoWidget::RenderMode::Exact ? gl::RenderMode::Exact : gl::RenderMode::PaperMarch;
+        p.maxSteps = maxSteps;
+        p.shading.surfaceColor = toGlm(surfaceColor);
+        p.shading.backgroundColor = toGlm(backgroundColor);
+        p.shading.lightDirView = toGlm(lightDirection);
+        if (surfaceOpacity >= 1.0) {
+            p.opaqueEnabled = true;
+            p.isovalue = isovalue;
+        } else {
+            p.opaqueEnabled = false;
+            p.isovalue = isovalue;
+            if (surfaceOpacity > 0.0)
+                p.transparent.push_back({isovalue, toGlm(surfaceColor), surfaceOpacity});
+        }
+        for (const PolyIsoSurface& s : surfaces) {
+            if (int(p.transparent.size()) >= gl::kMaxTransparentSurfaces)
+                break;
+            p.transparent.push_back({s.value, toGlm(s.color), std::clamp(s.opacity, 0.0, 1.0)});
+        }
+        const Box3 box = domain();
+        if (sliceEnabled) {
+            const int axis = int(sliceAxis);
+            const double pos = box.lo[axis] + slicePosition * box.extent()[axis];
+            gl::Slice s = gl::Slice::axisAligned(axis, pos);
+            s.colorMap = colorMap == PolyIsoWidget::ColorMap::Grayscale ? gl::ColorMap::Grayscale
+                : colorMap == PolyIsoWidget::ColorMap::Viridis          ? gl::ColorMap::Viridis
+                                                                        : gl::ColorMap::CoolWarm;
+            s.window = glm::dvec2(valueWindow.x(), valueWindow.y());
+            s.opacity = sliceOpacity;
+            p.slices.push_back(s);
+        }
+        if (clipEnabled) {
+            p.clipEnabled = true;
+            p.clipBox.lo = box.lo + toGlm(clipMin) * box.extent();
+            p.clipBox.hi = box.lo + toGlm(clipMax) * box.extent();
+        }
+        const double diag = box.diagonal();
+        p.nearPlane = 1e-3 * diag;
+        p.farPlane = (camera->distance() + 2.0) * diag;
+        return p;
+    }
+
+    /// Uploads the CPU grid (context must be current). Reports failure through buildFailed.
+    bool upload()
+    {
+        if (!glReady || !grid)
+            return false;
+        uploadPending = false;
+        if (!renderer->setGrid(*grid, *pyramid)) {
+            const QString msg = PolyIsoWidget::tr("Cannot upload the grid to the GPU: %1").arg(QString::fromStdString(renderer->errorString()));
+            setError(msg);
+            emit q->buildFailed(msg);
+            return false;
+        }
+        updateGpuBytes();
+        return true;
+    }
+
+    void updateGpuBytes()
+    {
+        const qint64 b = renderer ? qint64(renderer->gpuMemory().total()) : 0;
+        if (b != gpuBytes) {
+            gpuBytes = b;
+            emit q->gpuBytesChanged(gpuBytes);
+        }
+    }
+
+    /// `newSource`: the build loads new data, so its default isovalue and value window are
+    /// adopted when it finishes (a new resolution of the same data keeps them).
+    void startBuild(widget::BuildJob::OpenFn open, bool newSource)
+    {
+        auto job = std::make_shared<widget::BuildJob>();
+        job->newSource = newSource;
+        job->generation = ++generation;
+        job->open = std::move(open);
+        job->cellsLongest = gridResolution;
+        buildProgress = 0;
+        emit q->buildProgressChanged(0);
+        setBuilding(true);
+        emit q->buildStarted();
+        builder->submit(job);
+    }
+
+    void onProgress(quint64 gen, int pct)
+    {
+        if (gen != generation || pct <= buildProgress)
+            return;
+        buildProgress = pct;
+        emit q->buildProgressChanged(pct);
+    }
+
+    void onDone(const std::shared_ptr<widget::BuildJob>& job)
+    {
+        if (job->generation != generation)
+            return; // stale: a newer request superseded it
+        setBuilding(false);
+        if (!job->ok) {
+            setError(job->error);
+            emit q->buildFailed(job->error);
+            return;
+        }
+        const bool domainChanged = !grid || grid->grid().box.lo != job->built.grid->grid().box.lo
+            || grid->grid().box.hi != job->built.grid->grid().box.hi;
+        grid = job->built.grid;
+        pyramid = job->built.pyramid;
+        input = job->input;
+        ++buildCount;
+        const QPointF range(job->built.sampleRange.x, job->built.sampleRange.y);
+        if (range != valueRange) {
+            valueRange = range;
+            emit q->valueRangeChanged(valueRange);
+        }
+        if (job->newSource) {
+            valueWindowSet = false;
+            q->setIsovalue(job->input.defaultIsovalue);
+        }
+        if (!valueWindowSet && valueWindow != valueRange) {
+            valueWindow = valueRange;
+            emit q->valueWindowChanged(valueWindow);
+        }
+        if (domainChanged) {
+            emit q->domainChanged();
+            q->resetView();
+        }
+        setError(QString());
+        uploadPending = true;
+        if (q->context() && glReady) {
+            q->makeCurrent();
+            const bool ok = upload();
+            q->doneCurrent();
+            if (!ok)
+                return;
+        }
+        buildProgress = 100;
+        emit q->buildProgressChanged(100);
+        emit q->buildFinished();
+        q->update();
+    }
+
+    void beginInteraction()
+    {
+        interacting = true;
+        refineTimer.stop();
+    }
+    void endInteraction()
+    {
+        if (appInteractive)
+            return;
+        refineTimer.start(refineDelayMs);
+    }
+
+    void cleanupGL()
+    {
+        q->makeCurrent();
+        if (renderer)
+            renderer->release();
+        presenter.release();
+        glReady = false;
+        uploadPending = grid != nullptr;
+        q->doneCurrent();
+    }
+};
+
+int PolyIsoWidget::maxSurfaces() { return gl::kMaxTransparentSurfaces - 1; }
+
+PolyIsoWidget::PolyIsoWidget(QWidget* parent) : QOpenGLWidget(parent), d(std::make_unique<PolyIsoWidgetPrivate>(this))
+{
+    QSurfaceFormat fmt = format();
+    fmt.setVersion(4, 5);
+    fmt.setProfile(QSurfaceFormat::CoreProfile);
+    fmt.setDepthBufferSize(24);
+    setFormat(fmt);
+    setFocusPolicy(Qt::StrongFocus);
+    setMinimumSize(64, 64);
+    d->refineTimer.setSingleShot(true);
+    connect(&d->refineTimer, &QTimer::timeout, this, [this] {
+        d->interacting = false;
+        update();
+    });
+    connect(d->camera, &PolyIsoCamera::changed, this, [this] { update(); });
+    connect(d->builder, &widget::GridBuilder::progress, this, [this](quint64 g, int p) { d->onProgress(g, p); });
+    connect(d->builder, &widget::GridBuilder::done, this, [this](std::shared_ptr<widget::BuildJob> j) { d->onDone(j); });
+}
+
+PolyIsoWidget::~PolyIsoWidget()
+{
+    // Cancel and join the worker first (the GridBuilder is a child; delete it explicitly so no
+    // result can arrive during destruction), then release GL with the context current.
+    delete d->builder;
+    d->builder = nullptr;
+    // ~QOpenGLWidget destroys the context and would call back into the (then destroyed)
+    // private part through aboutToBeDestroyed: release GL here and drop the connection.
+    QObject::disconnect(d->contextConnection);
+    if (d->glReady)
+        d->cleanupGL();
+}
+
+// ---- getters -------------------------------------------------------------------------------
+double PolyIsoWidget::isovalue() const { return d->isovalue; }
+QList<PolyIsoSurface> PolyIsoWidget::surfaces() const { return d->surfaces; }
+QColor PolyIsoWidget::surfaceColor() const { return d->surfaceColor; }
+double PolyIsoWidget::surfaceOpacity() const { return d->surfaceOpacity; }
+bool PolyIsoWidget::sliceEnabled() const { return d->sliceEnabled; }
+PolyIsoWidget::Axis PolyIsoWidget::sliceAxis() const { return d->sliceAxis; }
+double PolyIsoWidget::slicePosition() const { return d->slicePosition; }
+double PolyIsoWidget::sliceOpacity() const { return d->sliceOpacity; }
+PolyIsoWidget::ColorMap PolyIsoWidget::colorMap() const { return d->colorMap; }
+QPointF PolyIsoWidget::valueWindow() const { return d->valueWindow; }
+bool PolyIsoWidget::clipEnabled() const { return d->clipEnabled; }
+QVector3D PolyIsoWidget::clipMin() const { return d->clipMin; }
+QVector3D PolyIsoWidget::clipMax() const { return d->clipMax; }
+PolyIsoWidget::RenderMode PolyIsoWidget::renderMode() const { return d->renderMode; }
+int PolyIsoWidget::maxSteps() const { return d->maxSteps; }
+int PolyIsoWidget::gridResolution() const { return d->gridResolution; }
+QColor PolyIsoWidget::backgroundColor() const { return d->backgroundColor; }
+QVector3D PolyIsoWidget::lightDirection() const { return d->lightDirection; }
+bool PolyIsoWidget::progressive() const { return d->progressive; }
+double PolyIsoWidget::interactiveScale() const { return d->interactiveScale; }
+int PolyIsoWidget::refineDelayMs() const { return d->refineDelayMs; }
+PolyIsoCamera* PolyIsoWidget::camera() const { return d->camera; }
+QString PolyIsoWidget::source() const { return d->source; }
+bool PolyIsoWidget::isBuilding() const { return d->building; }
+int PolyIsoWidget::buildProgress() const { return d->buildProgress; }
+QString PolyIsoWidget::errorString() const { return d->error; }
+double PolyIsoWidget::frameTimeMs() const { return d->frameTimeMs; }
+QPointF PolyIsoWidget::valueRange() const { return d->valueRange; }
+qint64 PolyIsoWidget::gpuBytes() const { return d->gpuBytes; }
+QVector3D PolyIsoWidget::domainMin() const { return toQt(d->domain().lo); }
+QVector3D PolyIsoWidget::domainMax() const { return toQt(d->domain().hi); }
+QVector3D PolyIsoWidget::gridDimensions() const
+{
+    return d->grid ? QVector3D(float(d->grid->dims().x), float(d->grid->dims().y), float(d->grid->dims().z)) : QVector3D();
+}
+int PolyIsoWidget::buildCount() const { return d->buildCount; }
+
+// ---- setters: clamp, return early when unchanged, update, emit once, repaint ----------------
+void PolyIsoWidget::setIsovalue(double v)
+{
+    if (!std::isfinite(v) || fuzzyEqual(v, d->isovalue))
+        return;
+    d->isovalue = v;
+    update();
+    emit isovalueChanged(v);
+}
+
+void PolyIsoWidget::setSurfaces(const QList<PolyIsoSurface>& list)
+{
+    QList<PolyIsoSurface> clamped;
+    for (PolyIsoSurface s : list) {
+        if (!std::isfinite(s.value))
+            continue;
+        s.opacity = std::isfinite(s.opacity) ? std::clamp(s.opacity, 0.0, 1.0) : 1.0;
+        clamped.append(s);
+    }
+    if (clamped.size() > maxSurfaces())
+        clamped = clamped.mid(0, maxSurfaces());
+    if (clamped == d->surfaces)
+        return;
+    d->surfaces = clamped;
+    update();
+    emit surfacesChanged();
+}
+
+void PolyIsoWidget::setSurfaceColor(const QColor& c)
+{
+    if (!c.isValid() || c == d->surfaceColor)
+        return;
+    d->surfaceColor = c;
+    update();
+    emit surfaceColorChanged(c);
+}
+
+void PolyIsoWidget::setSurfaceOpacity(double o)
+{
+    if (!std::isfinite(o))
+        return;
+    o = std::clamp(o, 0.0, 1.0);
+    if (fuzzyEqual(o, d->surfaceOpacity))
+        return;
+    d->surfaceOpacity = o;
+    update();
+    emit surfaceOpacityChanged(o);
+}
+
+void PolyIsoWidget::setSliceEnabled(bool e)
+{
+    if (e == d->sliceEnabled)
+        return;
+    d->sliceEnabled = e;
+    update();
+    emit sliceEnabledChanged(e);
+}
+
+void PolyIsoWidget::setSliceAxis(Axis a)
+{
+    if (a == d->sliceAxis)
+        return;
+    d->sliceAxis = a;
+    update();
+    emit sliceAxisChanged(a);
+}
+
+void PolyIsoWidget::setSlicePosition(double f)
+{
+    if (!std::isfinite(f))
+        return;
+    f = std::clamp(f, 0.0, 1.0);
+    if (fuzzyEqual(f, d->slicePosition))
+        return;
+    d->slicePosition = f;
+    update();
+    emit slicePositionChanged(f);
+}
+
+void PolyIsoWidget::setSliceOpacity(double o)
+{
+    if (!std::isfinite(o))
+        return;
+    o = std::clamp(o, 0.0, 1.0);
+    if (fuzzyEqual(o, d->sliceOpacity))
+        return;
+    d->sliceOpacity = o;
+    update();
+    emit sliceOpacityChanged(o);
+}
+
+void PolyIsoWidget::setColorMap(ColorMap m)
+{
+    if (m == d->colorMap)
+        return;
+    d->colorMap = m;
+    update();
+    emit colorMapChanged(m);
+}
+
+void PolyIsoWidget::setValueWindow(const QPointF& w)
+{
+    if (!std::isfinite(w.x()) || !std::isfinite(w.y()))
+        return;
+    const QPointF o(std::min(w.x(), w.y()), std::max(w.x(), w.y()));
+    d->valueWindowSet = true;
+    if (o == d->valueWindow)
+        return;
+    d->valueWindow = o;
+    update();
+    emit valueWindowChanged(o);
+}
+
+void PolyIsoWidget::setClipEnabled(bool e)
+{
+    if (e == d->clipEnabled)
+        return;
+    d->clipEnabled = e;
+    update();
+    emit clipEnabledChanged(e);
+}
+
+void PolyIsoWidget::setClipMin(const QVector3D& f)
+{
+    const QVector3D v = clamp01(f);
+    if (v == d->clipMin)
+        return;
+    d->clipMin = v;
+    update();
+    emit clipBoxChanged();
+}
+
+void PolyIsoWidget::setClipMax(const QVector3D& f)
+{
+    const QVector3D v = clamp01(f);
+    if (v == d->clipMax)
+        return;
+    d->clipMax = v;
+    update();
+    emit clipBoxChanged();
+}
+
+void PolyIsoWidget::setRenderMode(RenderMode m)
+{
+    if (m == d->renderMode)
+        return;
+    d->renderMode = m;
+    update();
+    emit renderModeChanged(m);
+}
+
+void PolyIsoWidget::setMaxSteps(int s)
+{
+    s = std::clamp(s, 1, 10000);
+    if (s == d->maxSteps)
+        return;
+    d->maxSteps = s;
+    update();
+    emit maxStepsChanged(s);
+}
+
+void PolyIsoWidget::setGridResolution(int n)
+{
+    n = std::clamp(n, 0, 1024);
+    if (n == d->gridResolution)
+        return;
+    d->gridResolution = n;
+    emit gridResolutionChanged(n);
+    if (d->input.source || d->input.volume) {
+        const FieldInput in = d->input;
+        d->startBuild([in](Interrupter*) { return in; }, false);
+    }
+}
+
+void PolyIsoWidget::setBackgroundColor(const QColor& c)
+{
+    if (!c.isValid() || c == d->backgroundColor)
+        return;
+    d->backgroundColor = c;
+    update();
+    emit backgroundColorChanged(c);
+}
+
+void PolyIsoWidget::setLightDirection(const QVector3D& dir)
+{
+    if (!(dir.lengthSquared() > 0.0f) || !std::isfinite(dir.x()) || !std::isfinite(dir.y()) || !std::isfinite(dir.z()))
+        return;
+    const QVector3D n = dir.normalized();
+    if (qFuzzyCompare(n, d->lightDirection))
+        return;
+    d->lightDirection = n;
+    update();
+    emit lightDirectionChanged(n);
+}
+
+void PolyIsoWidget::setProgressive(bool e)
+{
+    if (e == d->progressive)
+        return;
+    d->progressive = e;
+    update();
+    emit progressiveChanged(e);
+}
+
+void PolyIsoWidget::setInteractiveScale(double s)
+{
+    if (!std::isfinite(s))
+        return;
+    s = std::clamp(s, 0.1, 1.0);
+    if (fuzzyEqual(s, d->interactiveScale))
+        return;
+    d->interactiveScale = s;
+    update();
+    emit interactiveScaleChanged(s);
+}
+
+void PolyIsoWidget::setRefineDelayMs(int ms)
+{
+    ms = std::clamp(ms, 0, 5000);
+    if (ms == d->refineDelayMs)
+        return;
+    d->refineDelayMs = ms;
+    emit refineDelayMsChanged(ms);
+}
+
+void PolyIsoWidget::setInteractive(bool interactive)
+{
+    d->appInteractive = interactive;
+    if (interactive) {
+        d->beginInteraction();
+    } else {
+        d->endInteraction();
+    }
+    update();
+}
+
+// ---- sources -------------------------------------------------------------------------------
+void PolyIsoWidget::setSource(const QString& spec)
+{
+    if (spec != d->source) {
+        d->source = spec;
+        emit sourceChanged(spec);
+    }
+    const std::string s = spec.toStdString();
+    d->startBuild([s](Interrupter* intr) { return openSource(s, {}, intr); }, true);
+}
+
+void PolyIsoWidget::setFunction(std::function<double(double, double, double)> f, const QVector3D& boxMin,
+                                const QVector3D& boxMax, const QString& name)
+{
+    const QString label = name.isEmpty() ? tr("function") : name;
+    if (label != d->source) {
+        d->source = label;
+        emit sourceChanged(label);
+    }
+    const Box3 box{toGlm(boxMin), toGlm(boxMax)};
+    const std::string n = label.toStdString();
+    d->startBuild([f = std::move(f), box, n](Interrupter*) {
+        if (!f)
+            throw InputError("no function given");
+        if (!box.valid())
+            throw InputError(n + ": the box is empty or not finite");
+        FieldInput in;
+        in.source = std::make_shared<CallableSource>(f, box, n);
+        in.description = n;
+        return in;
+    }, true);
+}
+
+void PolyIsoWidget::setVolume(const QList<float>& values, int nx, int ny, int nz, const QVector3D& spacing,
+                              const QVector3D& origin)
+{
+    const QString label = tr("volume %1x%2x%3").arg(nx).arg(ny).arg(nz);
+    if (label != d->source) {
+        d->source = label;
+        emit sourceChanged(label);
+    }
+    auto copy = std::make_shared<QList<float>>(values);
+    const glm::dvec3 sp = toGlm(spacing), org = toGlm(origin);
+    d->startBuild([copy, nx, ny, nz, sp, org](Interrupter*) {
+        auto vol = std::make_shared<SampledField>();
+        vol->grid.dims = glm::ivec3(nx, ny, nz);
+        vol->grid.box = Box3{org - 0.5 * sp, org + (glm::dvec3(nx, ny, nz) - 0.5) * sp};
+        vol->grid.validate();
+        if (std::int64_t(copy->size()) != vol->grid.cellCount())
+            throw InputError("the volume has " + std::to_string(copy->size()) + " values but " + std::to_string(nx) + "x" +
+                             std::to_string(ny) + "x" + std::to_string(nz) + " needs " + std::to_string(vol->grid.cellCount()));
+        vol->values.assign(copy->begin(), copy->end());
+        replaceNonFinite(*vol);
+        vol->description = "volume";
+        FieldInput in;
+        in.volume = vol;
+        in.description = "volume";
+        const glm::dvec2 r = vol->valueRange();
+        in.defaultIsovalue = 0.5 * (r.x + r.y);
+        return in;
+    }, true);
+}
+
+void PolyIsoWidget::cancelBuild() { d->builder->cancel(); }
+
+// ---- camera --------------------------------------------------------------------------------
+void PolyIsoWidget::resetView()
+{
+    d->camera->setView(30.0, 20.0, 1.6, toQt(d->domain().center()));
+}
+
+void PolyIsoWidget::viewAlongAxis(Axis axis, bool fromPositive)
+{
+    double az = 0.0, el = 0.0;
+    switch (axis) {
+    case Axis::X: az = fromPositive ? 90.0 : -90.0; break;
+    case Axis::Y: el = fromPositive ? 89.9 : -89.9; break;
+    case Axis::Z: az = fromPositive ? 0.0 : 180.0; break;
+    }
+    d->camera->setView(az, el, d->camera->distance(), d->camera->target());
+}
+
+PolyIsoPick PolyIsoWidget::pickAt(const QPoint& pos) const
+{
+    PolyIsoPick pick;
+    if (!d->grid)
+        return pick;
+    const qreal dpr = devicePixelRatioF();
+    const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
+    const Camera cam = d->coreCamera(w, h);
+    const Ray ray = cam.rayForPixel(pos.x() * dpr, pos.y() * dpr, w, h);
+    const auto hit = traceFirstHit(*d->grid, d->pyramid.get(), ray, d->isovalue);
+    if (!hit)
+        return pick;
+    pick.hit = true;
+    pick.position = toQt(hit->positionWS);
+    pick.normal = toQt(hit->normalWS);
+    pick.gradient = toQt(hit->gradientWS);
+    pick.value = hit->value;
+    return pick;
+}
+
+QImage PolyIsoWidget::renderToImage(const QSize& size)
+{
+    if (size.width() < 1 || size.height() < 1 || size.width() > 16384 || size.height() > 16384) {
+        d->setError(tr("Invalid image size %1x%2").arg(size.width()).arg(size.height()));
+        return {};
+    }
+    if (!context() || !d->glReady) {
+        d->setError(tr("Cannot render an image: the OpenGL context is not available (show the widget first)"));
+        return {};
+    }
+    if (!d->grid) {
+        d->setError(tr("Cannot render an image: no field is loaded"));
+        return {};
+    }
+    makeCurrent();
+    if (d->uploadPending)
+        d->upload();
+    gl::FrameParams p = d->frameParams(size.width(), size.height());
+    p.outputHitDepth = true;
+    RenderImage img;
+    const bool ok = d->renderer->draw(p) && d->renderer->readback(img);
+    const QString err = ok ? QString() : QString::fromStdString(d->renderer->errorString());
+    doneCurrent();
+    if (!ok) {
+        d->setError(tr("Rendering failed: %1").arg(err));
+        return {};
+    }
+    QImage out(img.width, img.height, QImage::Format_RGBA8888);
+    for (int y = 0; y < img.height; ++y)
+        std::memcpy(out.scanLine(y), img.rgba.data() + std::size_t(y) * std::size_t(img.width) * 4, std::size_t(img.width) * 4);
+    return out;
+}
+
+// ---- GL ------------------------------------------------------------------------------------
+void PolyIsoWidget::initializeGL()
+{
+    QOpenGLContext* ctx = context();
+    QObject::disconnect(d->contextConnection);
+    d->contextConnection = connect(ctx, &QOpenGLContext::aboutToBeDestroyed, this, [this] { d->cleanupGL(); });
+    auto resolve = [ctx](const char* name) -> void* { return reinterpret_cast<void*>(ctx->getProcAddress(name)); };
+    if (!d->renderer)
+        d->renderer = std::make_unique<gl::Renderer>();
+    d->glReady = false;
+    if (!d->renderer->initialize(resolve) || !d->presenter.initialize(resolve)) {
+        const std::string why = d->renderer->isInitialized() ? d->presenter.errorString() : d->renderer->errorString();
+        d->glError = tr("OpenGL 4.5 core is not available: %1").arg(QString::fromStdString(why));
+        d->setError(d->glError);
+        return;
+    }
+    d->glError.clear();
+    d->glReady = true;
+    if (d->grid)
+        d->upload();
+}
+
+void PolyIsoWidget::resizeGL(int, int) {}
+
+void PolyIsoWidget::paintGL()
+{
+    if (!d->glReady) {
+        QPainter painter(this);
+        painter.fillRect(rect(), d->backgroundColor);
+        painter.setPen(Qt::white);
+        painter.drawText(rect().adjusted(8, 8, -8, -8), Qt::AlignCenter | Qt::TextWordWrap, d->glError);
+        return;
+    }
+    if (d->uploadPending)
+        d->upload();
+    const qreal dpr = devicePixelRatioF();
+    const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
+    const GLuint target = defaultFramebufferObject();
+    if (!d->grid || !d->renderer->hasGrid()) {
+        d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
+        return;
+    }
+    QElapsedTimer timer;
+    timer.start();
+    const bool lowRes = d->progressive && d->interacting && d->interactiveScale < 1.0;
+    bool ok;
+    if (lowRes) {
+        const int lw = std::max(1, int(std::lround(w * d->interactiveScale)));
+        const int lh = std::max(1, int(std::lround(h * d->interactiveScale)));
+        ok = d->presenter.bindLowRes(lw, lh) && d->renderer->draw(d->frameParams(lw, lh));
+        if (ok)
+            d->presenter.present(target, w, h);
+    } else {
+        d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
+        ok = d->renderer->draw(d->frameParams(w, h));
+    }
+    d->presenter.finish();
+    if (!ok) {
+        d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
+        d->setError(tr("Rendering failed: %1").arg(QString::fromStdString(d->renderer->errorString())));
+        return;
+    }
+    d->frameTimeMs = double(timer.nsecsElapsed()) * 1e-6;
+    emit frameTimeMsChanged(d->frameTimeMs);
+}
+
+// ---- input ---------------------------------------------------------------------------------
+void PolyIsoWidget::mousePressEvent(QMouseEvent* e)
+{
+    d->pressPos = d->lastPos = e->position().toPoint();
+    d->pressButton = e->button();
+    d->dragged = false;
+    d->beginInteraction();
+    e->accept();
+}
+
+void PolyIsoWidget::mouseMoveEvent(QMouseEvent* e)
+{
+    if (d->pressButton == Qt::NoButton)
+        return;
+    const QPoint p = e->position().toPoint();
+    const QPoint delta = p - d->lastPos;
+    d->lastPos = p;
+    if ((p - d->pressPos).manhattanLength() > 3)
+        d->dragged = true;
+    const bool pan = d->pressButton == Qt::RightButton || d->pressButton == Qt::MiddleButton
+        || (e->modifiers() & Qt::ShiftModifier);
+    if (pan) {
+        // Move the target in the view plane: one pixel = the view height at the target / height.
+        const Box3 box = d->domain();
+        const double dist = d->camera->distance() * box.diagonal();
+        const double perPixel = 2.0 * dist * std::tan(qDegreesToRadians(d->camera->fieldOfView()) * 0.5) / std::max(1, height());
+        const Camera cam = d->coreCamera(width(), height());
+        const glm::dvec3 f = glm::normalize(cam.target - cam.eye);
+        const glm::dvec3 r = glm::normalize(glm::cross(f, cam.up));
+        const glm::dvec3 u = glm::cross(r, f);
+        const glm::dvec3 t = cam.target + perPixel * (-double(delta.x()) * r + double(delta.y()) * u);
+        d->camera->setTarget(toQt(t));
+    } else {
+        d->camera->setView(d->camera->azimuth() - 0.4 * delta.x(), d->camera->elevation() + 0.4 * delta.y(),
+                           d->camera->distance(), d->camera->target());
+    }
+    e->accept();
+}
+
+void PolyIsoWidget::mouseReleaseEvent(QMouseEvent* e)
+{
+    const bool click = !d->dragged && d->pressButton == Qt::LeftButton;
+    d->pressButton = Qt::NoButton;
+    d->endInteraction();
+    if (click) {
+        const PolyIsoPick pick = pickAt(e->position().toPoint());
+        if (pick.hit)
+            emit surfacePicked(pick);
+    }
+    e->accept();
+}
+
+void PolyIsoWidget::wheelEvent(QWheelEvent* e)
+{
+    const double steps = e->angleDelta().y() / 120.0;
+    if (steps != 0.0) {
+        d->beginInteraction();
+        d->camera->setDistance(d->camera->distance() * std::pow(0.9, steps));
+        d->endInteraction();
+    }
+    e->accept();
+}
+
+void PolyIsoWidget::keyPressEvent(QKeyEvent* e)
+{
+    const bool shift = e->modifiers() & Qt::ShiftModifier;
+    switch (e->key()) {
+    case Qt::Key_R: resetView(); break;
+    case Qt::Key_O:
+        d->camera->setProjection(d->camera->projection() == PolyIsoCamera::Projection::Perspective
+                                     ? PolyIsoCamera::Projection::Orthographic
+                                     : PolyIsoCamera::Projection::Perspective);
+        break;
+    case Qt::Key_X: viewAlongAxis(Axis::X, !shift); break;
+    case Qt::Key_Y: viewAlongAxis(Axis::Y, !shift); break;
+    case Qt::Key_Z: viewAlongAxis(Axis::Z, !shift); break;
+    case Qt::Key_Plus:
+    case Qt::Key_Equal: d->camera->setDistance(d->camera->distance() * 0.9); break;
+    case Qt::Key_Minus: d->camera->setDistance(d->camera->distance() / 0.9); break;
+    case Qt::Key_Left: d->camera->setAzimuth(d->camera->azimuth() - 5.0); break;
+    case Qt::Key_Right: d->camera->setAzimuth(d->camera->azimuth() + 5.0); break;
+    case Qt::Key_Up: d->camera->setElevation(d->camera->elevation() + 5.0); break;
+    case Qt::Key_Down: d->camera->setElevation(d->camera->elevation() - 5.0); break;
+    case Qt::Key_Escape: cancelBuild(); break;
+    default: QOpenGLWidget::keyPressEvent(e); return;
+    }
+    e->accept();
+}

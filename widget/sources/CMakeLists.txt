@@ -1,0 +1,4 @@
+# polyiso_sources: input string -> FieldInput (readers + scattered data).
+add_library(polyiso_sources STATIC sources.cpp sources.h)
+target_link_libraries(polyiso_sources PUBLIC polyiso_io polyiso_scattered)
+polyiso_warnings(polyiso_sources)

@@ -1,0 +1,23 @@
+// One entry point from an input string to a FieldInput, shared by polyiso-render, the widget
+// and the demo: point files go to the scattered-data interpolants, everything else (volume
+// files, "analytic:NAME", "expr:...") to the readers.
+#pragma once
+
+#include "core/field.h"
+#include "core/types.h"
+#include "io/open.h"
+#include "scattered/scattered.h"
+
+#include <string>
+
+namespace polyiso {
+
+struct SourceOptions {
+    OpenOptions open;          ///< volume readers, expressions
+    ScatteredOptions scattered; ///< point files
+};
+
+/// Opens `spec`. Throws InputError (message names the file and the problem) or BuildCancelled.
+FieldInput openSource(const std::string& spec, const SourceOptions& opt = {}, Interrupter* intr = nullptr);
+
+} // namespace polyiso
