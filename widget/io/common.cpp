@@ -214,20 +214,20 @@ void fail(const std::string& path, const std::string& problem)
 }
 
 std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
-                             const OpenOptions& opt)
+                             const OpenOptions& opt, const char* claimant)
 {
     std::ostringstream claim;
     claim << dims[0] << "x" << dims[1] << "x" << dims[2];
     for (int a = 0; a < 3; ++a) {
         if (dims[a] < 1)
-            fail(path, "the header claims " + claim.str() + " voxels; every dimension must be at least 1");
+            fail(path, std::string(claimant) + " claims " + claim.str() + " voxels; every dimension must be at least 1");
         if (dims[a] > kMaxCellsPerAxis)
-            fail(path, "the header claims " + claim.str() + " voxels; PolyIso accepts at most " +
+            fail(path, std::string(claimant) + " claims " + claim.str() + " voxels; PolyIso accepts at most " +
                            std::to_string(kMaxCellsPerAxis) + " voxels per axis");
     }
     const std::int64_t count = dims[0] * dims[1] * dims[2]; // <= 4096^3: no overflow
     if (count > kMaxTotalCells)
-        fail(path, "the header claims " + claim.str() + " = " + std::to_string(count) +
+        fail(path, std::string(claimant) + " claims " + claim.str() + " = " + std::to_string(count) +
                        " voxels, more than PolyIso's limit of " + std::to_string(kMaxTotalCells));
     const std::int64_t bytes = count * (4 + std::int64_t(std::max(bytesPerVoxel, 0)));
     if (bytes > opt.memoryLimitBytes) {

@@ -39,7 +39,7 @@ struct FileVolume {
 /// `bytesPerVoxel` bytes per voxel of file data within opt.memoryLimitBytes. Works on 64-bit
 /// claims without overflow. Returns the voxel count.
 std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
-                             const OpenOptions& opt);
+                             const OpenOptions& opt, const char* claimant = "the header");
 
 /// Size of a regular file in bytes; fails clearly for missing files and directories.
 std::int64_t fileSize(const std::string& path);

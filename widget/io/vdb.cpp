@@ -101,9 +101,13 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
         const auto bmax = chosen->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
         if (bmin && bmax) {
             std::int64_t dims[3];
-            for (int a = 0; a < 3; ++a)
+            bool empty = false;
+            for (int a = 0; a < 3; ++a) {
                 dims[a] = std::int64_t(bmax->value()[a]) - std::int64_t(bmin->value()[a]) + 1;
-            checkVolumeSize(path, dims, 0, opt);
+                empty = empty || dims[a] < 1; // an empty grid stores an inverted box
+            }
+            if (!empty)
+                checkVolumeSize(path, dims, 0, opt, ("the metadata of grid \"" + v.vdbGrid + "\"").c_str());
         }
         if (const auto mem = chosen->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_MEM_BYTES))
             if (mem->value() > opt.memoryLimitBytes)
@@ -117,7 +121,7 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
             fail(path, "grid \"" + v.vdbGrid + "\" has no active voxels");
         const openvdb::Coord dim = bbox.dim();
         const std::int64_t dims[3] = {dim.x(), dim.y(), dim.z()};
-        const std::int64_t count = checkVolumeSize(path, dims, 0, opt);
+        const std::int64_t count = checkVolumeSize(path, dims, 0, opt, ("the active box of grid \"" + v.vdbGrid + "\"").c_str());
         v.dims = glm::ivec3(dim.x(), dim.y(), dim.z());
         v.values.resize(std::size_t(count));
         if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(base))
