@@ -1,0 +1,28 @@
+// The smallest PolyIso app: a window with the widget, an isovalue slider, and a file from the
+// command line (or the built-in hydrogen orbital).
+#include <polyiso/polyisowidget.h>
+
+#include <QApplication>
+#include <QSlider>
+#include <QVBoxLayout>
+
+int main(int argc, char** argv)
+{
+    QApplication app(argc, argv);
+    QWidget window;
+    auto* view = new PolyIsoWidget;
+    auto* slider = new QSlider(Qt::Horizontal);
+    slider->setRange(1, 100);
+    QObject::connect(slider, &QSlider::valueChanged, view, [view](int v) {
+        const QPointF r = view->valueRange();
+        view->setIsovalue(r.x() + (r.y() - r.x()) * v / 100.0);
+    });
+    QObject::connect(view, &PolyIsoWidget::buildFailed, view, [](const QString& why) { qWarning("%s", qPrintable(why)); });
+    auto* layout = new QVBoxLayout(&window);
+    layout->addWidget(view, 1);
+    layout->addWidget(slider);
+    view->setSource(argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("analytic:hydrogen"));
+    window.resize(640, 600);
+    window.show();
+    return app.exec();
+}
