@@ -7,6 +7,8 @@
 #include "core/build.h"
 #include "core/parallel.h"
 #include "core/tracer.h"
+#include "gl/offscreencontext.h"
+#include "gl/renderer.h"
 
 #include <QCommandLineParser>
 #include <QCoreApplication>
@@ -19,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 #include <optional>
 #include <random>
 
@@ -31,9 +34,23 @@ struct UsageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// One --iso V[:#rrggbb[:opacity]]: opacity 1 (or none) = the opaque surface.
+struct IsoSpec {
+    double value = 0.0;
+    std::optional<glm::dvec3> color;
+    double opacity = 1.0;
+};
+
 struct Options {
     QString input;
-    std::optional<double> iso;
+    std::optional<double> iso;       // the opaque isovalue, if given
+    std::vector<IsoSpec> transparent; // --iso entries with opacity < 1
+    std::optional<glm::dvec3> opaqueColor;
+    gl::RenderMode mode = gl::RenderMode::Exact;
+    int maxSteps = 100;
+    std::vector<gl::Slice> slices;
+    std::optional<Box3> clip;
+    int frames = 1;
     int grid = 0; // 0 = default (64 for analytic sources, native for volumes)
     int width = 512, height = 512;
     bool ortho = false;
@@ -74,7 +91,13 @@ Options parseOptions(const QCoreApplication& app)
         "INPUT: analytic:sphere|torus|tangle|marschner-lobb|hydrogen|thin-shell, expr:..., or a volume file."));
     p.addHelpOption();
     p.addPositionalArgument(QStringLiteral("INPUT"), QStringLiteral("field to render"));
-    const QCommandLineOption iso(QStringLiteral("iso"), QStringLiteral("isovalue (default: the field's)"), QStringLiteral("V"));
+    const QCommandLineOption iso(QStringLiteral("iso"), QStringLiteral("isovalue, repeatable: V[:#rrggbb[:opacity]]; opacity < 1 adds a transparent isosurface, otherwise V is the opaque one (default: the field's)"), QStringLiteral("V"));
+    const QCommandLineOption mode(QStringLiteral("mode"), QStringLiteral("GL ray casting mode: exact (default) or paper"), QStringLiteral("exact|paper"));
+    const QCommandLineOption maxSteps(QStringLiteral("max-steps"), QStringLiteral("PaperMarch: at most M equal steps per ray (default 100)"), QStringLiteral("M"));
+    const QCommandLineOption slice(QStringLiteral("slice"), QStringLiteral("axis-aligned slice at world position POS, repeatable (viridis over the sample range)"), QStringLiteral("x|y|z:POS"));
+    const QCommandLineOption slicePlane(QStringLiteral("slice-plane"), QStringLiteral("slice on the plane nx*x+ny*y+nz*z = d, repeatable"), QStringLiteral("nx,ny,nz,d"));
+    const QCommandLineOption clip(QStringLiteral("clip"), QStringLiteral("clip box in world coordinates"), QStringLiteral("xmin,ymin,zmin,xmax,ymax,zmax"));
+    const QCommandLineOption frames(QStringLiteral("frames"), QStringLiteral("GL: render K frames and report the median frame time (default 1)"), QStringLiteral("K"));
     const QCommandLineOption grid(QStringLiteral("grid"), QStringLiteral("cells along the longest axis (default 64; volumes: native)"), QStringLiteral("N"));
     const QCommandLineOption size(QStringLiteral("size"), QStringLiteral("image size (default 512x512)"), QStringLiteral("WxH"));
     const QCommandLineOption ortho(QStringLiteral("ortho"), QStringLiteral("orthographic view along -z covering the domain's x-y extent"));
@@ -87,7 +110,8 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption samples(QStringLiteral("samples"), QStringLiteral("random points for --field-error (default 1000000)"), QStringLiteral("M"));
     const QCommandLineOption seed(QStringLiteral("seed"), QStringLiteral("random seed for --field-error (default 1)"), QStringLiteral("S"));
     const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("refuse builds needing more host memory (default 8 GiB)"), QStringLiteral("BYTES"));
-    p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit});
+    p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
+                  slice, slicePlane, clip, frames});
     if (!p.parse(app.arguments()))
         throw UsageError(p.errorText().toStdString());
     if (p.isSet(QStringLiteral("help"))) {
@@ -99,8 +123,83 @@ Options parseOptions(const QCoreApplication& app)
         throw UsageError(pos.isEmpty() ? "missing INPUT (try --help)" : "exactly one INPUT expected");
     Options o;
     o.input = pos.front();
-    if (p.isSet(iso))
-        o.iso = parseNumber(p.value(iso), "--iso");
+    for (const QString& v : p.values(iso)) {
+        const QStringList parts = v.split(QLatin1Char(':'));
+        if (parts.size() > 3)
+            throw UsageError("bad --iso '" + v.toStdString() + "' (expected V[:#rrggbb[:opacity]])");
+        IsoSpec spec;
+        spec.value = parseNumber(parts[0], "--iso");
+        if (parts.size() >= 2 && !parts[1].isEmpty()) {
+            const QString c = parts[1];
+            bool ok = c.size() == 7 && c.startsWith(QLatin1Char('#'));
+            const uint rgb = ok ? c.mid(1).toUInt(&ok, 16) : 0;
+            if (!ok)
+                throw UsageError("bad --iso colour '" + c.toStdString() + "' (expected #rrggbb)");
+            spec.color = glm::dvec3((rgb >> 16) & 0xff, (rgb >> 8) & 0xff, rgb & 0xff) / 255.0;
+        }
+        if (parts.size() == 3) {
+            spec.opacity = parseNumber(parts[2], "--iso opacity");
+            if (spec.opacity <= 0.0 || spec.opacity > 1.0)
+                throw UsageError("bad --iso opacity '" + parts[2].toStdString() + "' (expected (0, 1])");
+        }
+        if (spec.opacity < 1.0) {
+            o.transparent.push_back(spec);
+        } else {
+            if (o.iso)
+                throw UsageError("only one opaque --iso (opacity 1) is allowed; give the others an opacity < 1");
+            o.iso = spec.value;
+            o.opaqueColor = spec.color;
+        }
+    }
+    if (int(o.transparent.size()) > gl::kMaxTransparentSurfaces)
+        throw UsageError("at most " + std::to_string(gl::kMaxTransparentSurfaces) + " transparent --iso surfaces are supported");
+    if (p.isSet(mode)) {
+        const QString m = p.value(mode);
+        if (m == QLatin1String("exact"))
+            o.mode = gl::RenderMode::Exact;
+        else if (m == QLatin1String("paper"))
+            o.mode = gl::RenderMode::PaperMarch;
+        else
+            throw UsageError("bad --mode '" + m.toStdString() + "' (expected exact or paper)");
+    }
+    if (p.isSet(maxSteps))
+        o.maxSteps = int(parseInteger(p.value(maxSteps), "--max-steps", 1, 100000));
+    for (const QString& v : p.values(slice)) {
+        const QStringList parts = v.split(QLatin1Char(':'));
+        const int axis = parts.size() == 2 ? QStringLiteral("xyz").indexOf(parts[0].toLower()) : -1;
+        if (axis < 0 || parts[0].size() != 1)
+            throw UsageError("bad --slice '" + v.toStdString() + "' (expected x|y|z:POS)");
+        o.slices.push_back(gl::Slice::axisAligned(axis, parseNumber(parts[1], "--slice position")));
+    }
+    for (const QString& v : p.values(slicePlane)) {
+        const QStringList parts = v.split(QLatin1Char(','));
+        if (parts.size() != 4)
+            throw UsageError("bad --slice-plane '" + v.toStdString() + "' (expected nx,ny,nz,d)");
+        gl::Slice s;
+        s.normalWS = glm::dvec3(parseNumber(parts[0], "--slice-plane nx"), parseNumber(parts[1], "--slice-plane ny"),
+                                parseNumber(parts[2], "--slice-plane nz"));
+        s.offset = parseNumber(parts[3], "--slice-plane d");
+        if (glm::length(s.normalWS) == 0.0)
+            throw UsageError("bad --slice-plane '" + v.toStdString() + "': the normal is zero");
+        o.slices.push_back(s);
+    }
+    if (int(o.slices.size()) > gl::kMaxSlices)
+        throw UsageError("at most " + std::to_string(gl::kMaxSlices) + " slices are supported");
+    if (p.isSet(clip)) {
+        const QStringList v = p.value(clip).split(QLatin1Char(','));
+        if (v.size() != 6)
+            throw UsageError("bad --clip '" + p.value(clip).toStdString() + "' (expected xmin,ymin,zmin,xmax,ymax,zmax)");
+        Box3 b;
+        for (int i = 0; i < 3; ++i) {
+            b.lo[i] = parseNumber(v[i], "--clip");
+            b.hi[i] = parseNumber(v[i + 3], "--clip");
+        }
+        if (!b.valid())
+            throw UsageError("bad --clip: each min must be below its max");
+        o.clip = b;
+    }
+    if (p.isSet(frames))
+        o.frames = int(parseInteger(p.value(frames), "--frames", 1, 10000));
     if (p.isSet(grid))
         o.grid = int(parseInteger(p.value(grid), "--grid", 1, kMaxCellsPerAxis));
     if (p.isSet(size)) {
@@ -127,6 +226,9 @@ Options parseOptions(const QCoreApplication& app)
     o.depth = p.value(depth);
     o.json = p.isSet(json);
     o.reference = p.isSet(reference);
+    if (o.reference && (!o.transparent.empty() || !o.slices.empty() || o.clip || p.isSet(mode) || p.isSet(maxSteps)))
+        throw UsageError("--reference renders one opaque isosurface; transparent --iso, --slice, --slice-plane, --clip, "
+                         "--mode and --max-steps need the GL renderer");
     o.fieldError = p.isSet(fieldError);
     if (p.isSet(samples))
         o.samples = parseInteger(p.value(samples), "--samples", 1, 100000000);
@@ -230,15 +332,85 @@ int run(const Options& o)
         return 0;
     }
 
+    const bool anyIso = o.iso || !o.transparent.empty();
+    const bool opaque = o.iso || !anyIso; // no --iso at all: the field's default, opaque
     const double iso = o.iso ? *o.iso : input.defaultIsovalue;
     const Camera cam = o.ortho ? Camera::orthoFront(spec.box) : Camera::orbit(spec.box, o.azimuth, o.elevation, o.distance, o.fov);
-    j[QStringLiteral("isovalues")] = QJsonArray{iso};
+    QJsonArray isoList;
+    if (opaque)
+        isoList.append(iso);
+    for (const IsoSpec& t : o.transparent)
+        isoList.append(t.value);
+    j[QStringLiteral("isovalues")] = isoList;
     j[QStringLiteral("size")] = QJsonArray{o.width, o.height};
 
-    const auto tRender = std::chrono::steady_clock::now();
-    const RenderImage img = renderReference(*built.grid, built.pyramid.get(), cam, o.width, o.height, iso);
-    j[QStringLiteral("render_ms")] = msSince(tRender);
-    j[QStringLiteral("renderer")] = QStringLiteral("reference");
+    RenderImage img;
+    if (o.reference) {
+        const auto tRender = std::chrono::steady_clock::now();
+        img = renderReference(*built.grid, built.pyramid.get(), cam, o.width, o.height, iso);
+        j[QStringLiteral("render_ms")] = msSince(tRender);
+        j[QStringLiteral("renderer")] = QStringLiteral("reference");
+    } else {
+        gl::FrameParams fp;
+        fp.width = o.width;
+        fp.height = o.height;
+        fp.camera = cam;
+        fp.mode = o.mode;
+        fp.maxSteps = o.maxSteps;
+        fp.opaqueEnabled = opaque;
+        fp.isovalue = iso;
+        if (o.opaqueColor)
+            fp.shading.surfaceColor = *o.opaqueColor;
+        const glm::dvec3 palette[] = {{0.25, 0.55, 0.95}, {0.95, 0.35, 0.3}, {0.3, 0.85, 0.4}, {0.9, 0.8, 0.25}, {0.7, 0.4, 0.9}, {0.3, 0.85, 0.85}};
+        for (std::size_t i = 0; i < o.transparent.size(); ++i)
+            fp.transparent.push_back({o.transparent[i].value, o.transparent[i].color.value_or(palette[i % 6]), o.transparent[i].opacity});
+        for (gl::Slice s : o.slices) {
+            s.window = glm::dvec2(built.sampleRange);
+            fp.slices.push_back(s);
+        }
+        if (o.clip) {
+            fp.clipEnabled = true;
+            fp.clipBox = *o.clip;
+        }
+        fp.outputHitDepth = true;
+        gl::OffscreenContext ctx;
+        if (!ctx.create(16, 16))
+            throw std::runtime_error("no offscreen GL 4.5 context: " + ctx.errorString() + " (use --reference for the CPU tracer)");
+        gl::Renderer renderer;
+        if (!renderer.initialize(ctx.resolver()))
+            throw std::runtime_error("GL renderer: " + renderer.errorString());
+        if (!renderer.setGrid(*built.grid, *built.pyramid))
+            throw InputError(renderer.errorString());
+        std::vector<double> frameMs;
+        for (int f = 0; f < o.frames; ++f) {
+            const auto t0 = std::chrono::steady_clock::now();
+            if (!renderer.draw(fp))
+                throw InputError(renderer.errorString());
+            renderer.finish();
+            frameMs.push_back(msSince(t0));
+        }
+        if (!renderer.readback(img))
+            throw std::runtime_error(renderer.errorString());
+        std::vector<double> sorted = frameMs;
+        std::sort(sorted.begin(), sorted.end());
+        const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
+                                                : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+        const gl::GpuMemory mem = renderer.gpuMemory();
+        j[QStringLiteral("renderer")] = QStringLiteral("gl");
+        j[QStringLiteral("gl_renderer")] = QString::fromStdString(renderer.rendererString());
+        j[QStringLiteral("mode")] = o.mode == gl::RenderMode::Exact ? QStringLiteral("exact") : QStringLiteral("paper");
+        if (o.mode == gl::RenderMode::PaperMarch)
+            j[QStringLiteral("max_steps")] = o.maxSteps;
+        j[QStringLiteral("gpu_bytes")] = double(mem.total());
+        j[QStringLiteral("gpu_bytes_coefficients")] = double(mem.coefficients);
+        j[QStringLiteral("gpu_bytes_pyramid")] = double(mem.pyramid);
+        j[QStringLiteral("gpu_bytes_paper_monomials")] = double(mem.paperMonomials);
+        j[QStringLiteral("frames")] = o.frames;
+        j[QStringLiteral("frame_ms_median")] = median;
+        j[QStringLiteral("render_ms")] = std::accumulate(frameMs.begin(), frameMs.end(), 0.0);
+        ctx.makeCurrent();
+        renderer.release();
+    }
     j[QStringLiteral("hit_pixels")] = double(img.hitCount());
 
     QString err;

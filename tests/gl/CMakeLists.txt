@@ -10,3 +10,8 @@ polyiso_add_test(tst_gl_frames SOURCES tst_gl_frames.cpp LIBS polyiso_gl_testhel
 polyiso_add_test(tst_gl_errors SOURCES tst_gl_errors.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 polyiso_add_test(tst_gl_shaders SOURCES tst_gl_shaders.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 target_compile_definitions(tst_gl_shaders PRIVATE POLYISO_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shaders")
+if(TARGET polyiso-render)
+  polyiso_add_test(tst_gl_render_cli SOURCES tst_gl_render_cli.cpp LIBS Qt6::Gui TIMEOUT 300)
+  target_compile_definitions(tst_gl_render_cli PRIVATE POLYISO_RENDER_EXE="$<TARGET_FILE:polyiso-render>")
+  add_dependencies(tst_gl_render_cli polyiso-render)
+endif()

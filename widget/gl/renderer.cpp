@@ -600,6 +600,12 @@ bool Renderer::draw(const FrameParams& p)
     return true;
 }
 
+void Renderer::finish()
+{
+    if (d->initialized)
+        d->f.Finish();
+}
+
 bool Renderer::readback(RenderImage& out)
 {
     Impl& m = *d;

@@ -124,6 +124,8 @@ public:
 
     /// Renders one frame. False + errorString() on invalid parameters or GL failure.
     bool draw(const FrameParams& params);
+    /// Waits until every GL command issued so far has completed (glFinish), for frame timing.
+    void finish();
     /// After a draw with outputHitDepth: colour (RGBA8) and hit depth, row 0 = top.
     bool readback(RenderImage& out);
     /// Window depth ([0,1], gl_FragDepth) of the last offscreen frame, row 0 = top.

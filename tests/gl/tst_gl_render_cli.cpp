@@ -1,0 +1,151 @@
+// polyiso-render's GL path (the default) and its options: --mode, --max-steps, repeated --iso
+// with colour and opacity, --slice, --slice-plane, --clip, --frames and the --json additions.
+#include <QtTest>
+
+#include <QDir>
+#include <QImage>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace {
+struct Result {
+    int code = -1;
+    QByteArray out, err;
+};
+Result runTool(const QStringList& args)
+{
+    QProcess p;
+    p.start(QStringLiteral(POLYISO_RENDER_EXE), args);
+    Result r;
+    if (!p.waitForFinished(120000)) {
+        p.kill();
+        p.waitForFinished();
+        r.err = "timeout";
+        return r;
+    }
+    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
+    r.out = p.readAllStandardOutput();
+    r.err = p.readAllStandardError();
+    return r;
+}
+// 1-channel PFM as written by polyiso-render (little endian, bottom row first).
+std::vector<float> readPfm(const QString& path, int w, int h)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly) || f.readLine() != "Pf\n" || f.readLine() != QByteArray::number(w) + ' ' + QByteArray::number(h) + '\n')
+        return {};
+    f.readLine();
+    const QByteArray data = f.readAll();
+    if (data.size() != w * h * 4)
+        return {};
+    std::vector<float> v(std::size_t(w) * h);
+    std::memcpy(v.data(), data.constData(), data.size());
+    return v;
+}
+QString out(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
+} // namespace
+
+class TstGlRenderCli : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() { QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT)); }
+
+    void glIsTheDefaultAndMatchesReference()
+    {
+        const QStringList common{"analytic:torus", "--grid", "24", "--size", "64x48", "--json"};
+        const Result g = runTool(common + QStringList{"--out", out("cli-gl.png"), "--depth", out("cli-gl.pfm"), "--frames", "3"});
+        QVERIFY2(g.code == 0, g.err.constData());
+        const Result r = runTool(common + QStringList{"--reference", "--depth", out("cli-ref.pfm")});
+        QVERIFY2(r.code == 0, r.err.constData());
+        const QJsonObject j = QJsonDocument::fromJson(g.out).object();
+        QCOMPARE(j.value("renderer").toString(), QStringLiteral("gl"));
+        QVERIFY2(j.value("gl_renderer").toString().contains("4.5"), qPrintable(j.value("gl_renderer").toString()));
+        QCOMPARE(j.value("mode").toString(), QStringLiteral("exact"));
+        QCOMPARE(j.value("frames").toInt(), 3);
+        QVERIFY(j.value("frame_ms_median").toDouble() > 0.0);
+        QCOMPARE(j.value("gpu_bytes_coefficients").toDouble(), 26.0 * 26 * 26 * 4);
+        QCOMPARE(j.value("gpu_bytes_paper_monomials").toDouble(), 24.0 * 24 * 24 * 27 * 4);
+        QVERIFY(j.value("gpu_bytes").toDouble() >= j.value("gpu_bytes_coefficients").toDouble() + j.value("gpu_bytes_paper_monomials").toDouble());
+        QCOMPARE(QImage(out("cli-gl.png")).size(), QSize(64, 48));
+        const std::vector<float> dg = readPfm(out("cli-gl.pfm"), 64, 48), dr = readPfm(out("cli-ref.pfm"), 64, 48);
+        QVERIFY(!dg.empty() && !dr.empty());
+        int hits = 0, mismatch = 0;
+        for (std::size_t i = 0; i < dg.size(); ++i) {
+            if (std::isfinite(dg[i]) != std::isfinite(dr[i])) {
+                ++mismatch;
+                continue;
+            }
+            if (std::isfinite(dr[i])) {
+                ++hits;
+                QVERIFY(std::abs(dg[i] - dr[i]) < 1e-3f);
+            }
+        }
+        QVERIFY(hits > 200);
+        QVERIFY(mismatch <= 3); // silhouette pixels
+        QCOMPARE(j.value("hit_pixels").toInt(), int(std::count_if(dg.begin(), dg.end(), [](float v) { return std::isfinite(v); })));
+    }
+
+    void newOptions()
+    {
+        const Result p = runTool({"analytic:sphere", "--grid", "16", "--size", "32x32", "--json", "--mode", "paper", "--max-steps", "50"});
+        QVERIFY2(p.code == 0, p.err.constData());
+        const QJsonObject jp = QJsonDocument::fromJson(p.out).object();
+        QCOMPARE(jp.value("mode").toString(), QStringLiteral("paper"));
+        QCOMPARE(jp.value("max_steps").toInt(), 50);
+        QVERIFY(jp.value("hit_pixels").toInt() > 50);
+
+        // Fig. 7 in one pass: opaque surface, two transparent ones, a slice, a plane, a clip box.
+        const Result f = runTool({"analytic:sphere", "--grid", "16", "--size", "48x48", "--json", "--out", out("cli-fig7.png"),
+                                  "--iso", "0.09:#ff8000", "--iso", "0.36:#2080ff:0.3", "--iso", "0.64::0.2", "--slice", "z:0",
+                                  "--slice-plane", "1,0,1,0.2", "--clip", "-1,-1,-1,1,1,0.5"});
+        QVERIFY2(f.code == 0, f.err.constData());
+        const QJsonObject jf = QJsonDocument::fromJson(f.out).object();
+        QCOMPARE(jf.value("isovalues").toArray().size(), 3);
+        QCOMPARE(jf.value("isovalues").toArray().at(0).toDouble(), 0.09);
+        const QImage img(out("cli-fig7.png"));
+        QCOMPARE(img.size(), QSize(48, 48));
+        // The opaque surface's colour (#ff8000, shaded) dominates the centre: red > green > blue.
+        const QColor c = img.pixelColor(24, 24);
+        QVERIFY2(c.red() > c.green() && c.green() >= c.blue(), qPrintable(c.name()));
+    }
+
+    void badOptions_data()
+    {
+        QTest::addColumn<QStringList>("args");
+        QTest::addColumn<QString>("needle");
+        const QStringList s{"analytic:sphere", "--grid", "8", "--size", "16x16"};
+        QTest::newRow("mode") << (s + QStringList{"--mode", "fast"}) << "--mode";
+        QTest::newRow("max-steps") << (s + QStringList{"--max-steps", "0"}) << "--max-steps";
+        QTest::newRow("iso colour") << (s + QStringList{"--iso", "0.3:#zzzzzz:0.5"}) << "colour";
+        QTest::newRow("iso opacity") << (s + QStringList{"--iso", "0.3:#ff0000:1.5"}) << "opacity";
+        QTest::newRow("iso parts") << (s + QStringList{"--iso", "0.3:#ff0000:0.5:1"}) << "--iso";
+        QTest::newRow("two opaque") << (s + QStringList{"--iso", "0.3", "--iso", "0.4"}) << "opaque";
+        QTest::newRow("slice axis") << (s + QStringList{"--slice", "w:0"}) << "--slice";
+        QTest::newRow("slice plane") << (s + QStringList{"--slice-plane", "0,0,0,1"}) << "zero";
+        QTest::newRow("clip") << (s + QStringList{"--clip", "1,1,1,0,0,0"}) << "--clip";
+        QTest::newRow("frames") << (s + QStringList{"--frames", "0"}) << "--frames";
+        QTest::newRow("reference slice") << (s + QStringList{"--reference", "--slice", "x:0"}) << "GL renderer";
+        QStringList many = s;
+        for (int i = 0; i < 8; ++i)
+            many << "--iso" << QStringLiteral("0.%1::0.3").arg(i + 1);
+        QTest::newRow("too many") << many << "at most";
+    }
+    void badOptions()
+    {
+        QFETCH(QStringList, args);
+        QFETCH(QString, needle);
+        const Result r = runTool(args);
+        QCOMPARE(r.code, 2);
+        QVERIFY2(QString::fromUtf8(r.err).contains(needle), r.err.constData());
+        QCOMPARE(r.err.count('\n'), 1);
+    }
+};
+
+QTEST_GUILESS_MAIN(TstGlRenderCli)
+#include "tst_gl_render_cli.moc"
