@@ -1,0 +1,228 @@
+#include "scattered/scattered.h"
+
+#include "scattered/ply.h"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace polyiso {
+
+namespace {
+
+std::string lower(std::string s)
+{
+    for (char& c : s)
+        c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+std::string baseName(const std::string& path)
+{
+    const auto slash = path.find_last_of("/\\");
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+const char* dimensionWords(int dim)
+{
+    switch (dim) {
+    case 0: return "coincide (a single point)";
+    case 1: return "lie on one line";
+    default: return "lie in one plane";
+    }
+}
+
+} // namespace
+
+bool isScatteredPath(const std::string& path)
+{
+    const auto slash = path.find_last_of("/\\");
+    const auto dot = path.find_last_of('.');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+        return false;
+    const std::string ext = lower(path.substr(dot + 1));
+    for (const char* e : {"xyz", "pwn", "ply", "csv", "txt", "pts", "asc", "xyzn"})
+        if (ext == e)
+            return true;
+    return false;
+}
+
+const char* methodName(ScatteredMethod m)
+{
+    switch (m) {
+    case ScatteredMethod::Auto: return "auto";
+    case ScatteredMethod::RbfWendland: return "wendland";
+    case ScatteredMethod::RbfThinPlate: return "thin-plate";
+    case ScatteredMethod::Mls: return "mls";
+    case ScatteredMethod::PartitionOfUnity: return "pu";
+    }
+    return "auto";
+}
+
+ScatteredMethod parseScatteredMethod(const std::string& name)
+{
+    const std::string n = lower(name);
+    if (n == "auto")
+        return ScatteredMethod::Auto;
+    if (n == "wendland" || n == "rbf-wendland" || n == "rbfwendland" || n == "csrbf")
+        return ScatteredMethod::RbfWendland;
+    if (n == "thin-plate" || n == "thinplate" || n == "rbf-thin-plate" || n == "rbfthinplate" || n == "polyharmonic")
+        return ScatteredMethod::RbfThinPlate;
+    if (n == "mls")
+        return ScatteredMethod::Mls;
+    if (n == "pu" || n == "mpu" || n == "partition-of-unity" || n == "partitionofunity")
+        return ScatteredMethod::PartitionOfUnity;
+    throw InputError("unknown scattered-data method '" + name + "' (known: auto, wendland, thin-plate, mls, pu)");
+}
+
+std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOptions& opt, Interrupter* intr)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string& src = set.source;
+    set.validate();
+    const bool oriented = set.kind == PointSet::Kind::Oriented;
+    if (set.size() < kMinScatteredPoints)
+        throw InputError(src + ": " + std::to_string(set.size()) + " point" + (set.size() == 1 ? "" : "s")
+                         + " cannot define a 3D field (at least " + std::to_string(kMinScatteredPoints) + " are needed)");
+    const Box3 tight = set.bounds();
+    const double diag0 = tight.diagonal();
+    std::ostringstream notes;
+    const std::size_t merged = mergeDuplicates(set, opt.mergeDistance * diag0);
+    if (merged > 0)
+        notes << ", merged " << merged << " duplicate point" << (merged == 1 ? "" : "s");
+    if (set.size() < kMinScatteredPoints)
+        throw InputError(src + ": only " + std::to_string(set.size()) + " distinct point" + (set.size() == 1 ? "" : "s")
+                         + " after merging duplicates; at least " + std::to_string(kMinScatteredPoints) + " are needed");
+    const ShapeInfo shape = analyseShape(set.positions);
+    if (!oriented && shape.dimension < 3)
+        throw InputError(src + ": all " + std::to_string(set.size()) + " points " + dimensionWords(shape.dimension)
+                         + ", so their values do not determine a 3D field");
+    if (oriented && shape.dimension < 2)
+        throw InputError(src + ": all " + std::to_string(set.size()) + " oriented points " + dimensionWords(shape.dimension)
+                         + ", which does not determine a surface");
+
+    // Domain: bounding box padded by the margin (of the largest extent, so flat sets get depth).
+    const Box3 box = set.bounds();
+    const glm::dvec3 ext = box.extent();
+    const double largest = std::max({ext.x, ext.y, ext.z});
+    const double margin = (opt.margin >= 0 ? opt.margin : (oriented ? 0.1 : 0.02)) * largest;
+    Box3 domain;
+    domain.lo = box.lo - glm::dvec3(margin);
+    domain.hi = box.hi + glm::dvec3(margin);
+    for (int a = 0; a < 3; ++a)
+        if (!(domain.hi[a] > domain.lo[a])) { // zero margin and a flat axis
+            domain.lo[a] -= 0.05 * largest;
+            domain.hi[a] += 0.05 * largest;
+        }
+    const double diag = domain.diagonal();
+
+    Constraints cons;
+    if (oriented) {
+        const OrientationCheck check = checkOrientation(set, 10);
+        const bool reorient = opt.orientation == NormalOrientation::Reorient
+            || (opt.orientation == NormalOrientation::Auto && check.opposedFraction() > 0.01);
+        if (reorient) {
+            const std::size_t flipped = orientNormals(set, 10, intr);
+            const OrientationCheck after = checkOrientation(set, 10);
+            notes << ", normals re-oriented (" << flipped << " flipped; opposed neighbour pairs "
+                  << 100.0 * check.opposedFraction() << "% -> " << 100.0 * after.opposedFraction() << "%)";
+        } else if (check.opposedFraction() > 0.01) {
+            notes << ", warning: " << 100.0 * check.opposedFraction() << "% of neighbouring normals are opposed";
+        }
+        cons = implicitConstraints(set, opt.offSurface * diag0, intr);
+    } else {
+        cons = valueConstraints(set);
+    }
+
+    ScatteredMethod method = opt.method;
+    if (method == ScatteredMethod::Auto) {
+        if (cons.positions.size() <= kAutoThinPlateMax)
+            method = ScatteredMethod::RbfThinPlate;
+        else
+            method = oriented ? ScatteredMethod::PartitionOfUnity : ScatteredMethod::RbfWendland;
+    }
+
+    std::shared_ptr<ScatteredSource> result;
+    try {
+        switch (method) {
+        case ScatteredMethod::RbfThinPlate:
+            result = std::make_shared<ThinPlateRbf>(cons.positions, cons.values, intr);
+            break;
+        case ScatteredMethod::RbfWendland: {
+            WendlandRbf::Options o;
+            o.supportRadius = opt.supportRadius;
+            if (opt.k > 0)
+                o.neighbours = opt.k;
+            o.tolerance = opt.tolerance > 0 ? opt.tolerance : 1e-12;
+            if (oriented) {
+                // A compactly supported correction needs a base that is signed correctly far
+                // from the surface: the MLS fit of the same constraints.
+                MlsSource::Options mo;
+                mo.basis = MlsSource::Basis::Linear;
+                o.base = std::make_shared<MlsSource>(cons.positions, cons.values, mo, nullptr);
+            }
+            result = std::make_shared<WendlandRbf>(cons.positions, cons.values, o, intr);
+            break;
+        }
+        case ScatteredMethod::Mls: {
+            MlsSource::Options o;
+            o.basis = opt.mlsBasis;
+            o.weight = opt.mlsWeight;
+            o.k = opt.k;
+            result = std::make_shared<MlsSource>(cons.positions, cons.values, o, intr);
+            break;
+        }
+        case ScatteredMethod::PartitionOfUnity:
+        case ScatteredMethod::Auto: {
+            PartitionOfUnity::Options o;
+            o.minPoints = opt.k;
+            double lo = cons.values[0], hi = cons.values[0];
+            for (double v : cons.values) {
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+            const double tol = opt.tolerance > 0 ? opt.tolerance : (oriented ? 2e-3 : 1e-3);
+            o.tolerance = tol * (oriented ? diag : std::max(hi - lo, 1e-300));
+            result = std::make_shared<PartitionOfUnity>(cons.positions, cons.values, domain, o, intr);
+            break;
+        }
+        }
+    } catch (const InputError& e) {
+        throw InputError(src + ": " + e.what());
+    }
+    result->setDomain(domain);
+    double iso = 0.0;
+    if (!oriented) {
+        const auto mm = std::minmax_element(set.values.begin(), set.values.end());
+        iso = 0.5 * (*mm.first + *mm.second);
+    }
+    result->setDefaultIsovalue(iso);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    std::ostringstream desc;
+    desc << "scattered:" << baseName(src) << " (" << set.size() << (oriented ? " oriented points" : " points with values")
+         << ", " << result->stats().detail << notes.str() << ", fit " << std::llround(ms) << " ms)";
+    result->setDescription(desc.str());
+    return result;
+}
+
+FieldInput openScattered(const std::string& path, const ScatteredOptions& opt, Interrupter* intr)
+{
+    if (intr)
+        intr->progress("reading points", 0.0);
+    PointSet set = readPointSet(path, opt.valueName);
+    if (intr) {
+        if (intr->cancelled())
+            throw BuildCancelled();
+        intr->progress("reading points", 1.0);
+    }
+    std::shared_ptr<ScatteredSource> src = fitScattered(set, opt, intr);
+    FieldInput in;
+    in.defaultIsovalue = src->defaultIsovalue();
+    in.description = src->description();
+    in.source = std::move(src);
+    return in;
+}
+
+} // namespace polyiso
