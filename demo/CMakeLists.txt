@@ -6,3 +6,37 @@ add_executable(polyiso-render
 target_include_directories(polyiso-render PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(polyiso-render PRIVATE polyiso_core polyiso_gl Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-render)
+
+# polyiso-demo: the Qt Widgets application.
+if(TARGET PolyIso::Widget)
+  add_executable(polyiso-demo
+    app/main.cpp
+    app/mainwindow.cpp app/mainwindow.h
+    app/histogramslider.cpp app/histogramslider.h
+    app/rawdialog.cpp app/rawdialog.h
+    app/scenejson.cpp app/scenejson.h)
+  set_target_properties(polyiso-demo PROPERTIES AUTOMOC ON)
+  target_compile_definitions(polyiso-demo PRIVATE POLYISO_VERSION="${PROJECT_VERSION}")
+  target_link_libraries(polyiso-demo PRIVATE PolyIso::Widget Qt6::Widgets)
+  polyiso_warnings(polyiso-demo)
+  qt_add_resources(polyiso-demo demo_resources
+    PREFIX "/polyiso"
+    BASE "${PROJECT_SOURCE_DIR}/resources"
+    FILES "${PROJECT_SOURCE_DIR}/resources/scenes/default.json" "${PROJECT_SOURCE_DIR}/resources/icons/polyiso.svg")
+  # Translations of the demo's and the widget's strings (lupdate scans both; `update_translations`
+  # refreshes the .ts files, the build compiles them into :/i18n).
+  find_package(Qt6 REQUIRED COMPONENTS LinguistTools)
+  get_target_property(_widget_sources PolyIsoWidget SOURCES)
+  list(TRANSFORM _widget_sources PREPEND "${PROJECT_SOURCE_DIR}/widget/")
+  get_target_property(_demo_sources polyiso-demo SOURCES)
+  list(FILTER _demo_sources INCLUDE REGEX "^app/")
+  list(TRANSFORM _demo_sources PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/")
+  set(POLYISO_TS_FILES "${PROJECT_SOURCE_DIR}/translations/polyiso_de.ts" "${PROJECT_SOURCE_DIR}/translations/polyiso_ja.ts")
+  set(POLYISO_TS_FILES ${POLYISO_TS_FILES} PARENT_SCOPE)
+  set(POLYISO_LUPDATE_SOURCES ${_demo_sources} ${_widget_sources} PARENT_SCOPE)
+  qt_add_translations(polyiso-demo
+    TS_FILES ${POLYISO_TS_FILES}
+    SOURCES ${_demo_sources} ${_widget_sources}
+    RESOURCE_PREFIX "/i18n"
+    LUPDATE_OPTIONS -no-obsolete -locations none)
+endif()

@@ -96,6 +96,7 @@ public:
     FieldInput input;          ///< what the grid was built from (rebuilt on a new resolution)
     bool uploadPending = false;
     QPointF valueRange{0.0, 0.0};
+    QList<qint64> histogram;
     int buildCount = 0;
 
     // Build state
@@ -272,7 +273,8 @@ public:
         input = job->input;
         ++buildCount;
         const QPointF range(job->built.sampleRange.x, job->built.sampleRange.y);
-        if (range != valueRange) {
+        histogram = QList<qint64>(job->built.histogram.begin(), job->built.histogram.end());
+        if (range != valueRange || job->newSource) {
             valueRange = range;
             emit q->valueRangeChanged(valueRange);
         }
@@ -398,6 +400,18 @@ QVector3D PolyIsoWidget::gridDimensions() const
     return d->grid ? QVector3D(float(d->grid->dims().x), float(d->grid->dims().y), float(d->grid->dims().z)) : QVector3D();
 }
 int PolyIsoWidget::buildCount() const { return d->buildCount; }
+QList<qint64> PolyIsoWidget::valueHistogram() const { return d->histogram; }
+
+qint64 PolyIsoWidget::estimatedGpuBytes(int cellsLongest, bool withPaperMarch) const
+{
+    if (!d->grid || cellsLongest < 1)
+        return 0;
+    const glm::ivec3 dims = GridSpec::fromLongestAxis(d->grid->grid().box, std::min(cellsLongest, kMaxCellsPerAxis)).dims;
+    const qint64 coeffs = qint64(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4;
+    const glm::ivec3 bricks = (dims + 3) / 4;
+    const qint64 bounds = qint64(bricks.x) * bricks.y * bricks.z * 8 * 8 / 7; // pyramid levels
+    return coeffs + bounds + (withPaperMarch ? qint64(gl::Renderer::paperMonomialBytes(dims)) : 0);
+}
 
 // ---- setters: clamp, return early when unchanged, update, emit once, repaint ----------------
 void PolyIsoWidget::setIsovalue(double v)

@@ -50,6 +50,7 @@ BuiltGrid buildGrid(const FieldInput& input, const BuildOptions& opt, Interrupte
     }
     out.sampleMs = msSince(t0);
     out.sampleRange = samples->valueRange();
+    out.histogram = histogram(samples->values, out.sampleRange, kHistogramBins);
     t0 = clock::now();
     auto grid = std::make_shared<CoefficientGrid>(CoefficientGrid::fromSamples(*samples, intr));
     out.prefilterMs = msSince(t0);

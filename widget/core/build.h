@@ -31,10 +31,14 @@ struct BuildOptions {
     int brickCells = 4; ///< base brick of the bounds pyramid
 };
 
+/// Bins of BuiltGrid::histogram.
+inline constexpr int kHistogramBins = 128;
+
 struct BuiltGrid {
     std::shared_ptr<const CoefficientGrid> grid;
     std::shared_ptr<const BoundsPyramid> pyramid;
     glm::dvec2 sampleRange{0.0}; ///< min/max of the samples the spline interpolates
+    std::vector<std::int64_t> histogram; ///< kHistogramBins equal bins of the samples over sampleRange
     double sampleMs = 0.0;
     double prefilterMs = 0.0;
     double boundsMs = 0.0;

@@ -140,12 +140,19 @@ public:
     double frameTimeMs() const;
     /// Minimum and maximum sample value of the loaded field (x = min, y = max).
     QPointF valueRange() const;
+    /// Histogram of the loaded field's samples: equal bins over valueRange() (empty before the
+    /// first build). Changes with valueRangeChanged.
+    QList<qint64> valueHistogram() const;
     /// GPU memory held by the renderer in bytes.
     qint64 gpuBytes() const;
     QVector3D domainMin() const;
     QVector3D domainMax() const;
     /// Grid cells per axis of the loaded grid (0,0,0 before the first build).
     QVector3D gridDimensions() const;
+    /// GPU bytes a dense grid of `cellsLongest` cells along the longest axis of the current
+    /// domain needs (coefficients + bounds; PaperMarch adds 27 floats per cell), for showing
+    /// the cost of a resolution before building it. 0 without a loaded field.
+    qint64 estimatedGpuBytes(int cellsLongest, bool withPaperMarch = false) const;
     /// Number of grid builds that completed since construction (tests, diagnostics).
     int buildCount() const;
 

@@ -17,7 +17,11 @@ struct SourceOptions {
     ScatteredOptions scattered; ///< point files
 };
 
-/// Opens `spec`. Throws InputError (message names the file and the problem) or BuildCancelled.
+/// Opens `spec`: a file path, "analytic:NAME", "expr:EXPRESSION[@box]", or, to give the
+/// reader options inside one string (the widget and the demo pass plain strings):
+///   "raw:LAYOUT|PATH"  a headerless volume, LAYOUT as parseRawLayout (io/open.h) takes it,
+///                      e.g. "raw:256x256x128:uint16:be:spacing=0.5,0.5,1|/data/head.raw";
+///   "vdb:GRID|PATH"    the named grid of an OpenVDB file. Throws InputError (message names the file and the problem) or BuildCancelled.
 FieldInput openSource(const std::string& spec, const SourceOptions& opt = {}, Interrupter* intr = nullptr);
 
 } // namespace polyiso

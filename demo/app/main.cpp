@@ -1,0 +1,87 @@
+// polyiso-demo: explore smooth fields and volumes with PolyIsoWidget.
+#include "mainwindow.h"
+
+#include <polyiso/polyisowidget.h>
+
+#include <QApplication>
+#include <QCommandLineParser>
+#include <QIcon>
+#include <QLibraryInfo>
+#include <QLocale>
+#include <QSettings>
+#include <QTimer>
+#include <QTranslator>
+
+#include <cstdio>
+
+int main(int argc, char** argv)
+{
+    QApplication app(argc, argv);
+    QApplication::setOrganizationName(QStringLiteral("PolyIso"));
+    QApplication::setApplicationName(QStringLiteral("polyiso-demo"));
+    QApplication::setApplicationVersion(QStringLiteral(POLYISO_VERSION));
+    QApplication::setWindowIcon(QIcon(QStringLiteral(":/polyiso/icons/polyiso.svg")));
+
+    // Language: the one chosen in Settings > Language, else the system's.
+    const QString chosen = QSettings().value(QStringLiteral("language")).toString();
+    const QLocale locale = chosen.isEmpty() ? QLocale::system() : QLocale(chosen);
+    QTranslator ours, qt;
+    if (ours.load(locale, QStringLiteral("polyiso"), QStringLiteral("_"), QStringLiteral(":/i18n")))
+        QApplication::installTranslator(&ours);
+    if (qt.load(locale, QStringLiteral("qtbase"), QStringLiteral("_"), QLibraryInfo::path(QLibraryInfo::TranslationsPath)))
+        QApplication::installTranslator(&qt);
+
+    QCommandLineParser p;
+    p.setApplicationDescription(QApplication::translate("main", "Explore isosurfaces of smooth fields and volumes."));
+    p.addHelpOption();
+    p.addVersionOption();
+    p.addPositionalArgument(QStringLiteral("SOURCE"), QApplication::translate("main", "file, analytic:NAME or expr:... (default: the built-in scene)"));
+    const QCommandLineOption scene(QStringLiteral("scene"), QApplication::translate("main", "open a scene file"), QStringLiteral("FILE.json"));
+    const QCommandLineOption grid(QStringLiteral("grid"), QApplication::translate("main", "cells along the longest axis"), QStringLiteral("N"));
+    const QCommandLineOption shot(QStringLiteral("screenshot"), QApplication::translate("main", "save a screenshot once the scene is built, then quit"), QStringLiteral("FILE.png"));
+    const QCommandLineOption size(QStringLiteral("size"), QApplication::translate("main", "screenshot size (default 1280x800)"), QStringLiteral("WxH"));
+    p.addOptions({scene, grid, shot, size});
+    p.process(app);
+
+    MainWindow window;
+    if (p.isSet(grid))
+        window.view()->setGridResolution(p.value(grid).toInt());
+    window.show();
+    if (p.isSet(scene)) {
+        QString err;
+        if (!window.loadScene(p.value(scene), &err)) {
+            std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(err));
+            return 2;
+        }
+    } else if (!p.positionalArguments().isEmpty()) {
+        window.openSource(p.positionalArguments().front());
+    } else {
+        window.loadDefaultScene();
+    }
+
+    if (p.isSet(shot)) {
+        // Scripted screenshot (docs, tests): wait for the build, render, save, quit.
+        QSize s(1280, 800);
+        if (p.isSet(size)) {
+            const QStringList wh = p.value(size).split(QLatin1Char('x'));
+            s = QSize(wh.value(0).toInt(), wh.value(1).toInt());
+        }
+        const QString file = p.value(shot);
+        int rc = 1;
+        auto save = [&] {
+            QString err;
+            rc = window.saveScreenshot(file, s, &err) ? 0 : 1;
+            if (rc)
+                std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(err));
+            app.quit();
+        };
+        QObject::connect(window.view(), &PolyIsoWidget::buildFinished, &app, [&] { QTimer::singleShot(0, &app, save); });
+        QObject::connect(window.view(), &PolyIsoWidget::buildFailed, &app, [&](const QString& why) {
+            std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(why));
+            app.exit(1);
+        });
+        app.exec();
+        return rc;
+    }
+    return app.exec();
+}
