@@ -1,4 +1,731 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!DOCTYPE TS>
 <TS version="2.1" language="de_DE">
+<context>
+    <name>HistogramSlider</name>
+    <message>
+        <source>Isovalue: drag to move the isosurface (re-renders live, no rebuild)</source>
+        <translation>Isowert: Ziehen verschiebt die Isofläche (sofortiges Neuzeichnen, ohne Neuaufbau des Rasters)</translation>
+    </message>
+    <message>
+        <source>Isovalue</source>
+        <translation>Isowert</translation>
+    </message>
+</context>
+<context>
+    <name>MainWindow</name>
+    <message>
+        <source>PolyIso</source>
+        <translation>PolyIso</translation>
+    </message>
+    <message>
+        <source>Controls</source>
+        <translation>Steuerung</translation>
+    </message>
+    <message>
+        <source>Cancel</source>
+        <translation>Abbrechen</translation>
+    </message>
+    <message>
+        <source>Cancel the grid build (Esc); the current scene stays</source>
+        <translation>Rastererstellung abbrechen (Esc); die aktuelle Szene bleibt erhalten</translation>
+    </message>
+    <message>
+        <source>Scene</source>
+        <translation>Szene</translation>
+    </message>
+    <message>
+        <source>Build cancelled; the previous scene stays.</source>
+        <translation>Erstellung abgebrochen; die vorherige Szene bleibt erhalten.</translation>
+    </message>
+    <message>
+        <source>Cannot open data</source>
+        <translation>Daten können nicht geöffnet werden</translation>
+    </message>
+    <message>
+        <source>Isosurface</source>
+        <translation>Isofläche</translation>
+    </message>
+    <message>
+        <source>Value:</source>
+        <translation>Wert:</translation>
+    </message>
+    <message>
+        <source>Colour of the main isosurface</source>
+        <translation>Farbe der Haupt-Isofläche</translation>
+    </message>
+    <message>
+        <source>Surface colour</source>
+        <translation>Flächenfarbe</translation>
+    </message>
+    <message>
+        <source>Colour:</source>
+        <translation>Farbe:</translation>
+    </message>
+    <message>
+        <source>Opacity of the main isosurface (1 = opaque)</source>
+        <translation>Deckkraft der Haupt-Isofläche (1 = undurchsichtig)</translation>
+    </message>
+    <message>
+        <source>Opacity:</source>
+        <translation>Deckkraft:</translation>
+    </message>
+    <message>
+        <source>More isosurfaces</source>
+        <translation>Weitere Isoflächen</translation>
+    </message>
+    <message>
+        <source>Value</source>
+        <translation>Wert</translation>
+    </message>
+    <message>
+        <source>Colour</source>
+        <translation>Farbe</translation>
+    </message>
+    <message>
+        <source>Opacity</source>
+        <translation>Deckkraft</translation>
+    </message>
+    <message>
+        <source>Transparent isosurfaces, composited front to back with the main one</source>
+        <translation>Transparente Isoflächen, die von vorne nach hinten mit der Haupt-Isofläche überlagert werden</translation>
+    </message>
+    <message>
+        <source>Add</source>
+        <translation>Hinzufügen</translation>
+    </message>
+    <message>
+        <source>Add a transparent isosurface at the current isovalue</source>
+        <translation>Transparente Isofläche beim aktuellen Isowert hinzufügen</translation>
+    </message>
+    <message>
+        <source>Remove</source>
+        <translation>Entfernen</translation>
+    </message>
+    <message>
+        <source>Remove the selected isosurface</source>
+        <translation>Ausgewählte Isofläche entfernen</translation>
+    </message>
+    <message>
+        <source>At most %1 extra isosurfaces.</source>
+        <translation>Höchstens %1 zusätzliche Isoflächen.</translation>
+    </message>
+    <message>
+        <source>Slice</source>
+        <translation>Schnitt</translation>
+    </message>
+    <message>
+        <source>Show slice</source>
+        <translation>Schnitt anzeigen</translation>
+    </message>
+    <message>
+        <source>An axis-aligned slice colour-mapped from the field (S)</source>
+        <translation>Achsenparalleler Schnitt, über die Farbtabelle aus dem Feld eingefärbt (S)</translation>
+    </message>
+    <message>
+        <source>X</source>
+        <translation>X</translation>
+    </message>
+    <message>
+        <source>Y</source>
+        <translation>Y</translation>
+    </message>
+    <message>
+        <source>Z</source>
+        <translation>Z</translation>
+    </message>
+    <message>
+        <source>Axis:</source>
+        <translation>Achse:</translation>
+    </message>
+    <message>
+        <source>Slice position across the domain</source>
+        <translation>Lage des Schnitts im Gebiet</translation>
+    </message>
+    <message>
+        <source>Position:</source>
+        <translation>Position:</translation>
+    </message>
+    <message>
+        <source>Slice opacity</source>
+        <translation>Deckkraft des Schnitts</translation>
+    </message>
+    <message>
+        <source>Grayscale</source>
+        <translation>Graustufen</translation>
+    </message>
+    <message>
+        <source>Viridis</source>
+        <translation>Viridis</translation>
+    </message>
+    <message>
+        <source>Cool to warm</source>
+        <translation>Kalt bis warm</translation>
+    </message>
+    <message>
+        <source>Colour map:</source>
+        <translation>Farbtabelle:</translation>
+    </message>
+    <message>
+        <source>Field value at the low end of the colour map</source>
+        <translation>Feldwert am unteren Ende der Farbtabelle</translation>
+    </message>
+    <message>
+        <source>Field value at the high end of the colour map</source>
+        <translation>Feldwert am oberen Ende der Farbtabelle</translation>
+    </message>
+    <message>
+        <source>Window:</source>
+        <translation>Fenster:</translation>
+    </message>
+    <message>
+        <source>Clip box</source>
+        <translation>Clipping-Box</translation>
+    </message>
+    <message>
+        <source>Clip to box</source>
+        <translation>Auf Box zuschneiden</translation>
+    </message>
+    <message>
+        <source>Clip box minimum along %1 (fraction of the domain)</source>
+        <translation>Minimum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
+    </message>
+    <message>
+        <source>Clip box maximum along %1 (fraction of the domain)</source>
+        <translation>Maximum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
+    </message>
+    <message>
+        <source>Min:</source>
+        <translation>Min:</translation>
+    </message>
+    <message>
+        <source>Max:</source>
+        <translation>Max:</translation>
+    </message>
+    <message>
+        <source>Rendering</source>
+        <translation>Darstellung</translation>
+    </message>
+    <message>
+        <source>Exact (cell roots)</source>
+        <translation>Exakt (Nullstellen je Zelle)</translation>
+    </message>
+    <message>
+        <source>Paper march (baseline)</source>
+        <translation>Paper-Marching (Referenz)</translation>
+    </message>
+    <message>
+        <source>Exact: every crossing of the spline. Paper march: the paper&apos;s fixed steps, for comparison</source>
+        <translation>Exakt: jeder Schnittpunkt mit dem Spline. Paper-Marching: die festen Schritte aus dem Paper, zum Vergleich</translation>
+    </message>
+    <message>
+        <source>Mode:</source>
+        <translation>Modus:</translation>
+    </message>
+    <message>
+        <source>Paper march: steps per ray (Mmax)</source>
+        <translation>Paper-Marching: Schritte pro Strahl (Mmax)</translation>
+    </message>
+    <message>
+        <source>Mmax:</source>
+        <translation>Mmax:</translation>
+    </message>
+    <message>
+        <source>native</source>
+        <translation>nativ</translation>
+    </message>
+    <message>
+        <source>Cells along the longest axis (0 = the volume&apos;s own resolution)</source>
+        <translation>Zellen entlang der längsten Achse (0 = Originalauflösung des Volumens)</translation>
+    </message>
+    <message>
+        <source>Build</source>
+        <translation>Erstellen</translation>
+    </message>
+    <message>
+        <source>Rebuild the grid at this resolution in the background</source>
+        <translation>Raster im Hintergrund mit dieser Auflösung neu erstellen</translation>
+    </message>
+    <message>
+        <source>Grid N:</source>
+        <translation>Raster N:</translation>
+    </message>
+    <message>
+        <source>GPU memory the grid will take (dense coefficients and bounds)</source>
+        <translation>GPU-Speicherbedarf des Rasters (dichte Koeffizienten und Schranken)</translation>
+    </message>
+    <message>
+        <source>Light direction: azimuth in view space (degrees)</source>
+        <translation>Lichtrichtung: Azimut im Sichtraum (Grad)</translation>
+    </message>
+    <message>
+        <source>Light direction: elevation in view space (degrees)</source>
+        <translation>Lichtrichtung: Höhenwinkel im Sichtraum (Grad)</translation>
+    </message>
+    <message>
+        <source>Light:</source>
+        <translation>Licht:</translation>
+    </message>
+    <message>
+        <source>Background colour</source>
+        <translation>Hintergrundfarbe</translation>
+    </message>
+    <message>
+        <source>Background:</source>
+        <translation>Hintergrund:</translation>
+    </message>
+    <message>
+        <source>&amp;File</source>
+        <translation>&amp;Datei</translation>
+    </message>
+    <message>
+        <source>&amp;Open...</source>
+        <translation>Ö&amp;ffnen...</translation>
+    </message>
+    <message>
+        <source>Open &amp;raw volume...</source>
+        <translation>&amp;Rohvolumen öffnen...</translation>
+    </message>
+    <message>
+        <source>Open &amp;recent</source>
+        <translation>&amp;Zuletzt geöffnet</translation>
+    </message>
+    <message>
+        <source>Open &amp;scene...</source>
+        <translation>&amp;Szene öffnen...</translation>
+    </message>
+    <message>
+        <source>Ctrl+Shift+O</source>
+        <translation>Ctrl+Shift+O</translation>
+    </message>
+    <message>
+        <source>Sa&amp;ve scene...</source>
+        <translation>Szene s&amp;peichern...</translation>
+    </message>
+    <message>
+        <source>Save screens&amp;hot...</source>
+        <translation>Bildschirmfoto speic&amp;hern...</translation>
+    </message>
+    <message>
+        <source>Ctrl+Shift+S</source>
+        <translation>Ctrl+Shift+S</translation>
+    </message>
+    <message>
+        <source>&amp;Quit</source>
+        <translation>&amp;Beenden</translation>
+    </message>
+    <message>
+        <source>F&amp;ield</source>
+        <translation>&amp;Feld</translation>
+    </message>
+    <message>
+        <source>Hydrogen 3d orbital</source>
+        <translation>Wasserstoff-3d-Orbital</translation>
+    </message>
+    <message>
+        <source>Marschner-Lobb</source>
+        <translation>Marschner-Lobb</translation>
+    </message>
+    <message>
+        <source>Tangle cube</source>
+        <translation>Tangle-Würfel</translation>
+    </message>
+    <message>
+        <source>Torus</source>
+        <translation>Torus</translation>
+    </message>
+    <message>
+        <source>Sphere</source>
+        <translation>Kugel</translation>
+    </message>
+    <message>
+        <source>Thin shell</source>
+        <translation>Dünne Kugelschale</translation>
+    </message>
+    <message>
+        <source>&amp;Expression...</source>
+        <translation>&amp;Ausdruck...</translation>
+    </message>
+    <message>
+        <source>Ctrl+E</source>
+        <translation>Ctrl+E</translation>
+    </message>
+    <message>
+        <source>&amp;Default scene</source>
+        <translation>&amp;Standardszene</translation>
+    </message>
+    <message>
+        <source>&amp;View</source>
+        <translation>&amp;Ansicht</translation>
+    </message>
+    <message>
+        <source>&amp;Reset view</source>
+        <translation>Ansicht zu&amp;rücksetzen</translation>
+    </message>
+    <message>
+        <source>R</source>
+        <translation>R</translation>
+    </message>
+    <message>
+        <source>View along &amp;X</source>
+        <translation>Blick entlang &amp;X</translation>
+    </message>
+    <message>
+        <source>View along &amp;Y</source>
+        <translation>Blick entlang &amp;Y</translation>
+    </message>
+    <message>
+        <source>View along &amp;Z</source>
+        <translation>Blick entlang &amp;Z</translation>
+    </message>
+    <message>
+        <source>&amp;Orthographic projection</source>
+        <translation>&amp;Orthografische Projektion</translation>
+    </message>
+    <message>
+        <source>O</source>
+        <translation>O</translation>
+    </message>
+    <message>
+        <source>Show &amp;slice</source>
+        <translation>&amp;Schnitt anzeigen</translation>
+    </message>
+    <message>
+        <source>S</source>
+        <translation>S</translation>
+    </message>
+    <message>
+        <source>&amp;Cancel build</source>
+        <translation>Erstellung a&amp;bbrechen</translation>
+    </message>
+    <message>
+        <source>&amp;Settings</source>
+        <translation>&amp;Einstellungen</translation>
+    </message>
+    <message>
+        <source>&amp;Language</source>
+        <translation>&amp;Sprache</translation>
+    </message>
+    <message>
+        <source>System default</source>
+        <translation>Systemstandard</translation>
+    </message>
+    <message>
+        <source>&amp;Help</source>
+        <translation>&amp;Hilfe</translation>
+    </message>
+    <message>
+        <source>&amp;Keyboard shortcuts</source>
+        <translation>&amp;Tastenkürzel</translation>
+    </message>
+    <message>
+        <source>Keyboard shortcuts</source>
+        <translation>Tastenkürzel</translation>
+    </message>
+    <message>
+        <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
+R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
+O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
+Esc: cancel the build    Ctrl+O: open    Ctrl+S: save scene</source>
+        <translation>Linke Maustaste ziehen: Drehen    Rechte/mittlere Maustaste oder Shift+Ziehen: Verschieben    Mausrad: Zoomen
+R: Ansicht zurücksetzen    X/Y/Z: Blick entlang einer Achse (Shift: von der Gegenseite)
+O: orthografisch/perspektivisch    S: Schnitt    +/-: Zoomen    Pfeiltasten: Drehen
+Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</translation>
+    </message>
+    <message>
+        <source>&amp;About PolyIso</source>
+        <translation>Ü&amp;ber PolyIso</translation>
+    </message>
+    <message>
+        <source>About PolyIso</source>
+        <translation>Über PolyIso</translation>
+    </message>
+    <message>
+        <source>&lt;b&gt;PolyIso&lt;/b&gt; renders isosurfaces of smooth fields by ray casting a quadratic B-spline coefficient grid on the GPU, without building a mesh.</source>
+        <translation>&lt;b&gt;PolyIso&lt;/b&gt; stellt Isoflächen glatter Felder dar, indem es ein Koeffizientenraster quadratischer B-Splines per Raycasting auf der GPU auswertet, ohne ein Netz zu erzeugen.</translation>
+    </message>
+    <message>
+        <source>PolyIso — %1</source>
+        <translation>PolyIso — %1</translation>
+    </message>
+    <message>
+        <source>Default scene</source>
+        <translation>Standardszene</translation>
+    </message>
+    <message>
+        <source>not a PolyIso scene (missing &quot;format&quot;: &quot;polyiso-scene&quot;)</source>
+        <translation>keine PolyIso-Szene (&quot;format&quot;: &quot;polyiso-scene&quot; fehlt)</translation>
+    </message>
+    <message>
+        <source>the scene names no data source</source>
+        <translation>die Szene gibt keine Datenquelle an</translation>
+    </message>
+    <message>
+        <source>Cannot read scene &apos;%1&apos;: %2</source>
+        <translation>Szene „%1“ kann nicht gelesen werden: %2</translation>
+    </message>
+    <message>
+        <source>Scene &apos;%1&apos; is not valid JSON: %2</source>
+        <translation>Szene „%1“ ist kein gültiges JSON: %2</translation>
+    </message>
+    <message>
+        <source>Scene &apos;%1&apos;: %2</source>
+        <translation>Szene „%1“: %2</translation>
+    </message>
+    <message>
+        <source>Cannot write scene &apos;%1&apos;: %2</source>
+        <translation>Szene „%1“ kann nicht geschrieben werden: %2</translation>
+    </message>
+    <message>
+        <source>Cannot write &apos;%1&apos;</source>
+        <translation>„%1“ kann nicht geschrieben werden</translation>
+    </message>
+    <message>
+        <source>Isovalue of this surface</source>
+        <translation>Isowert dieser Fläche</translation>
+    </message>
+    <message>
+        <source>Colour of this surface</source>
+        <translation>Farbe dieser Fläche</translation>
+    </message>
+    <message>
+        <source>Opacity of this surface</source>
+        <translation>Deckkraft dieser Fläche</translation>
+    </message>
+    <message>
+        <source>native resolution</source>
+        <translation>native Auflösung</translation>
+    </message>
+    <message>
+        <source>native: %1 on the GPU</source>
+        <translation>nativ: %1 auf der GPU</translation>
+    </message>
+    <message>
+        <source>%1 on the GPU (paper&apos;s layout: %2)</source>
+        <translation>%1 auf der GPU (Layout aus dem Paper: %2)</translation>
+    </message>
+    <message>
+        <source>grid %1x%2x%3</source>
+        <translation>Raster %1x%2x%3</translation>
+    </message>
+    <message>
+        <source>GPU %1</source>
+        <translation>GPU %1</translation>
+    </message>
+    <message>
+        <source>%1 ms</source>
+        <translation>%1 ms</translation>
+    </message>
+    <message>
+        <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
+        <translation>Alle unterstützten Dateien (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumen (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;Punktmengen (*.xyz *.pwn *.ply *.csv *.txt *.pts);;Alle Dateien (*)</translation>
+    </message>
+    <message>
+        <source>Open data</source>
+        <translation>Daten öffnen</translation>
+    </message>
+    <message>
+        <source>Open raw volume</source>
+        <translation>Rohvolumen öffnen</translation>
+    </message>
+    <message>
+        <source>Expression field</source>
+        <translation>Feld aus Ausdruck</translation>
+    </message>
+    <message>
+        <source>f(x, y, z) =   (optionally @xmin,ymin,zmin,xmax,ymax,zmax)</source>
+        <translation>f(x, y, z) =   (optional @xmin,ymin,zmin,xmax,ymax,zmax)</translation>
+    </message>
+    <message>
+        <source>Open scene</source>
+        <translation>Szene öffnen</translation>
+    </message>
+    <message>
+        <source>PolyIso scenes (*.json)</source>
+        <translation>PolyIso-Szenen (*.json)</translation>
+    </message>
+    <message>
+        <source>Save scene</source>
+        <translation>Szene speichern</translation>
+    </message>
+    <message>
+        <source>Screenshot</source>
+        <translation>Bildschirmfoto</translation>
+    </message>
+    <message>
+        <source>Image size (width x height):</source>
+        <translation>Bildgröße (Breite x Höhe):</translation>
+    </message>
+    <message>
+        <source>&apos;%1&apos; is not a size like 1920x1080</source>
+        <translation>„%1“ ist keine Größenangabe der Form 1920x1080</translation>
+    </message>
+    <message>
+        <source>Save screenshot</source>
+        <translation>Bildschirmfoto speichern</translation>
+    </message>
+    <message>
+        <source>PNG images (*.png)</source>
+        <translation>PNG-Bilder (*.png)</translation>
+    </message>
+    <message>
+        <source>The language changes when PolyIso starts next time.</source>
+        <translation>Die Sprache wird beim nächsten Start von PolyIso umgestellt.</translation>
+    </message>
+    <message>
+        <source>value %1 at (%2, %3, %4)</source>
+        <translation>Wert %1 bei (%2, %3, %4)</translation>
+    </message>
+</context>
+<context>
+    <name>PolyIsoWidget</name>
+    <message>
+        <source>Cannot upload the grid to the GPU: %1</source>
+        <translation>Das Raster kann nicht auf die GPU hochgeladen werden: %1</translation>
+    </message>
+    <message>
+        <source>function</source>
+        <translation>Funktion</translation>
+    </message>
+    <message>
+        <source>volume %1x%2x%3</source>
+        <translation>Volumen %1x%2x%3</translation>
+    </message>
+    <message>
+        <source>Invalid image size %1x%2</source>
+        <translation>Ungültige Bildgröße %1x%2</translation>
+    </message>
+    <message>
+        <source>Cannot render an image: the OpenGL context is not available (show the widget first)</source>
+        <translation>Bild kann nicht gerendert werden: Der OpenGL-Kontext ist nicht verfügbar (zeigen Sie das Widget zuerst an)</translation>
+    </message>
+    <message>
+        <source>Cannot render an image: no field is loaded</source>
+        <translation>Bild kann nicht gerendert werden: Es ist kein Feld geladen</translation>
+    </message>
+    <message>
+        <source>Rendering failed: %1</source>
+        <translation>Rendern fehlgeschlagen: %1</translation>
+    </message>
+    <message>
+        <source>OpenGL 4.5 core is not available: %1</source>
+        <translation>OpenGL 4.5 Core ist nicht verfügbar: %1</translation>
+    </message>
+</context>
+<context>
+    <name>QObject</name>
+    <message>
+        <source>%1 GiB</source>
+        <translation>%1 GiB</translation>
+    </message>
+    <message>
+        <source>%1 MiB</source>
+        <translation>%1 MiB</translation>
+    </message>
+    <message>
+        <source>%1 KiB</source>
+        <translation>%1 KiB</translation>
+    </message>
+    <message>
+        <source>Build cancelled</source>
+        <translation>Erstellung abgebrochen</translation>
+    </message>
+    <message>
+        <source>Not enough memory to build the grid</source>
+        <translation>Nicht genügend Speicher, um das Raster zu erstellen</translation>
+    </message>
+</context>
+<context>
+    <name>RawDialog</name>
+    <message>
+        <source>Open raw volume</source>
+        <translation>Rohvolumen öffnen</translation>
+    </message>
+    <message>
+        <source>File: %1 (%2 bytes)</source>
+        <translation>Datei: %1 (%2 Byte)</translation>
+    </message>
+    <message>
+        <source>Voxels along %1 (x fastest in the file)</source>
+        <translation>Voxel entlang %1 (x läuft in der Datei am schnellsten)</translation>
+    </message>
+    <message>
+        <source>Voxel spacing along %1 in world units</source>
+        <translation>Voxelabstand entlang %1 in Welteinheiten</translation>
+    </message>
+    <message>
+        <source>Dimensions:</source>
+        <translation>Abmessungen:</translation>
+    </message>
+    <message>
+        <source>Value type:</source>
+        <translation>Datentyp:</translation>
+    </message>
+    <message>
+        <source>Little endian</source>
+        <translation>Little Endian</translation>
+    </message>
+    <message>
+        <source>Big endian</source>
+        <translation>Big Endian</translation>
+    </message>
+    <message>
+        <source>Byte order:</source>
+        <translation>Byte-Reihenfolge:</translation>
+    </message>
+    <message>
+        <source>Spacing:</source>
+        <translation>Abstand:</translation>
+    </message>
+    <message>
+        <source>Bytes to skip before the voxel data (a header)</source>
+        <translation>Vor den Voxeldaten zu überspringende Bytes (Header)</translation>
+    </message>
+    <message>
+        <source>Header bytes:</source>
+        <translation>Header-Bytes:</translation>
+    </message>
+    <message>
+        <source>Layout needs %1 of the file&apos;s %2 bytes.</source>
+        <translation>Das Layout benötigt %1 der %2 Byte der Datei.</translation>
+    </message>
+    <message>
+        <source>Layout needs %1 bytes but the file has only %2.</source>
+        <translation>Das Layout benötigt %1 Byte, die Datei hat aber nur %2.</translation>
+    </message>
+</context>
+<context>
+    <name>Scene</name>
+    <message>
+        <source>bad value for property &apos;%1&apos;</source>
+        <translation>ungültiger Wert für die Eigenschaft „%1“</translation>
+    </message>
+</context>
+<context>
+    <name>main</name>
+    <message>
+        <source>Explore isosurfaces of smooth fields and volumes.</source>
+        <translation>Isoflächen glatter Felder und Volumen erkunden.</translation>
+    </message>
+    <message>
+        <source>file, analytic:NAME or expr:... (default: the built-in scene)</source>
+        <translation>Datei, analytic:NAME oder expr:... (Standard: die eingebaute Szene)</translation>
+    </message>
+    <message>
+        <source>open a scene file</source>
+        <translation>Szenendatei öffnen</translation>
+    </message>
+    <message>
+        <source>cells along the longest axis</source>
+        <translation>Zellen entlang der längsten Achse</translation>
+    </message>
+    <message>
+        <source>save a screenshot once the scene is built, then quit</source>
+        <translation>Bildschirmfoto speichern, sobald die Szene erstellt ist, dann beenden</translation>
+    </message>
+    <message>
+        <source>screenshot size (default 1280x800)</source>
+        <translation>Größe des Bildschirmfotos (Standard: 1280x800)</translation>
+    </message>
+</context>
 </TS>
