@@ -14,6 +14,9 @@
 //                      quadratic basis, Wendland or Gaussian weights, radius = distance to the
 //                      (k+1)-th neighbour (so the field stays continuous). Reproduces the
 //                      polynomials of its basis exactly; approximates, does not interpolate.
+//                      For oriented points it is the implicit MLS of the tangent planes
+//                      (Shen et al. 2004, Kolluri 2005): f = sum w_i n_i.(x - p_i) / sum w_i,
+//                      which reproduces a plane exactly and keeps its sign far from the data.
 //  PartitionOfUnity    multi-level partition of unity over an adaptive octree (Ohtake et al.,
 //                      MPU 2003): local quadratic least-squares fits, subdivided where the fit
 //                      error exceeds the tolerance, blended with Wendland weights.
@@ -157,14 +160,20 @@ public:
         Weight weight = Weight::Wendland;
         int k = 0; ///< neighbours with positive weight; 0 = auto (20 linear, 40 quadratic)
     };
-    /// Throws InputError if there are fewer points than the basis needs.
+    /// Values. Throws InputError if there are fewer points than the basis needs.
     MlsSource(std::vector<glm::dvec3> points, std::vector<double> values, const Options& opt, Interrupter* intr = nullptr);
+    /// Oriented points (unit normals): implicit MLS of the tangent planes; opt.basis is
+    /// ignored, k = 0 means 30.
+    MlsSource(std::vector<glm::dvec3> points, std::vector<glm::dvec3> normals, const Options& opt,
+              Interrupter* intr = nullptr);
     double value(const glm::dvec3& pWS) const override;
     int k() const { return m_k; }
 
 private:
+    void init(Interrupter* intr);
     std::vector<glm::dvec3> m_points;
     std::vector<double> m_values;
+    std::vector<glm::dvec3> m_normals; // oriented mode when not empty
     std::unique_ptr<PointIndex> m_index;
     Options m_opt;
     int m_k = 0;
@@ -174,7 +183,9 @@ class PartitionOfUnity : public ScatteredSource {
 public:
     struct Options {
         int minPoints = 0;      ///< points per local fit at least; 0 = auto (30)
-        double tolerance = 0.0; ///< absolute fit error that stops subdivision; 0 = auto (1e-3 x value range)
+        /// Weighted RMS fit error (absolute) below which a cell is not subdivided; 0 = auto
+        /// (1e-3 x value range).
+        double tolerance = 0.0;
         int maxDepth = 10;      ///< octree depth limit
         double supportFactor = 0.75; ///< support radius = factor x cell diagonal (MPU's alpha)
     };

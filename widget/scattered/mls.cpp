@@ -59,25 +59,43 @@ bool fitAtOrigin(const glm::dvec3* y, const double* f, const double* w, std::siz
 MlsSource::MlsSource(std::vector<glm::dvec3> points, std::vector<double> values, const Options& opt, Interrupter* intr)
     : m_points(std::move(points)), m_values(std::move(values)), m_opt(opt)
 {
-    const auto t0 = std::chrono::steady_clock::now();
     if (m_points.size() != m_values.size())
         throw InputError("MLS: point and value counts differ");
-    m_k = opt.k > 0 ? opt.k : (opt.basis == Basis::Linear ? 20 : 40);
+    init(intr);
+}
+
+MlsSource::MlsSource(std::vector<glm::dvec3> points, std::vector<glm::dvec3> normals, const Options& opt,
+                     Interrupter* intr)
+    : m_points(std::move(points)), m_normals(std::move(normals)), m_opt(opt)
+{
+    if (m_points.size() != m_normals.size())
+        throw InputError("MLS: point and normal counts differ");
+    m_opt.basis = Basis::Linear;
+    init(intr);
+}
+
+void MlsSource::init(Interrupter* intr)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    const Options& opt = m_opt;
+    const bool oriented = !m_normals.empty();
+    m_k = opt.k > 0 ? opt.k : (oriented ? 30 : opt.basis == Basis::Linear ? 20 : 40);
     m_k = std::min(m_k, kMaxMlsK);
-    const int need = opt.basis == Basis::Linear ? 4 : 10;
+    const int need = oriented ? 1 : opt.basis == Basis::Linear ? 4 : 10;
     if (m_k < need)
         throw InputError("MLS: k = " + std::to_string(m_k) + " is too small for the " + (need == 4 ? "linear" : "quadratic")
                          + " basis (at least " + std::to_string(need) + ")");
-    if (m_points.size() < std::size_t(need) + 1)
+    if (m_points.size() < std::size_t(need) + 1 && !oriented)
         throw InputError("MLS: needs at least " + std::to_string(need + 1) + " points, got " + std::to_string(m_points.size()));
     if (intr && intr->cancelled())
         throw BuildCancelled();
     m_index = std::make_unique<PointIndex>(m_points);
     m_stats.constraints = m_points.size();
-    m_stats.bytes = std::int64_t(m_points.size()) * std::int64_t(sizeof(glm::dvec3) + sizeof(double)) + m_index->bytes();
+    m_stats.bytes = std::int64_t(m_points.size()) * std::int64_t(sizeof(glm::dvec3) + sizeof(double))
+        + std::int64_t(m_normals.size() * sizeof(glm::dvec3)) + m_index->bytes();
     m_stats.fitMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::ostringstream d;
-    d << "MLS " << (opt.basis == Basis::Linear ? "linear" : "quadratic") << " basis, "
+    d << "MLS " << (oriented ? "of tangent planes" : opt.basis == Basis::Linear ? "linear basis" : "quadratic basis") << ", "
       << (opt.weight == Weight::Wendland ? "Wendland" : "Gaussian") << " weights, k = " << m_k << ", "
       << m_points.size() << " points";
     m_stats.detail = d.str();
@@ -95,7 +113,18 @@ double MlsSource::value(const glm::dvec3& p) const
     const std::size_t m = m_index->knn(p, want, idx, d2);
     const double h = std::sqrt(d2[m - 1]);
     if (!(h > 0.0))
-        return m_values[idx[0]];
+        return m_normals.empty() ? m_values[idx[0]] : 0.0;
+    if (!m_normals.empty()) {
+        double sw = 0.0, swf = 0.0;
+        for (std::size_t i = 0; i < m; ++i) {
+            const double r = std::sqrt(d2[i]) / h;
+            const double w = m_opt.weight == Weight::Wendland ? WendlandRbf::phi(r)
+                                                              : std::max(0.0, std::exp(-9.0 * r * r) - std::exp(-9.0));
+            sw += w;
+            swf += w * glm::dot(m_normals[idx[i]], p - m_points[idx[i]]);
+        }
+        return sw > 0.0 ? swf / sw : glm::dot(m_normals[idx[0]], p - m_points[idx[0]]);
+    }
     glm::dvec3 y[kMaxMlsK + 1];
     double f[kMaxMlsK + 1], w[kMaxMlsK + 1];
     for (std::size_t i = 0; i < m; ++i) {

@@ -353,6 +353,31 @@ ShapeInfo analyseShape(const std::vector<glm::dvec3>& points, double relTol)
     return info;
 }
 
+double estimateSurfaceNoise(const std::vector<glm::dvec3>& points, int k)
+{
+    const std::size_t n = points.size();
+    if (n < 4)
+        return 0.0;
+    const PointIndex index(points);
+    const std::size_t kk = std::min<std::size_t>(std::size_t(std::max(k, 3)), n);
+    const std::size_t samples = std::min<std::size_t>(n, 2000);
+    std::vector<double> rms(samples);
+    std::vector<std::uint32_t> idx(kk);
+    std::vector<double> d2(kk);
+    std::vector<glm::dvec3> nb(kk);
+    for (std::size_t s = 0; s < samples; ++s) {
+        const std::size_t m = index.knn(points[s * n / samples], kk, idx.data(), d2.data());
+        for (std::size_t a = 0; a < m; ++a)
+            nb[a] = points[idx[a]];
+        nb.resize(m);
+        const ShapeInfo sh = analyseShape(nb);
+        rms[s] = sh.spread.z; // standard deviation along the axis of least spread
+        nb.resize(kk);
+    }
+    std::nth_element(rms.begin(), rms.begin() + std::ptrdiff_t(samples / 2), rms.end());
+    return rms[samples / 2];
+}
+
 std::size_t mergeDuplicates(PointSet& set, double radius)
 {
     if (set.size() < 2)
@@ -470,6 +495,21 @@ std::size_t orientNormals(PointSet& set, int k, Interrupter* intr)
     std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
         return set.positions[a].z > set.positions[b].z;
     });
+    // Whether the child's normal must flip to agree with the parent's. Nearly parallel normals:
+    // the sign of their dot product (Hoppe). Nearly orthogonal ones (a sharp edge, where that
+    // sign is noise): the edge's convexity must look the same from both sides, i.e. each point
+    // lies on the same side of the other's tangent plane.
+    auto opposes = [&](std::uint32_t i, std::uint32_t j) {
+        const glm::dvec3 &ni = set.normals[i], &nj = set.normals[j];
+        const double d = glm::dot(ni, nj);
+        if (std::abs(d) >= 0.3)
+            return d < 0.0;
+        const glm::dvec3 e = set.positions[j] - set.positions[i];
+        const double a = glm::dot(ni, e), b = -glm::dot(nj, e), len = glm::length(e);
+        if (std::abs(a) < 0.05 * len || std::abs(b) < 0.05 * len)
+            return d < 0.0;
+        return (a > 0.0) != (b > 0.0);
+    };
     std::vector<char> done(n, 0);
     std::size_t flipped = 0, visited = 0;
     using Item = std::pair<double, std::pair<std::uint32_t, std::uint32_t>>; // cost, (parent, child)
@@ -491,7 +531,7 @@ std::size_t orientNormals(PointSet& set, int k, Interrupter* intr)
             const std::uint32_t parent = it.second.first, child = it.second.second;
             if (done[child])
                 continue;
-            if (glm::dot(set.normals[parent], set.normals[child]) < 0.0) {
+            if (opposes(parent, child)) {
                 set.normals[child] = -set.normals[child];
                 ++flipped;
             }

@@ -59,6 +59,10 @@ struct ShapeInfo {
 /// An axis counts when its spread exceeds `relTol` times the largest spread.
 ShapeInfo analyseShape(const std::vector<glm::dvec3>& points, double relTol = 1e-7);
 
+/// Noise level of a sampled surface: the median, over up to 2000 evenly spread points, of the
+/// RMS distance of each point's k nearest neighbours to their least-squares plane.
+double estimateSurfaceNoise(const std::vector<glm::dvec3>& points, int k = 16);
+
 /// Merges points closer than `radius` to an earlier point into that point (values averaged,
 /// normals summed and renormalised; a sum that cancels keeps the first normal). Keeps the
 /// first point's position. Returns the number of points removed.
@@ -76,7 +80,10 @@ OrientationCheck checkOrientation(const PointSet& set, int k = 10);
 /// symmetric k-nearest-neighbour graph with edge cost 1 - |n_i . n_j|, walked from the highest
 /// point (largest z) of each connected component, whose normal is turned to point up (+z: on
 /// a closed surface the topmost point's outward normal points up); each tree edge flips the
-/// child's normal if it opposes the parent's. Returns how many normals were flipped.
+/// child's normal if it opposes the parent's: for normals within about 73 degrees of parallel
+/// or anti-parallel by the sign of n_i . n_j, for nearly orthogonal ones (sharp edges, where
+/// that sign is noise) by requiring each point to lie on the same side of the other's tangent
+/// plane (a convex edge looks convex from both faces). Returns how many normals were flipped.
 std::size_t orientNormals(PointSet& set, int k = 10, Interrupter* intr = nullptr);
 
 /// Value constraints of an implicit surface (Carr et al. 2001): 0 at every point, +d at

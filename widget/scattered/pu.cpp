@@ -3,7 +3,8 @@
 //
 // Every octree cell gets a local least-squares polynomial fitted to the constraints inside its
 // support ball (radius = supportFactor x cell diagonal, Wendland-weighted). A cell whose fit
-// misses a constraint by more than the tolerance is split into 8, as long as its ball holds at
+// has a weighted RMS error above the tolerance (MPU uses the maximum; the RMS keeps noisy
+// data from driving every cell to the depth limit) is split into 8, as long as its ball holds at
 // least 2 x minPoints constraints and the depth limit allows; otherwise it is a leaf. A ball
 // with fewer than minPoints constraints grows to the minPoints-th nearest one and then gets a
 // linear fit (a quadratic extrapolated from far-away data makes spurious surfaces). The field
@@ -119,9 +120,15 @@ void PartitionOfUnity::fitNode(Node& node, const PointIndex& index, std::vector<
         node.q.fill(0.0);
         node.q[0] = sw > 0.0 ? swf / sw : 0.0;
     }
-    double err = 0.0;
-    for (const auto& m : near)
-        err = std::max(err, std::abs(evalQuad(node.q, (m_points[m.first] - node.center) / R) - m_values[m.first]));
+    // Weighted RMS error: robust to noise, unlike the maximum (which a single outlier sets).
+    double sw = 0.0, swe = 0.0;
+    for (const auto& m : near) {
+        const double w = WendlandRbf::phi(std::sqrt(m.second) / R);
+        const double e = evalQuad(node.q, (m_points[m.first] - node.center) / R) - m_values[m.first];
+        sw += w;
+        swe += w * e * e;
+    }
+    const double err = sw > 0.0 ? std::sqrt(swe / sw) : 0.0;
     subdivide = err > m_opt.tolerance && count0 >= 2 * minPts;
 }
 

@@ -158,10 +158,8 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
             o.tolerance = opt.tolerance > 0 ? opt.tolerance : 1e-12;
             if (oriented) {
                 // A compactly supported correction needs a base that is signed correctly far
-                // from the surface: the MLS fit of the same constraints.
-                MlsSource::Options mo;
-                mo.basis = MlsSource::Basis::Linear;
-                o.base = std::make_shared<MlsSource>(cons.positions, cons.values, mo, nullptr);
+                // from the surface: the implicit MLS of the tangent planes.
+                o.base = std::make_shared<MlsSource>(set.positions, set.normals, MlsSource::Options{}, nullptr);
             }
             result = std::make_shared<WendlandRbf>(cons.positions, cons.values, o, intr);
             break;
@@ -171,7 +169,10 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
             o.basis = opt.mlsBasis;
             o.weight = opt.mlsWeight;
             o.k = opt.k;
-            result = std::make_shared<MlsSource>(cons.positions, cons.values, o, intr);
+            if (oriented)
+                result = std::make_shared<MlsSource>(set.positions, set.normals, o, intr);
+            else
+                result = std::make_shared<MlsSource>(cons.positions, cons.values, o, intr);
             break;
         }
         case ScatteredMethod::PartitionOfUnity:
@@ -183,8 +184,12 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
             }
-            const double tol = opt.tolerance > 0 ? opt.tolerance : (oriented ? 2e-3 : 1e-3);
-            o.tolerance = tol * (oriented ? diag : std::max(hi - lo, 1e-300));
+            if (opt.tolerance > 0)
+                o.tolerance = opt.tolerance * (oriented ? diag : std::max(hi - lo, 1e-300));
+            else if (oriented) // noisy scans must not be fitted down to their noise
+                o.tolerance = std::max(2e-3 * diag, 2.0 * estimateSurfaceNoise(set.positions));
+            else
+                o.tolerance = 1e-3 * std::max(hi - lo, 1e-300);
             result = std::make_shared<PartitionOfUnity>(cons.positions, cons.values, domain, o, intr);
             break;
         }

@@ -36,12 +36,14 @@ struct ScatteredOptions {
     /// Wendland support radius of the finest level in world units; 0 = auto (median distance to
     /// the 50th neighbour).
     double supportRadius = 0.0;
-    /// Neighbours: MLS k (0 = 20 linear / 40 quadratic), PU points per local fit (0 = 30),
+    /// Neighbours: MLS k (0 = 20 linear / 40 quadratic / 30 oriented), PU points per local fit (0 = 30),
     /// Wendland neighbours per support when supportRadius is auto (0 = 50).
     int k = 0;
-    /// Fit tolerance. PU: largest local fit error before a cell is subdivided, relative to the
-    /// domain diagonal (oriented points) or to the value range (values); 0 = 1e-3 (values)
-    /// or 2e-3 (oriented). Wendland CG: relative residual; 0 = 1e-12.
+    /// Fit tolerance. PU: weighted RMS local fit error above which a cell is subdivided,
+    /// relative to the domain diagonal (oriented points) or to the value range (values);
+    /// 0 = auto: 1e-3 of the value range, or for oriented points the larger of 2e-3 of the
+    /// diagonal and twice the estimated noise (estimateSurfaceNoise). Wendland CG: relative
+    /// residual; 0 = 1e-12.
     double tolerance = 0.0;
     MlsSource::Basis mlsBasis = MlsSource::Basis::Linear;
     MlsSource::Weight mlsWeight = MlsSource::Weight::Wendland;
