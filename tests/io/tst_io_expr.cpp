@@ -123,7 +123,7 @@ private slots:
         QCOMPARE(info.format, std::string("expression"));
         QCOMPARE(info.dims, glm::ivec3(32));
         QCOMPARE(info.valueRange, glm::dvec2(-1 + 1.0 / 32, 1 - 1.0 / 32)); // probe at cell centres
-        QCOMPARE(int(info.histogram.size()), kHistogramBins);
+        QCOMPARE(int(info.histogram.size()), kInfoHistogramBins);
         QVERIFY(formatInfo(info).find("expression") != std::string::npos);
     }
 

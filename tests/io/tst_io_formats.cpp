@@ -507,7 +507,7 @@ private slots:
         QCOMPARE(info.dims, glm::ivec3(5, 4, 3));
         QCOMPARE(info.spacing, glm::dvec3(0.5, 0.5, 2));
         QCOMPARE(info.valueRange, glm::dvec2(knownValue(s.type, 0, 0, 0), knownValue(s.type, 4, 3, 2)));
-        QCOMPARE(int(info.histogram.size()), kHistogramBins);
+        QCOMPARE(int(info.histogram.size()), kInfoHistogramBins);
         std::int64_t total = 0;
         for (auto c : info.histogram)
             total += c;

@@ -110,8 +110,13 @@ FileVolume readMetaImage(const std::string& path, const OpenOptions& opt)
         if (t.empty())
             continue;
         const std::size_t eq = t.find('=');
+        bool binary = false;
+        for (char c : t)
+            binary = binary || (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r');
+        if (eq == std::string::npos && binary)
+            fail(path, "the MetaImage header ends (binary data follows) without an ElementDataFile key");
         if (eq == std::string::npos)
-            fail(path, "is not a MetaImage header: line \"" + t.substr(0, 60) + "\" has no '='");
+            fail(path, "is not a MetaImage header: line \"" + displayPath(t.substr(0, 60)) + "\" has no '='");
         const std::string key = lower(trim(t.substr(0, eq)));
         const std::string value = trim(t.substr(eq + 1));
         if (key.empty())
@@ -233,7 +238,12 @@ FileVolume readMetaImage(const std::string& path, const OpenOptions& opt)
             offset = std::int64_t(hs[0]);
         }
     }
-    const std::int64_t dataSize = fileSize(dataPath);
+    std::int64_t dataSize = 0;
+    try {
+        dataSize = fileSize(dataPath);
+    } catch (const InputError& e) {
+        fail(path, std::string("its data file cannot be read (") + e.what() + ")");
+    }
     std::vector<unsigned char> bytes;
     if (compressed) {
         std::int64_t csize = dataSize - offset;

@@ -70,27 +70,109 @@ bool endsWith(const std::string& s, const char* suffix)
     return true;
 }
 
-/// Reads the first bytes through zlib (plain or gzip) and checks the header size field;
-/// returns 1 (348-byte NIfTI-1/Analyze header) or 2 (540-byte NIfTI-2 header).
-int checkNiftiMagic(const std::string& path)
+/// The fields of a NIfTI header that are validated here before nifticlib sees the header
+/// (nifticlib's header conversion crashes on some corrupt headers).
+struct RawHeader {
+    int version = 1;
+    std::int64_t dim[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+};
+
+template <class T>
+T field(const unsigned char* h, std::size_t off, bool swap)
+{
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, h + off, sizeof(T));
+    if (swap)
+        for (std::size_t i = 0; i < sizeof(T) / 2; ++i)
+            std::swap(b[i], b[sizeof(T) - 1 - i]);
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+/// Reads the header through zlib (plain or gzip) and checks every field nifticlib relies on.
+RawHeader checkNiftiHeader(const std::string& path)
 {
     fileSize(path); // clear message for missing files and directories
-    GzHandle g;
-    g.f = gzopen(path.c_str(), "rb");
-    if (!g.f)
-        fail(path, "cannot open the file");
-    unsigned char head[4] = {0, 0, 0, 0};
-    const int got = gzread(g.f, head, 4);
-    if (got != 4)
-        fail(path, "is not a NIfTI file: it is shorter than a header");
-    std::int32_t le = 0, be = 0;
-    for (int i = 0; i < 4; ++i) {
-        le |= std::int32_t(head[i]) << (8 * i);
-        be |= std::int32_t(head[i]) << (8 * (3 - i));
+    unsigned char h[540];
+    int got = 0;
+    {
+        GzHandle g;
+        g.f = gzopen(path.c_str(), "rb");
+        if (!g.f)
+            fail(path, "cannot open the file");
+        got = gzread(g.f, h, sizeof h);
     }
-    if (le != 348 && be != 348 && le != 540 && be != 540)
-        fail(path, "is not a NIfTI file: its header size field is " + std::to_string(le) + " (expected 348 or 540)");
-    return le == 540 || be == 540 ? 2 : 1;
+    if (got < 4)
+        fail(path, "is not a NIfTI file: it is shorter than a header");
+    std::int32_t size = field<std::int32_t>(h, 0, false);
+    bool swap = false;
+    if (size != 348 && size != 540) {
+        swap = true;
+        size = field<std::int32_t>(h, 0, true);
+    }
+    if (size != 348 && size != 540)
+        fail(path, "is not a NIfTI file: its header size field is " + std::to_string(field<std::int32_t>(h, 0, false)) +
+                       " (expected 348 or 540)");
+    if (got < size)
+        fail(path, "the NIfTI header is truncated (" + std::to_string(got) + " of " + std::to_string(size) + " bytes)");
+    RawHeader r;
+    r.version = size == 540 ? 2 : 1;
+    std::int16_t datatype, bitpix;
+    double pix[8], voxOffset, slope, inter, mats[18];
+    if (r.version == 1) {
+        for (int i = 0; i < 8; ++i)
+            r.dim[i] = field<std::int16_t>(h, 40 + 2 * std::size_t(i), swap);
+        datatype = field<std::int16_t>(h, 70, swap);
+        bitpix = field<std::int16_t>(h, 72, swap);
+        for (int i = 0; i < 8; ++i)
+            pix[i] = field<float>(h, 76 + 4 * std::size_t(i), swap);
+        voxOffset = field<float>(h, 108, swap);
+        slope = field<float>(h, 112, swap);
+        inter = field<float>(h, 116, swap);
+        for (int i = 0; i < 18; ++i) // quatern b,c,d, qoffset x,y,z, srow_x/y/z
+            mats[i] = field<float>(h, 256 + 4 * std::size_t(i), swap);
+    } else {
+        if (std::memcmp(h + 4, "n+2", 4) != 0 && std::memcmp(h + 4, "ni2", 4) != 0)
+            fail(path, "is not a NIfTI-2 file: its magic is not \"n+2\" or \"ni2\"");
+        datatype = field<std::int16_t>(h, 12, swap);
+        bitpix = field<std::int16_t>(h, 14, swap);
+        for (int i = 0; i < 8; ++i)
+            r.dim[i] = field<std::int64_t>(h, 16 + 8 * std::size_t(i), swap);
+        for (int i = 0; i < 8; ++i)
+            pix[i] = field<double>(h, 104 + 8 * std::size_t(i), swap);
+        voxOffset = double(field<std::int64_t>(h, 168, swap));
+        slope = field<double>(h, 176, swap);
+        inter = field<double>(h, 184, swap);
+        for (int i = 0; i < 18; ++i)
+            mats[i] = field<double>(h, 352 + 8 * std::size_t(i), swap);
+    }
+    if (r.dim[0] < 1 || r.dim[0] > 7)
+        fail(path, "has dim[0] = " + std::to_string(r.dim[0]) + "; it must be in [1, 7]");
+    for (int i = 1; i <= r.dim[0]; ++i)
+        if (r.dim[i] < 1)
+            fail(path, "has dim[" + std::to_string(i) + "] = " + std::to_string(r.dim[i]) + "; every dimension must be at least 1");
+    for (int i = int(r.dim[0]) + 1; i < 8; ++i)
+        r.dim[i] = 1;
+    const auto type = fromNiftiType(datatype);
+    if (!type)
+        fail(path, std::string("has NIfTI datatype ") + nifti_datatype_string(datatype) + " (" + std::to_string(datatype) +
+                       "); supported are INT8/UINT8/INT16/UINT16/INT32/UINT32/INT64/UINT64/FLOAT32/FLOAT64");
+    if (bitpix != 8 * valueTypeSize(*type))
+        fail(path, "has bitpix " + std::to_string(bitpix) + " for datatype " + valueTypeName(*type));
+    if (!std::isfinite(voxOffset) || voxOffset < 0 || voxOffset > 1e12)
+        fail(path, "has an invalid vox_offset");
+    for (int i = 0; i < 8; ++i)
+        if (!std::isfinite(pix[i]))
+            fail(path, "has a non-finite pixdim[" + std::to_string(i) + "]");
+    const bool analyze = r.version == 1 && std::memcmp(h + 344, "n+1", 4) != 0 && std::memcmp(h + 344, "ni1", 4) != 0;
+    if (!analyze) // Analyze 7.5 keeps other data in these bytes
+        for (double m : mats)
+            if (!std::isfinite(m))
+                fail(path, "has a non-finite qform or sform entry");
+    if (!std::isfinite(slope) || !std::isfinite(inter))
+        fail(path, "has a non-finite scl_slope or scl_inter");
+    return r;
 }
 
 } // namespace
@@ -99,10 +181,13 @@ FileVolume readNifti(const std::string& path, const OpenOptions& opt)
 {
     const bool named = endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") || endsWith(path, ".hdr.gz") ||
                        endsWith(path, ".img") || endsWith(path, ".img.gz");
-    int version = 0;
-    if (!endsWith(path, ".img") && !endsWith(path, ".img.gz"))
-        version = checkNiftiMagic(path);
+    RawHeader raw;
+    const bool imageFile = endsWith(path, ".img") || endsWith(path, ".img.gz");
+    if (!imageFile)
+        raw = checkNiftiHeader(path);
 
+    if (imageFile)
+        fail(path, "is the image half of an Analyze/NIfTI pair; open its .hdr file");
     if (!named)
         fail(path, "looks like NIfTI/Analyze, but such files must be named .nii, .nii.gz, .hdr or .img (nifticlib finds the "
                    "header and image by their extensions)");
@@ -119,19 +204,16 @@ FileVolume readNifti(const std::string& path, const OpenOptions& opt)
     if (!type)
         fail(path, std::string("has NIfTI datatype ") + nifti_datatype_string(nim->datatype) + " (" + std::to_string(nim->datatype) +
                        "); supported are INT8/UINT8/INT16/UINT16/INT32/UINT32/INT64/UINT64/FLOAT32/FLOAT64");
-    const std::int64_t ndim = nim->dim[0];
-    if (ndim < 1 || ndim > 7)
-        fail(path, "has dim[0] = " + std::to_string(ndim) + "; it must be in [1, 7]");
-    std::int64_t dims[3] = {1, 1, 1};
-    for (int a = 0; a < 3; ++a)
-        if (a + 1 <= ndim)
-            dims[a] = nim->dim[a + 1];
+    // Dimensions from our own reading of the header (validated above); nifticlib must agree.
+    const std::int64_t ndim = raw.dim[0];
+    for (int a = 0; a <= ndim; ++a)
+        if (nim->dim[a] != raw.dim[a])
+            fail(path, "nifticlib read dim[" + std::to_string(a) + "] = " + std::to_string(nim->dim[a]) + " but the header says " +
+                           std::to_string(raw.dim[a]));
+    std::int64_t dims[3] = {raw.dim[1], raw.dim[2], raw.dim[3]};
     std::int64_t volumes = 1;
-    for (int a = 4; a <= ndim; ++a) {
-        if (nim->dim[a] < 1)
-            fail(path, "has dim[" + std::to_string(a) + "] = " + std::to_string(nim->dim[a]) + "; every dimension must be at least 1");
-        volumes = nim->dim[a] > (std::int64_t(1) << 40) / volumes ? (std::int64_t(1) << 40) : volumes * nim->dim[a];
-    }
+    for (int a = 4; a <= ndim; ++a)
+        volumes = raw.dim[a] > (std::int64_t(1) << 40) / volumes ? (std::int64_t(1) << 40) : volumes * raw.dim[a];
     const int bpv = valueTypeSize(*type);
     const std::int64_t count = checkVolumeSize(path, dims, bpv, opt);
     if (nim->nbyper != bpv)
@@ -172,6 +254,16 @@ FileVolume readNifti(const std::string& path, const OpenOptions& opt)
                 break;
             done += got;
         }
+        if (done == need) {
+            // Data that ends exactly at a truncated gzip stream would otherwise pass unnoticed.
+            unsigned char extra;
+            if (gzread(g.f, &extra, 1) <= 0) {
+                int errnum = 0;
+                const char* zmsg = gzerror(g.f, &errnum);
+                if (errnum != Z_OK && errnum != Z_STREAM_END)
+                    fail(path, std::string("the compressed data is damaged (zlib: ") + (zmsg ? zmsg : "error") + ")");
+            }
+        }
         if (done != need) {
             int errnum = 0;
             const char* zmsg = gzerror(g.f, &errnum);
@@ -185,7 +277,7 @@ FileVolume readNifti(const std::string& path, const OpenOptions& opt)
 
     FileVolume v;
     v.format = nim->nifti_type == NIFTI_FTYPE_ANALYZE ? "Analyze 7.5"
-               : (version == 2 || nim->nifti_type >= NIFTI_FTYPE_NIFTI2_1) ? "NIfTI-2"
+               : (raw.version == 2 || nim->nifti_type >= NIFTI_FTYPE_NIFTI2_1) ? "NIfTI-2"
                                                                             : "NIfTI-1";
     v.type = *type;
     v.dims = glm::ivec3(int(dims[0]), int(dims[1]), int(dims[2]));

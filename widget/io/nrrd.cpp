@@ -37,13 +37,20 @@ std::string teemError()
     char* err = biffGetDone(NRRD);
     std::string s = err ? err : "unknown Teem error";
     std::free(err);
-    // Teem's messages are multi-line "[nrrd] func: text"; keep them on one line.
+    // Teem's message is a chain "[nrrd] func: text" from the outermost call to the innermost;
+    // the innermost names the actual problem.
+    const std::size_t last = s.rfind("[nrrd] ");
+    if (last != std::string::npos)
+        s = s.substr(last + 7);
+    const std::size_t colon = s.find(": ");
+    if (colon != std::string::npos && s.find(' ') > colon)
+        s = s.substr(colon + 2);
     for (char& c : s)
         if (c == '\n')
             c = ' ';
-    while (!s.empty() && s.back() == ' ')
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\n'))
         s.pop_back();
-    return s;
+    return s.empty() ? "unknown Teem error" : s;
 }
 
 std::optional<ValueType> fromTeemType(int t)
@@ -120,7 +127,7 @@ FileVolume readNrrd(const std::string& path, const OpenOptions& opt)
     NrrdHandle h;
     nrrdIoStateSet(h.nio, nrrdIoStateSkipData, AIR_TRUE);
     if (nrrdLoad(h.nrrd, path.c_str(), h.nio))
-        fail(path, "is not a readable NRRD file: " + teemError());
+        fail(path, "is not a readable NRRD file (Teem: " + teemError() + ")");
     const Nrrd* n = h.nrrd;
     const auto type = fromTeemType(n->type);
     if (!type)
@@ -167,7 +174,7 @@ FileVolume readNrrd(const std::string& path, const OpenOptions& opt)
     // Pass 2: the data. Teem converts the endianness to the host's.
     NrrdHandle d;
     if (nrrdLoad(d.nrrd, path.c_str(), d.nio))
-        fail(path, "cannot read the NRRD data: " + teemError());
+        fail(path, "cannot read the NRRD data (Teem: " + teemError() + ")");
     if (!d.nrrd->data || nrrdElementNumber(d.nrrd) != size_t(count) || d.nrrd->type != n->type)
         fail(path, "the NRRD data read does not match its header");
 

@@ -270,7 +270,7 @@ FieldInput openFile(const std::string& path, const OpenOptions& opt, VolumeInfo&
     info.valueRange = field->valueRange();
     if (!std::isfinite(info.valueRange.x) || !std::isfinite(info.valueRange.y))
         info.valueRange = glm::dvec2(0.0);
-    info.histogram = histogram(field->values, info.valueRange, kHistogramBins);
+    info.histogram = histogram(field->values, info.valueRange, kInfoHistogramBins);
     info.defaultIsovalue = fv.isoHint ? *fv.isoHint : otsu(info.histogram, info.valueRange);
     field->description = info.description;
     try {
@@ -316,7 +316,7 @@ void probeSource(const FieldSource& src, VolumeInfo& info)
     info.valueRange = tmp.valueRange();
     if (!std::isfinite(info.valueRange.x) || !std::isfinite(info.valueRange.y))
         info.valueRange = glm::dvec2(0.0);
-    info.histogram = histogram(tmp.values, info.valueRange, kHistogramBins);
+    info.histogram = histogram(tmp.values, info.valueRange, kInfoHistogramBins);
     info.dims = g.dims;
     info.fileDims = g.dims;
     info.box = g.box;

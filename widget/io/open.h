@@ -90,7 +90,7 @@ struct VolumeInfo {
     Box3 box;                    ///< domain: voxel centres +- spacing/2
     std::string valueType;       ///< as stored in the file ("uint8", ...), "double" for sources
     glm::dvec2 valueRange{0.0};  ///< min, max of the finite values (sources: over a 32^3 probe grid)
-    std::vector<std::int64_t> histogram; ///< kHistogramBins equal bins over valueRange
+    std::vector<std::int64_t> histogram; ///< kInfoHistogramBins equal bins over valueRange
     double defaultIsovalue = 0.0;        ///< reader's guess (level set 0, else Otsu threshold)
     std::int64_t nonFiniteReplaced = 0;  ///< NaN/Inf voxels replaced (see policy above)
     std::vector<VdbGridEntry> vdbGrids;  ///< OpenVDB: every grid in the file
@@ -99,7 +99,7 @@ struct VolumeInfo {
     std::vector<std::string> warnings;   ///< complete sentences (non-finite count, oblique matrix ...)
 };
 
-inline constexpr int kHistogramBins = 256;
+inline constexpr int kInfoHistogramBins = 256;
 
 /// Opens `spec`: a file path, "analytic:NAME" (core's makeAnalytic), or "expr:EXPRESSION" with
 /// an optional box "expr:EXPRESSION@X0,Y0,Z0,X1,Y1,Z1" (muparser syntax, variables x, y, z,

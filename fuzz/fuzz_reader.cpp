@@ -1,0 +1,92 @@
+// libFuzzer target for one PolyIso reader (POLYISO_FUZZ_READER selects it at compile time).
+// The input is written to a private temporary file with the reader's extension and opened
+// with openInput under a 64 MiB memory limit. InputError is the expected outcome for bad input;
+// anything else (a crash, a sanitizer report, another exception type, an "internal error"
+// message, or a non-finite voxel in a volume that did open) aborts, which libFuzzer reports.
+#include "io/open.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <unistd.h>
+
+#ifndef POLYISO_FUZZ_READER
+#error "define POLYISO_FUZZ_READER (nrrd, nifti, metaimage, mrc, cube, vdb, raw or expr)"
+#endif
+
+namespace {
+
+const char* extension()
+{
+    const std::string r = POLYISO_FUZZ_READER;
+    if (r == "nifti")
+        return ".nii";
+    if (r == "metaimage")
+        return ".mha";
+    if (r == "nrrd")
+        return ".nrrd";
+    if (r == "mrc")
+        return ".mrc";
+    if (r == "cube")
+        return ".cube";
+    if (r == "vdb")
+        return ".vdb";
+    return ".raw";
+}
+
+std::string tempPath()
+{
+    const char* dir = std::getenv("TMPDIR");
+    return std::string(dir && *dir ? dir : "/tmp") + "/polyiso-fuzz-" + std::to_string(getpid()) + extension();
+}
+
+void check(const polyiso::FieldInput& in)
+{
+    if (in.volume)
+        for (float v : in.volume->values)
+            if (!std::isfinite(v))
+                std::abort();
+}
+
+} // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
+{
+    polyiso::OpenOptions opt;
+    opt.memoryLimitBytes = 64 << 20;
+    const std::string reader = POLYISO_FUZZ_READER;
+    try {
+        if (reader == "expr") {
+            const std::string text(reinterpret_cast<const char*>(data), size);
+            const polyiso::FieldInput in = polyiso::openInput("expr:" + text, opt);
+            if (in.source)
+                (void)in.source->value({0.25, -0.5, 0.75});
+            return 0;
+        }
+        static const std::string path = tempPath();
+        FILE* f = std::fopen(path.c_str(), "wb");
+        if (!f)
+            std::abort();
+        if (size && std::fwrite(data, 1, size, f) != size)
+            std::abort();
+        std::fclose(f);
+        if (reader == "raw") {
+            // The first 8 bytes choose a small layout; the rest is the data.
+            polyiso::RawLayout l;
+            l.dims = glm::ivec3(1 + (size > 0 ? data[0] % 16 : 0), 1 + (size > 1 ? data[1] % 16 : 0), 1 + (size > 2 ? data[2] % 16 : 0));
+            l.type = polyiso::ValueType(size > 3 ? data[3] % 10 : 0);
+            l.bigEndian = size > 4 && (data[4] & 1);
+            l.byteOffset = size > 5 ? data[5] % 16 : 0;
+            opt.raw = l;
+        }
+        check(polyiso::openInput(path, opt));
+    } catch (const polyiso::InputError& e) {
+        if (std::strstr(e.what(), "internal error")) {
+            std::fprintf(stderr, "internal error: %s\n", e.what());
+            std::abort();
+        }
+    }
+    return 0;
+}

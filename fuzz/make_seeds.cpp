@@ -1,0 +1,104 @@
+// Writes the fuzzers' seed corpora: small valid files of every format and variant (the io
+// tests' byte-level writers), into DIR/<reader>/. Usage: polyiso-fuzz-seeds DIR
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include "testwriters.h"
+
+#include <cstdio>
+#include <string>
+#include <sys/stat.h>
+
+using namespace polyiso;
+using namespace polyiso::testio;
+
+int main(int argc, char** argv)
+{
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: %s DIR\n", argv[0]);
+        return 2;
+    }
+    const std::string root = argv[1];
+    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr"})
+        ::mkdir((root + r).c_str(), 0755);
+    const glm::ivec3 small(3, 2, 2);
+    int n = 0;
+    for (const char* enc : {"raw", "gzip", "bzip2", "ascii"})
+        for (ValueType t : {ValueType::UInt8, ValueType::Int16, ValueType::Float32, ValueType::Float64}) {
+            NrrdSpec s;
+            s.type = t;
+            s.dims = small;
+            s.encoding = enc;
+            s.bigEndian = (n % 2) == 1;
+            s.spaceDirections = (n % 3) == 0;
+            s.directions = glm::dmat3(glm::dvec3(0, -1, 0), glm::dvec3(2, 0, 0), glm::dvec3(0, 0, 1));
+            writeNrrd(root + "/nrrd/seed" + std::to_string(n++) + ".nrrd", s);
+        }
+    n = 0;
+    for (int v : {1, 2})
+        for (bool big : {false, true})
+            for (ValueType t : {ValueType::Int8, ValueType::UInt16, ValueType::Float32}) {
+                NiftiSpec s;
+                s.version = v;
+                s.bigEndian = big;
+                s.type = t;
+                s.dims = small;
+                s.sformCode = 1;
+                s.qformCode = 1;
+                s.quatern = glm::dvec3(0, 0, 1);
+                s.slope = (n % 2) ? 2.0 : 0.0;
+                writeNifti(root + "/nifti/seed" + std::to_string(n++) + ".nii", s);
+            }
+    n = 0;
+    for (bool comp : {false, true})
+        for (bool msb : {false, true}) {
+            MetaSpec s;
+            s.dims = small;
+            s.compressed = comp;
+            s.msb = msb;
+            s.writeTransform = msb;
+            writeMetaImage(root + "/metaimage/seed" + std::to_string(n++) + ".mha", s);
+        }
+    n = 0;
+    for (int mode : {0, 1, 2, 6})
+        for (bool big : {false, true}) {
+            MrcSpec s;
+            s.mode = mode;
+            s.n = small;
+            s.bigEndian = big;
+            s.mapcrs = big ? glm::ivec3(3, 1, 2) : glm::ivec3(1, 2, 3);
+            s.nsymbt = mode == 2 ? 8 : 0;
+            writeMrc(root + "/mrc/seed" + std::to_string(n++) + ".mrc", s);
+        }
+    for (int c = 0; c < 3; ++c) {
+        CubeSpec s;
+        s.n = small;
+        s.angstrom = c == 1;
+        if (c == 2)
+            s.orbitals = {4, 5};
+        writeCube(root + "/cube/seed" + std::to_string(c) + ".cube", s);
+    }
+    {
+        openvdb::initialize();
+        auto fog = openvdb::FloatGrid::create(0.0f);
+        fog->setName("density");
+        fog->tree().setValue(openvdb::Coord(0, 0, 0), 1.0f);
+        fog->tree().setValue(openvdb::Coord(2, 1, 1), 2.0f);
+        openvdb::io::File(root + "/vdb/seed0.vdb").write({fog});
+        auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0), 0.5f, 2.0f);
+        ls->setName("ls");
+        openvdb::io::File(root + "/vdb/seed1.vdb").write({ls});
+        auto d = openvdb::DoubleGrid::create(0.0);
+        d->tree().setValue(openvdb::Coord(1, 1, 1), 3.0);
+        openvdb::io::File(root + "/vdb/seed2.vdb").write({d, fog});
+    }
+    // raw: 6 layout bytes (see fuzz_reader.cpp) then data.
+    writeBytes(root + "/raw/seed0", {2, 1, 1, 2, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20});
+    const char* exprs[] = {"x^4-5*x^2+y^4-5*y^2+z^4-5*z^2+11.8@-3,-3,-3,3,3,3", "sqrt(x*x+y*y)-0.5", "sin(x)*cos(y)+exp(-r)",
+                           "x>0 ? y : z", "min(x,y)+max(z,1)*abs(-2)"};
+    n = 0;
+    for (const char* e : exprs)
+        writeText(root + "/expr/seed" + std::to_string(n++), e);
+    std::printf("seeds written to %s\n", root.c_str());
+    return 0;
+}

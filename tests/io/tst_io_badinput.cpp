@@ -1,0 +1,457 @@
+// The bad-input corpus: generated from valid files of every format by truncation, wrong magic,
+// headers that lie about size or type, zero and 10^6 x 10^6 x 10^6 dimensions, corrupt
+// compressed data, missing data files, odd paths (non-UTF-8, directories), plus seeded random
+// byte flips and the inputs kept from fuzzing (tests/io/fuzz-regressions). Every case must
+// give an InputError that names the file (and, where stated, the problem); none may crash
+// (CI also runs this under ASan/UBSan).
+#include "iotest.h"
+#include "testwriters.h"
+
+#include "io/open.h"
+
+#include <QtTest>
+
+#include <QDirIterator>
+
+#include <cstring>
+#include <random>
+
+using namespace polyiso;
+using namespace polyiso::testio;
+
+namespace {
+
+struct Case {
+    std::string file;   ///< name inside the scratch dir
+    std::string phrase; ///< must appear in the message ("" = any InputError)
+};
+
+std::string replaceOnce(std::string s, const std::string& from, const std::string& to)
+{
+    const std::size_t p = s.find(from);
+    if (p != std::string::npos)
+        s.replace(p, from.size(), to);
+    return s;
+}
+
+std::vector<unsigned char> truncated(std::vector<unsigned char> b, std::size_t n)
+{
+    b.resize(std::min(n, b.size()));
+    return b;
+}
+
+template <class T>
+void poke(std::vector<unsigned char>& b, std::size_t off, T v)
+{
+    std::memcpy(b.data() + off, &v, sizeof(T));
+}
+
+bool validUtf8(const std::string& s)
+{
+    return QString::fromUtf8(s.data(), int(s.size())).toUtf8() == QByteArray(s.data(), int(s.size()));
+}
+
+} // namespace
+
+class TestIoBadInput : public QObject {
+    Q_OBJECT
+    std::string m_dir;
+    std::vector<Case> m_cases;
+    std::string path(const std::string& n) const { return m_dir + "/" + n; }
+
+    void add(const std::string& file, const std::vector<unsigned char>& bytes, const std::string& phrase)
+    {
+        writeBytes(path(file), bytes);
+        m_cases.push_back({file, phrase});
+    }
+    void addText(const std::string& file, const std::string& text, const std::string& phrase)
+    {
+        add(file, std::vector<unsigned char>(text.begin(), text.end()), phrase);
+    }
+
+    /// Generic damage for a valid file: truncations and a wrong magic.
+    void addGeneric(const std::string& stem, const std::string& ext, const std::vector<unsigned char>& good, std::size_t headerBytes,
+                    std::size_t magicOffset)
+    {
+        const std::size_t cuts[] = {0, 1, 3, headerBytes / 2, headerBytes, good.size() - 1};
+        for (std::size_t c : cuts)
+            add(stem + "-cut" + std::to_string(c) + ext, truncated(good, c), "");
+        if (magicOffset == std::string::npos)
+            return; // no magic (MetaImage is plain text)
+        auto wrong = good;
+        for (std::size_t i = 0; i < 4 && magicOffset + i < wrong.size(); ++i)
+            wrong[magicOffset + i] = 'Z';
+        add(stem + "-magic" + ext, wrong, "");
+    }
+
+private slots:
+    void initTestCase()
+    {
+        m_dir = scratchDir("badinput");
+
+        // ------------------------------------------------------------ NRRD
+        NrrdSpec ns;
+        ns.type = ValueType::Float32;
+        writeNrrd(path("good.nrrd"), ns);
+        const auto nrrd = readBytes(path("good.nrrd"));
+        const std::string nrrdText(nrrd.begin(), nrrd.end());
+        const std::size_t nrrdHeader = nrrdText.find("\n\n") + 2;
+        addGeneric("nrrd", ".nrrd", nrrd, nrrdHeader, 0);
+        auto nrrdWith = [&](const std::string& from, const std::string& to) {
+            const std::string t = replaceOnce(nrrdText, from, to);
+            return std::vector<unsigned char>(t.begin(), t.end());
+        };
+        add("nrrd-huge.nrrd", nrrdWith("sizes: 5 4 3", "sizes: 1000000 1000000 1000000"), "1000000x1000000x1000000");
+        add("nrrd-zero.nrrd", nrrdWith("sizes: 5 4 3", "sizes: 5 0 3"), "size is zero");
+        add("nrrd-liesize.nrrd", nrrdWith("sizes: 5 4 3", "sizes: 5 4 30"), "only");
+        add("nrrd-liestype.nrrd", nrrdWith("type: float", "type: double"), "only");
+        add("nrrd-badtype.nrrd", nrrdWith("type: float", "type: uint9"), "");
+        add("nrrd-block.nrrd", nrrdWith("type: float", "type: block\nblock size: 4"), "block");
+        add("nrrd-vector.nrrd", nrrdWith("dimension: 3\nsizes: 5 4 3", "dimension: 4\nsizes: 3 5 4 1"), "");
+        add("nrrd-4d.nrrd", nrrdWith("dimension: 3\nsizes: 5 4 3\nspacings: 1 1 1", "dimension: 4\nsizes: 5 2 2 3\nspacings: 1 1 1 1"),
+            "only scalar volumes");
+        {
+            NrrdSpec g = ns;
+            g.encoding = "gzip";
+            writeNrrd(path("gz.nrrd"), g);
+            auto gz = readBytes(path("gz.nrrd"));
+            const std::string t(gz.begin(), gz.end());
+            const std::size_t h = t.find("\n\n") + 2;
+            auto corrupt = gz;
+            for (std::size_t i = h + 12; i < corrupt.size() - 8; i += 3)
+                corrupt[i] ^= 0x5A;
+            add("nrrd-gzcorrupt.nrrd", corrupt, "");
+            add("nrrd-gzshort.nrrd", truncated(gz, h + (gz.size() - h) / 2), "");
+            NrrdSpec b = ns;
+            b.encoding = "bzip2";
+            writeNrrd(path("bz.nrrd"), b);
+            auto bz = readBytes(path("bz.nrrd"));
+            add("nrrd-bzshort.nrrd", truncated(bz, bz.size() / 2), "");
+            NrrdSpec a = ns;
+            a.encoding = "ascii";
+            writeNrrd(path("ascii.nrrd"), a);
+            auto asc = readBytes(path("ascii.nrrd"));
+            add("nrrd-asciishort.nrrd", truncated(asc, asc.size() - 30), "");
+            std::string garbage(asc.begin(), asc.end());
+            garbage.replace(garbage.size() - 20, 5, "abc!?");
+            add("nrrd-asciigarbage.nrrd", std::vector<unsigned char>(garbage.begin(), garbage.end()), "");
+        }
+        addText("nrrd-missingdata.nhdr", replaceOnce(nrrdText.substr(0, nrrdHeader - 1), "endian: little\n",
+                                                     "endian: little\ndata file: no-such-file.raw\n"),
+                "no-such-file.raw\" (data file 1 of 1)");
+        addText("nrrd-selfdata.nhdr", "NRRD0004\ntype: float\ndimension: 3\nsizes: 5 4 3\nencoding: raw\ndata file: nrrd-selfdata.nhdr\n", "");
+
+        // ------------------------------------------------------------ NIfTI
+        NiftiSpec is;
+        writeNifti(path("good.nii"), is);
+        const auto nii = readBytes(path("good.nii"));
+        addGeneric("nifti", ".nii", nii, 348, 0);
+        {
+            auto b = nii;
+            poke<std::int16_t>(b, 42, 32767), poke<std::int16_t>(b, 44, 32767), poke<std::int16_t>(b, 46, 32767);
+            add("nifti-huge.nii", b, "32767x32767x32767");
+            b = nii;
+            poke<std::int16_t>(b, 44, 0);
+            add("nifti-zero.nii", b, "");
+            b = nii;
+            poke<std::int16_t>(b, 42, -5);
+            add("nifti-negative.nii", b, "");
+            b = nii;
+            poke<std::int16_t>(b, 46, 300);
+            add("nifti-liesize.nii", b, "only");
+            b = nii;
+            poke<std::int16_t>(b, 70, 128), poke<std::int16_t>(b, 72, 24); // RGB24
+            add("nifti-rgb.nii", b, "datatype");
+            b = nii;
+            poke<std::int16_t>(b, 70, 9999);
+            add("nifti-badtype.nii", b, "");
+            b = nii;
+            poke<float>(b, 108, 1e9f);
+            add("nifti-voxoffset.nii", b, "");
+            b = nii;
+            poke<std::int16_t>(b, 40, 9);
+            add("nifti-dim0.nii", b, "");
+            add("nifti-gzshort.nii.gz", truncated(gzipBytes(nii), 60), "");
+            add("nifti-gztrailer.nii.gz", truncated(gzipBytes(nii), gzipBytes(nii).size() - 4), "damaged");
+            auto gz = gzipBytes(nii);
+            add("nifti-gzdatashort.nii.gz", gzipBytes(truncated(nii, nii.size() - 7)), "ends early");
+            gz[gz.size() / 2] ^= 0xFF;
+            gz[gz.size() / 2 + 1] ^= 0xFF;
+            add("nifti-gzcorrupt.nii.gz", gz, "");
+            add("nifti-notgzip.nii.gz", std::vector<unsigned char>(100, 0x1f), "");
+        }
+        NiftiSpec i2;
+        i2.version = 2;
+        writeNifti(path("good2.nii"), i2);
+        const auto nii2 = readBytes(path("good2.nii"));
+        addGeneric("nifti2", ".nii", nii2, 540, 4);
+        {
+            auto b = nii2;
+            poke<std::int64_t>(b, 24, std::int64_t(1) << 40);
+            add("nifti2-huge.nii", b, "");
+            b = nii2;
+            poke<std::int64_t>(b, 24, -1);
+            add("nifti2-negative.nii", b, "");
+        }
+
+        // ------------------------------------------------------------ MetaImage
+        MetaSpec ms;
+        writeMetaImage(path("good.mha"), ms);
+        const auto mha = readBytes(path("good.mha"));
+        const std::string mhaText(mha.begin(), mha.end());
+        const std::size_t mhaHeader = mhaText.find("LOCAL\n") + 6;
+        addGeneric("meta", ".mha", mha, mhaHeader, std::string::npos);
+        auto metaWith = [&](const std::string& from, const std::string& to) {
+            const std::string t = replaceOnce(mhaText, from, to);
+            return std::vector<unsigned char>(t.begin(), t.end());
+        };
+        add("meta-huge.mha", metaWith("DimSize = 5 4 3", "DimSize = 1000000 1000000 1000000"), "1000000x1000000x1000000");
+        add("meta-zero.mha", metaWith("DimSize = 5 4 3", "DimSize = 5 0 3"), "");
+        add("meta-liesize.mha", metaWith("DimSize = 5 4 3", "DimSize = 5 4 9"), "only");
+        add("meta-liestype.mha", metaWith("MET_USHORT", "MET_DOUBLE"), "only");
+        add("meta-badtype.mha", metaWith("MET_USHORT", "MET_FOO"), "MET_FOO");
+        add("meta-notype.mha", metaWith("ElementType = MET_USHORT\n", ""), "ElementType");
+        add("meta-ndims.mha", metaWith("NDims = 3", "NDims = 4"), "NDims");
+        add("meta-dimcount.mha", metaWith("DimSize = 5 4 3", "DimSize = 5 4"), "DimSize");
+        add("meta-channels.mha", metaWith("ElementType", "ElementNumberOfChannels = 3\nElementType"), "channels");
+        add("meta-nodatafile.mha", metaWith("ElementDataFile = LOCAL\n", ""), "ElementDataFile");
+        add("meta-missingfile.mha", metaWith("ElementDataFile = LOCAL", "ElementDataFile = nowhere.raw"), "nowhere.raw");
+        add("meta-list.mha", metaWith("ElementDataFile = LOCAL", "ElementDataFile = LIST"), "LIST");
+        add("meta-nan.mha", metaWith("ElementSpacing = 1 1 1", "ElementSpacing = nan 1 1"), "");
+        add("meta-text.mha", metaWith("NDims = 3", "NDims = three"), "NDims");
+        add("meta-noequals.mha", metaWith("NDims = 3", "NDims 3"), "");
+        {
+            MetaSpec c = ms;
+            c.compressed = true;
+            writeMetaImage(path("z.mha"), c);
+            const auto z = readBytes(path("z.mha"));
+            const std::string zt(z.begin(), z.end());
+            const std::size_t zh = zt.find("LOCAL\n") + 6;
+            add("meta-zshort.mha", truncated(z, zh + (z.size() - zh) / 2), "");
+            auto corrupt = z;
+            for (std::size_t i = zh + 2; i < corrupt.size(); i += 2)
+                corrupt[i] ^= 0xA5;
+            add("meta-zcorrupt.mha", corrupt, "corrupt");
+            add("meta-zsizelie.mha",
+                [&] {
+                    std::string t = replaceOnce(zt, "CompressedDataSize = ", "CompressedDataSize = 9999");
+                    return std::vector<unsigned char>(t.begin(), t.end());
+                }(),
+                "CompressedDataSize");
+        }
+
+        // ------------------------------------------------------------ MRC
+        MrcSpec mr;
+        writeMrc(path("good.mrc"), mr);
+        const auto mrc = readBytes(path("good.mrc"));
+        addGeneric("mrc", ".mrc", mrc, 1024, 208);
+        {
+            auto b = mrc;
+            poke<std::int32_t>(b, 0, 1000000), poke<std::int32_t>(b, 4, 1000000), poke<std::int32_t>(b, 8, 1000000);
+            add("mrc-huge.mrc", b, "1000000x1000000x1000000");
+            b = mrc;
+            poke<std::int32_t>(b, 4, 0);
+            add("mrc-zero.mrc", b, "");
+            b = mrc;
+            poke<std::int32_t>(b, 8, 30);
+            add("mrc-liesize.mrc", b, "only");
+            b = mrc;
+            poke<std::int32_t>(b, 12, 3);
+            add("mrc-complex.mrc", b, "mode 3");
+            b = mrc;
+            poke<std::int32_t>(b, 12, -7);
+            add("mrc-badmode.mrc", b, "mode");
+            b = mrc;
+            poke<std::int32_t>(b, 64, 1), poke<std::int32_t>(b, 68, 1);
+            add("mrc-axes.mrc", b, "MAPC");
+            b = mrc;
+            poke<std::int32_t>(b, 92, 1 << 30);
+            add("mrc-nsymbt.mrc", b, "only");
+            b = mrc;
+            poke<std::int32_t>(b, 92, -100);
+            add("mrc-negnsymbt.mrc", b, "NSYMBT");
+            b = mrc;
+            poke<std::int32_t>(b, 28, 0), poke<float>(b, 40, std::numeric_limits<float>::quiet_NaN());
+            add("mrc-badcell.mrc", truncated(b, 1000), ""); // also too short
+        }
+
+        // ------------------------------------------------------------ cube
+        CubeSpec cs;
+        writeCube(path("good.cube"), cs);
+        const auto cube = readBytes(path("good.cube"));
+        const std::string cubeText(cube.begin(), cube.end());
+        {
+            const std::size_t cuts[] = {0, 10, 60, 120, cubeText.size() / 2, cubeText.size() - 20};
+            for (std::size_t c : cuts)
+                add("cube-cut" + std::to_string(c) + ".cube", truncated(cube, c), "");
+        }
+        auto cubeWith = [&](const std::string& from, const std::string& to) {
+            const std::string t = replaceOnce(cubeText, from, to);
+            return std::vector<unsigned char>(t.begin(), t.end());
+        };
+        add("cube-huge.cube", cubeWith("    5 0.5", "1000000 0.5"), "");
+        add("cube-atoms.cube", cubeWith("    2 -1", "999999999 -1"), "atoms");
+        add("cube-mixed.cube", cubeWith("    4 0 0.25", "   -4 0 0.25"), "mix");
+        add("cube-word.cube", cubeWith("    5 0.5", "  five 0.5"), "not a number");
+        add("cube-zero.cube", cubeWith("    5 0.5", "    0 0.5"), "");
+        add("cube-nval.cube", cubeWith("    2 -1 -2 -3", "    2 -1 -2 -3 0"), "values per point");
+        {
+            CubeSpec o = cs;
+            o.orbitals = {1, 2};
+            writeCube(path("orb.cube"), o);
+            auto ob = readBytes(path("orb.cube"));
+            std::string ot(ob.begin(), ob.end());
+            addText("cube-noorbitals.cube", replaceOnce(ot, "    2 1 2", "    0"), "orbitals");
+            addText("cube-orbitalnan.cube", replaceOnce(ot, "    2 1 2", "    nan 1 2"), "");
+        }
+
+        // ------------------------------------------------------------ OpenVDB (magic, truncation)
+        add("vdb-empty.vdb", {}, "");
+        add("vdb-magic.vdb", std::vector<unsigned char>(64, 0x42), "not an OpenVDB file");
+        {
+            std::vector<unsigned char> head = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0, 0xE0, 0, 0, 0, 7, 0, 0, 0};
+            add("vdb-headonly.vdb", head, "");
+            head.resize(300, 0xFF);
+            add("vdb-junk.vdb", head, "");
+        }
+
+        // ------------------------------------------------------------ unknown, empty
+        add("unknown.xyz", std::vector<unsigned char>(2000, 'q'), "unknown file format");
+        add("empty.nrrd", {}, "not a NRRD file");
+        add("empty.mha", {}, "");
+        add("empty.mrc", {}, "");
+        add("empty.cube", {}, "");
+        add("empty.nii", {}, "");
+        add("plain.raw", std::vector<unsigned char>(64, 1), "raw layout");
+    }
+
+    void everyCaseGivesAClearError()
+    {
+        QVERIFY(m_cases.size() > 100);
+        std::string failures;
+        for (const Case& c : m_cases) {
+            const std::string err = openError(path(c.file));
+            if (err.empty())
+                failures += c.file + ": opened without error\n";
+            else if (err.find(c.file) == std::string::npos)
+                failures += c.file + ": message does not name the file: " + err + "\n";
+            else if (!c.phrase.empty() && err.find(c.phrase) == std::string::npos)
+                failures += c.file + ": expected \"" + c.phrase + "\" in: " + err + "\n";
+            else if (!validUtf8(err))
+                failures += c.file + ": message is not UTF-8\n";
+            if (qEnvironmentVariableIsSet("POLYISO_SHOW_ERRORS"))
+                qInfo("%s", err.c_str());
+        }
+        QVERIFY2(failures.empty(), failures.c_str());
+    }
+
+    void rawLayoutLies()
+    {
+        writeBytes(path("small.raw"), std::vector<unsigned char>(100, 7));
+        OpenOptions opt;
+        opt.raw = parseRawLayout("5x5x5:uint8");
+        QVERIFY(openError(path("small.raw"), opt).find("needs 125") != std::string::npos);
+        opt.raw = parseRawLayout("4x5x5:uint8:offset=1");
+        QVERIFY(openError(path("small.raw"), opt).find("needs 101") != std::string::npos);
+        opt.raw = parseRawLayout("4000x4000x4000:double");
+        const std::string err = openError(path("small.raw"), opt);
+        QVERIFY2(err.find("small.raw") != std::string::npos && err.find("4000x4000x4000") != std::string::npos, err.c_str());
+        opt.raw = parseRawLayout("5x5x4:uint8");
+        QVERIFY(openError(path("small.raw"), opt).empty());
+    }
+
+    void oddPaths()
+    {
+        // A non-UTF-8 name: the file opens; a missing one gives a UTF-8 message with \xNN.
+        NrrdSpec s;
+        const std::string odd = path(std::string("bad\xff\xfe-name.nrrd"));
+        writeNrrd(odd, s);
+        QVERIFY2(openError(odd).empty(), openError(odd).c_str());
+        const std::string missing = path(std::string("missing\xc3\x28.nrrd"));
+        const std::string err = openError(missing);
+        QVERIFY2(err.find("missing\\xC3(.nrrd") != std::string::npos && err.find("No such file") != std::string::npos, err.c_str());
+        QVERIFY(validUtf8(err));
+        QVERIFY(openError(m_dir).find("directory") != std::string::npos);
+        QVERIFY(openError(path("dir.nrrd/")).find("dir.nrrd") != std::string::npos);
+        QVERIFY(openError("").find("empty") != std::string::npos);
+        for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mhd", ".mha", ".vdb", ".mrc", ".cube", ".unknown"}) {
+            const std::string e = openError(path(std::string("absent") + ext));
+            QVERIFY2(e.find(std::string("absent") + ext) != std::string::npos && e.find("No such file") != std::string::npos, e.c_str());
+        }
+    }
+
+    void failedOpenLeavesCallerFieldUntouched()
+    {
+        FieldInput current = openInput(path("good.nrrd"));
+        const std::vector<float> before = current.volume->values;
+        try {
+            current = openInput(path("nrrd-liesize.nrrd"));
+            QFAIL("no error");
+        } catch (const InputError&) {
+        }
+        QVERIFY(current.volume);
+        QCOMPARE(current.volume->values, before);
+    }
+
+    void randomByteFlipsNeverCrash()
+    {
+        // Seeded damage of each valid file: anything may happen except a crash or a foreign
+        // exception type.
+        std::mt19937 rng(12345);
+        int errors = 0, opened = 0;
+        for (const char* good : {"good.nrrd", "gz.nrrd", "good.nii", "good2.nii", "good.mha", "z.mha", "good.mrc", "good.cube"}) {
+            const auto base = readBytes(path(good));
+            const std::string name(good);
+            const std::string ext = name.substr(name.find('.'));
+            for (int trial = 0; trial < 60; ++trial) {
+                auto b = base;
+                const int flips = 1 + int(rng() % 8);
+                for (int f = 0; f < flips; ++f)
+                    b[rng() % b.size()] = static_cast<unsigned char>(rng());
+                const std::string p = path("flip" + ext);
+                writeBytes(p, b);
+                try {
+                    OpenOptions opt;
+                    opt.memoryLimitBytes = 64 << 20;
+                    openInput(p, opt);
+                    ++opened;
+                } catch (const InputError&) {
+                    ++errors;
+                }
+            }
+        }
+        QVERIFY(errors > 0);
+        qInfo("random flips: %d errors, %d opened", errors, opened);
+    }
+
+    void fuzzRegressionInputs()
+    {
+        // Inputs that crashed a fuzzer once (fuzz/README): each must now give an error or open.
+        const QString dir = QStringLiteral(POLYISO_IO_REGRESSIONS);
+        int n = 0;
+        QDirIterator it(dir, QDir::Files);
+        while (it.hasNext()) {
+            const QString f = it.next();
+            if (f.endsWith(".md"))
+                continue;
+            // The file name is <reader>-<id>; the reader's extension picks the format.
+            const QString reader = QFileInfo(f).fileName().section('-', 0, 0);
+            const std::string ext = reader == "nifti" ? ".nii" : reader == "metaimage" ? ".mha" : "." + reader.toStdString();
+            const std::string p = path("regression" + ext);
+            writeBytes(p, readBytes(f.toStdString()));
+            try {
+                OpenOptions opt;
+                opt.memoryLimitBytes = 64 << 20;
+                openInput(reader == "expr" ? "expr:" + std::string(readBytes(f.toStdString()).begin(), readBytes(f.toStdString()).end())
+                                           : p,
+                          opt);
+            } catch (const InputError&) {
+            }
+            ++n;
+        }
+        qInfo("%d fuzz regression inputs", n);
+    }
+};
+
+QTEST_GUILESS_MAIN(TestIoBadInput)
+#include "tst_io_badinput.moc"
