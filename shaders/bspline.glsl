@@ -84,7 +84,7 @@ vec2 cellBernsteinRange(float c[27])
             t2[r + 3] = t1[r + 3];
             t2[r + 6] = 0.5 * (t1[r + 3] + t1[r + 6]);
         }
-    float lo = 1.0e38, hi = -1.0e38;
+    float lo = POLYISO_FLT_BIG, hi = -POLYISO_FLT_BIG;
     for (int r = 0; r < 9; ++r) {
         float b0 = 0.5 * (t2[r] + t2[r + 9]);
         float b1 = t2[r + 9];

@@ -57,7 +57,7 @@ void initComposite(vec3 o, vec3 d, vec3 dirWS, float tStart, float tEnd)
     gRayD = d;
     gRayDirWS = dirWS;
     for (int s = 0; s < POLYISO_MAX_SURFACES; ++s)
-        gLastHitT[s] = -1.0e30;
+        gLastHitT[s] = -POLYISO_FLT_BIG; // no hit yet
     gSliceN = 0;
     for (int i = 0; i < uSliceCount; ++i) {
         float den = dot(uSlicePlaneGS[i].xyz, d);
@@ -89,6 +89,7 @@ void flushSlices(float tUpTo)
         ++gSliceNext;
         float g = evalPointGS(gRayO + t * gRayD);
         vec2 win = uSliceWindow[i];
+        // An empty window maps every value to the middle of the colour map.
         float v = win.y > win.x ? clamp((g - win.x) / (win.y - win.x), 0.0, 1.0) : 0.5;
         vec2 size = vec2(textureSize(uColorMaps, 0));
         vec2 tc = vec2((v * (size.x - 1.0) + 0.5) / size.x, (float(uSliceMap[i]) + 0.5) / size.y);

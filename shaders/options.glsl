@@ -87,4 +87,8 @@
 #define POLYISO_OPACITY_SATURATION 0.998
 #endif
 
+// Not an option: a finite float larger than any ray parameter or field value we handle; stands
+// for "never" / "unbounded" (GLSL has no portable infinity literal).
+#define POLYISO_FLT_BIG 3.0e38
+
 #endif // POLYISO_OPTIONS_GLSL

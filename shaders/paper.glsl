@@ -49,7 +49,6 @@ vec3 paperGradient(vec3 s)
 {
     vec3 u;
     int base = paperCellBase(s, u);
-    vec3 p0 = vec3(1.0), p1 = u, p2 = u * u;
     vec3 g = vec3(0.0);
     for (int c = 0; c < 3; ++c)
         for (int b = 0; b < 3; ++b)

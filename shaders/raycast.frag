@@ -31,7 +31,7 @@ layout(location = 1) out float fragHitDepth;
 bool intersectBoxGS(vec3 o, vec3 d, vec3 lo, vec3 hi, out float t0, out float t1)
 {
     t0 = 0.0;
-    t1 = 3.0e38;
+    t1 = POLYISO_FLT_BIG;
     for (int a = 0; a < 3; ++a) {
         if (d[a] == 0.0) {
             if (o[a] < lo[a] || o[a] > hi[a])
@@ -65,7 +65,7 @@ void main()
             tracePaper(o, d);
 #endif
         }
-        flushSlices(3.0e38);
+        flushSlices(POLYISO_FLT_BIG);
     }
     fragColor = vec4(gAccum + (1.0 - gAlpha) * uBackground, 1.0);
     if (gOpaqueT >= 0.0) {

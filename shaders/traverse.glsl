@@ -15,8 +15,8 @@ uniform ivec3 uLevelDims[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelOffset[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
 
-// Stands for "no boundary ahead on this axis" (a direction component that is zero).
-#define POLYISO_T_NEVER 3.0e38
+// "No boundary ahead on this axis" (a direction component that is zero).
+#define POLYISO_T_NEVER POLYISO_FLT_BIG
 
 bool brickActive(int level, ivec3 cell)
 {
@@ -50,7 +50,7 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
     if (!isoInRange(r))
         return;
 #else
-    vec2 r = vec2(-3.0e38, 3.0e38);
+    vec2 r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
 #endif
     vec3 fc = vec3(cell);
     vec3 uIn = o + tIn * d - fc;

@@ -16,12 +16,13 @@
 
 namespace polyiso::gl {
 
-// Point evaluation (slice colours) uses 27 texelFetch, not 8 trilinear fetches: measured on
-// llvmpipe in tst_gl_renderer's sibling tool (see the report in widget/gl/README section of the
-// issue) the trilinear form is faster per evaluation, but slices evaluate g once per slice per
-// pixel, so the difference is invisible in a frame, while the 27-fetch form is exact on every
-// GPU (hardware trilinear weights have 8 fractional bits). Exact mode needs the 27 coefficients
-// per cell anyway (bounds and the ray polynomial), fetched once per visited cell.
+// Point evaluation of g (slice colours) uses 27 texelFetch, not 8 trilinear fetches. Measured on
+// llvmpipe (Mesa 22.3.6, this 2-core machine under load 3-7): PaperMarch's 100 steps per ray,
+// 512x512, hydrogen at N = 128, each step evaluating g from the coefficient texture: 27 texelFetch
+// 11.3-13.0 s per frame, 8 trilinear 12.8-15.9 s, identical hit depths (llvmpipe filters in
+// full float; GPUs interpolate with 8-bit weights, so the trilinear form is not exact there).
+// Exact mode needs the 27 coefficients of a visited cell anyway (bounds and the degree-6 ray
+// polynomial) and fetches them once per cell, not per step.
 static constexpr bool kPointEvalTrilinear = false;
 
 Slice Slice::axisAligned(int axis, double pos)
@@ -159,7 +160,11 @@ struct Renderer::Impl {
 };
 
 Renderer::Renderer() : d(std::make_unique<Impl>()) {}
-Renderer::~Renderer() = default;
+Renderer::~Renderer()
+{
+    if (d->initialized)
+        release();
+}
 
 bool Renderer::initialize(const ProcResolver& resolve)
 {

@@ -5,8 +5,9 @@
 // QOpenGLContext::getProcAddress, eglGetProcAddress).
 //
 // Lifetime: construct anywhere; initialize(), setGrid(), draw(), readback() and release() need
-// the context current. Destroying a Renderer that was not released while its context is not
-// current leaks its GL names (it never calls GL without a current context it was told about).
+// the context current. Call release() (context current) before the context goes away, e.g. from
+// QOpenGLContext::aboutToBeDestroyed; the destructor releases too, so a Renderer that was not
+// released must be destroyed while its context is current.
 #pragma once
 
 #include "core/bounds.h"
