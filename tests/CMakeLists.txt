@@ -2,7 +2,7 @@
 include(PolyIsoTesting)
 
 add_subdirectory(core)
-foreach(part io scattered gl widget)
+foreach(part io scattered gl widget package)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -32,3 +32,34 @@ target_link_libraries(PolyIsoWidget
 # --as-needed keeps libOSMesa (which exports every gl* symbol) out of the widget's process.
 target_link_options(PolyIsoWidget PRIVATE -Wl,--as-needed)
 polyiso_warnings(PolyIsoWidget)
+
+# ---- Install and CMake package (issue 10) -------------------------------------------------
+# `cmake --install` puts the shared library (SOVERSION), the public headers and a relocatable
+# package config; consumers do find_package(PolyIso) and link PolyIso::Widget. The shaders are
+# embedded resources inside the library. The static layers linked PRIVATELY above stay inside
+# the .so and their shared libraries (OpenVDB, Teem, nifticlib, muparser, ...) are only its
+# run-time dependencies: for a shared library CMake exports just the PUBLIC interface (Qt
+# Widgets, OpenGL, OpenGLWidgets), so consumers never have to find them.
+# Components: PolyIso_Runtime (the .so), PolyIso_Development (headers, namelink, CMake files).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(POLYISO_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/PolyIso" CACHE STRING
+    "Where the PolyIso CMake package files are installed (relative to the prefix)")
+set_target_properties(PolyIsoWidget PROPERTIES EXPORT_NAME Widget)
+install(TARGETS PolyIsoWidget EXPORT PolyIsoTargets
+  LIBRARY DESTINATION "${CMAKE_INSTALL_LIBDIR}" COMPONENT PolyIso_Runtime NAMELINK_COMPONENT PolyIso_Development
+  RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT PolyIso_Runtime
+  INCLUDES DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(FILES polyiso/polyisowidget.h polyiso/polyisocamera.h polyiso/polyisotypes.h
+              "${CMAKE_CURRENT_BINARY_DIR}/include/polyiso/polyiso_export.h"
+  DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/polyiso" COMPONENT PolyIso_Development)
+install(EXPORT PolyIsoTargets NAMESPACE PolyIso:: FILE PolyIsoTargets.cmake
+  DESTINATION "${POLYISO_INSTALL_CMAKEDIR}" COMPONENT PolyIso_Development)
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/PolyIsoConfig.cmake.in"
+  "${CMAKE_CURRENT_BINARY_DIR}/PolyIsoConfig.cmake"
+  INSTALL_DESTINATION "${POLYISO_INSTALL_CMAKEDIR}")
+# 0.x: the SOVERSION is the major version, so the same major version is the compatible one.
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/PolyIsoConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/PolyIsoConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/PolyIsoConfigVersion.cmake"
+  DESTINATION "${POLYISO_INSTALL_CMAKEDIR}" COMPONENT PolyIso_Development)

@@ -21,7 +21,13 @@ int main(int argc, char** argv)
     auto* layout = new QVBoxLayout(&window);
     layout->addWidget(view, 1);
     layout->addWidget(slider);
-    view->setSource(argc > 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("analytic:hydrogen"));
+    const int shot = int(app.arguments().indexOf(QStringLiteral("--screenshot")));
+    if (shot > 0) { // --screenshot FILE: save the first finished frame and quit (the package test)
+        const QString file = app.arguments().value(shot + 1);
+        QObject::connect(view, &PolyIsoWidget::buildFinished, &app, [view, file] { QCoreApplication::exit(view->grabFramebuffer().save(file) ? 0 : 1); });
+        QObject::connect(view, &PolyIsoWidget::buildFailed, &app, [] { QCoreApplication::exit(1); });
+    }
+    view->setSource(argc > 1 && shot != 1 ? QString::fromLocal8Bit(argv[1]) : QStringLiteral("analytic:hydrogen"));
     window.resize(640, 600);
     window.show();
     return app.exec();

@@ -1,0 +1,218 @@
+// The Qt Designer plugin of PolyIsoWidget: what Designer's widget box reads from it, and .ui
+// files containing the widget loaded at run time with QUiLoader through the built plugin.
+#include <polyiso/polyisowidget.h>
+
+#include <QtTest>
+
+#include <QBuffer>
+#include <QDir>
+#include <QFile>
+#include <QLabel>
+#include <QMetaProperty>
+#include <QPluginLoader>
+#include <QUiLoader>
+#include <QXmlStreamReader>
+#include <QtDesigner/QFormBuilder>
+#include <QtUiPlugin/QDesignerCustomWidgetInterface>
+
+#include <memory>
+
+namespace {
+
+/// QUiLoader that sees only the PolyIso plugin folder of this build.
+std::unique_ptr<QUiLoader> pluginLoader()
+{
+    auto loader = std::make_unique<QUiLoader>();
+    loader->clearPluginPaths();
+    loader->addPluginPath(QStringLiteral(POLYISO_DESIGNER_PLUGIN_DIR));
+    return loader;
+}
+
+/// Types Designer's property editor edits (and its .ui format stores) among those PolyIsoWidget uses.
+bool designerEditable(const QMetaProperty& p)
+{
+    if (p.isEnumType())
+        return true;
+    switch (p.metaType().id()) {
+    case QMetaType::Bool:
+    case QMetaType::Int:
+    case QMetaType::Double:
+    case QMetaType::QString:
+    case QMetaType::QColor:
+    case QMetaType::QPointF:
+        return true;
+    default:
+        return false;
+    }
+}
+
+} // namespace
+
+class TestDesignerPlugin : public QObject {
+    Q_OBJECT
+private slots:
+    // What Designer's widget box shows: name, group, include, icon, and a valid initial XML.
+    void pluginInterface()
+    {
+        QPluginLoader pl(QStringLiteral(POLYISO_DESIGNER_PLUGIN_FILE));
+        QVERIFY2(pl.load(), qPrintable(pl.errorString()));
+        QCOMPARE(pl.metaData().value(QStringLiteral("IID")).toString(),
+                 QStringLiteral("org.qt-project.Qt.QDesignerCustomWidgetInterface"));
+        auto* iface = qobject_cast<QDesignerCustomWidgetInterface*>(pl.instance());
+        QVERIFY2(iface, "the plugin does not implement QDesignerCustomWidgetInterface");
+        QCOMPARE(iface->name(), QStringLiteral("PolyIsoWidget"));
+        QCOMPARE(iface->group(), QStringLiteral("PolyIso"));
+        QCOMPARE(iface->includeFile(), QStringLiteral("polyiso/polyisowidget.h"));
+        QVERIFY(!iface->isContainer());
+        QVERIFY(!iface->toolTip().isEmpty());
+        QVERIFY(!iface->whatsThis().isEmpty());
+        QVERIFY(!iface->icon().isNull());
+        QVERIFY(!iface->icon().pixmap(QSize(16, 16)).isNull());
+        QVERIFY(!iface->isInitialized());
+        iface->initialize(nullptr);
+        QVERIFY(iface->isInitialized());
+
+        // The widget box drops exactly this XML into a form.
+        QXmlStreamReader xml(iface->domXml());
+        QString widgetClass, header, headerLocation, extends;
+        QSize geometry;
+        while (!xml.atEnd()) {
+            if (xml.readNext() != QXmlStreamReader::StartElement)
+                continue;
+            if (xml.name() == QLatin1String("widget") && widgetClass.isEmpty())
+                widgetClass = xml.attributes().value(QLatin1String("class")).toString();
+            else if (xml.name() == QLatin1String("header")) {
+                headerLocation = xml.attributes().value(QLatin1String("location")).toString();
+                header = xml.readElementText();
+            } else if (xml.name() == QLatin1String("extends"))
+                extends = xml.readElementText();
+            else if (xml.name() == QLatin1String("width"))
+                geometry.setWidth(xml.readElementText().toInt());
+            else if (xml.name() == QLatin1String("height"))
+                geometry.setHeight(xml.readElementText().toInt());
+        }
+        QVERIFY2(!xml.hasError(), qPrintable(xml.errorString()));
+        QCOMPARE(widgetClass, QStringLiteral("PolyIsoWidget"));
+        QCOMPARE(header, QStringLiteral("polyiso/polyisowidget.h"));
+        QCOMPARE(headerLocation, QStringLiteral("global"));
+        QCOMPARE(extends, QStringLiteral("QOpenGLWidget"));
+        QVERIFY(geometry.width() >= 64 && geometry.height() >= 64);
+
+        std::unique_ptr<QWidget> w(iface->createWidget(nullptr));
+        QVERIFY(qobject_cast<PolyIsoWidget*>(w.get()));
+    }
+
+    // A .ui file with PolyIsoWidget: QUiLoader creates the real widget through the plugin and
+    // every property set in the file arrives (through the setters: out-of-range values clamped).
+    void loadUiFile()
+    {
+        auto loader = pluginLoader();
+        QVERIFY2(loader->availableWidgets().contains(QStringLiteral("PolyIsoWidget")),
+                 "QUiLoader does not see PolyIsoWidget through the plugin");
+        QFile file(QStringLiteral(POLYISO_PACKAGE_TEST_DIR "/polyiso_form.ui"));
+        QVERIFY2(file.open(QIODevice::ReadOnly), qPrintable(file.fileName()));
+        std::unique_ptr<QWidget> form(loader->load(&file));
+        QVERIFY2(form, qPrintable(loader->errorString()));
+        QVERIFY(loader->errorString().isEmpty());
+        auto* w = form->findChild<PolyIsoWidget*>(QStringLiteral("view"));
+        QVERIFY2(w, "the form has no PolyIsoWidget named 'view' (the plugin did not create it)");
+        QCOMPARE(form->findChild<QLabel*>(QStringLiteral("title"))->text(), QStringLiteral("Field"));
+
+        QCOMPARE(w->isovalue(), 0.125);
+        QCOMPARE(w->surfaceColor(), QColor(20, 200, 90));
+        QCOMPARE(w->surfaceOpacity(), 0.4);
+        QCOMPARE(w->sliceEnabled(), true);
+        QCOMPARE(w->sliceAxis(), PolyIsoWidget::Axis::Y);
+        QCOMPARE(w->slicePosition(), 0.25);
+        QCOMPARE(w->sliceOpacity(), 0.7);
+        QCOMPARE(w->colorMap(), PolyIsoWidget::ColorMap::CoolWarm);
+        QCOMPARE(w->valueWindow(), QPointF(-1.5, 2.5));
+        QCOMPARE(w->clipEnabled(), true);
+        QCOMPARE(w->renderMode(), PolyIsoWidget::RenderMode::PaperMarch);
+        QCOMPARE(w->maxSteps(), 10000);          // 20000 in the file, clamped to [1, 10000]
+        QCOMPARE(w->gridResolution(), 48);
+        QCOMPARE(w->backgroundColor(), QColor(250, 240, 230));
+        QCOMPARE(w->progressive(), false);
+        QCOMPARE(w->interactiveScale(), 0.1);    // 0.01 in the file, clamped to [0.1, 1]
+        QCOMPARE(w->refineDelayMs(), 400);
+        QCOMPARE(w->minimumSize(), QSize(64, 64));
+        // No data in a .ui file: nothing is built until the application sets a source.
+        QVERIFY(!w->isBuilding());
+        QVERIFY(w->source().isEmpty());
+    }
+
+    // Every property Designer can edit survives a save and a load: written to .ui by
+    // QFormBuilder (the form writer of QtDesigner) and read back by QUiLoader through the plugin.
+    void designerPropertiesRoundTrip()
+    {
+        QWidget form;
+        form.setObjectName(QStringLiteral("Form"));
+        auto* w = new PolyIsoWidget(&form);
+        w->setObjectName(QStringLiteral("view"));
+        const PolyIsoWidget defaults;
+        w->setIsovalue(-3.25);
+        w->setSurfaceColor(QColor(1, 2, 3));
+        w->setSurfaceOpacity(0.55);
+        w->setSliceEnabled(true);
+        w->setSliceAxis(PolyIsoWidget::Axis::X);
+        w->setSlicePosition(0.8);
+        w->setSliceOpacity(0.35);
+        w->setColorMap(PolyIsoWidget::ColorMap::Grayscale);
+        w->setValueWindow(QPointF(2.0, 7.5));
+        w->setClipEnabled(true);
+        w->setRenderMode(PolyIsoWidget::RenderMode::PaperMarch);
+        w->setMaxSteps(321);
+        w->setGridResolution(77);
+        w->setBackgroundColor(QColor(9, 8, 7));
+        w->setProgressive(false);
+        w->setInteractiveScale(0.3);
+        w->setRefineDelayMs(999);
+
+        // The property set Designer offers: writable, designable, of an editable type, declared
+        // by PolyIsoWidget. All of them were changed above, so the round trip below is a real check.
+        const QMetaObject* mo = &PolyIsoWidget::staticMetaObject;
+        QStringList editable;
+        for (int i = mo->propertyOffset(); i < mo->propertyCount(); ++i) {
+            const QMetaProperty p = mo->property(i);
+            if (p.isWritable() && p.isDesignable() && designerEditable(p))
+                editable << QString::fromLatin1(p.name());
+        }
+        QCOMPARE(editable.size(), 17);
+        QFile formFile(QStringLiteral(POLYISO_PACKAGE_TEST_DIR "/polyiso_form.ui"));
+        QVERIFY(formFile.open(QIODevice::ReadOnly));
+        const QString formText = QString::fromUtf8(formFile.readAll());
+        for (const QString& name : editable) {
+            const QByteArray n = name.toLatin1();
+            QVERIFY2(w->property(n.constData()) != defaults.property(n.constData()),
+                     qPrintable(name + QStringLiteral(" still has its default value")));
+            // loadUiFile reads every one of them from a .ui file as Designer writes it.
+            QVERIFY2(formText.contains(QStringLiteral("<property name=\"%1\">").arg(name)),
+                     qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
+        }
+
+        QFormBuilder writer;
+        QBuffer ui;
+        ui.open(QIODevice::ReadWrite);
+        writer.save(&ui, &form);
+        ui.seek(0);
+        auto loader = pluginLoader();
+        std::unique_ptr<QWidget> loaded(loader->load(&ui));
+        QVERIFY2(loaded, qPrintable(loader->errorString()));
+        auto* back = loaded->findChild<PolyIsoWidget*>(QStringLiteral("view"));
+        QVERIFY2(back, "the saved form has no PolyIsoWidget");
+        // QFormBuilder writes no enum properties of widget classes (Designer's own writer does,
+        // as "PolyIsoWidget::Key"; loadUiFile reads all three enums in that form).
+        for (const QString& name : editable) {
+            const QByteArray n = name.toLatin1();
+            if (mo->property(mo->indexOfProperty(n.constData())).isEnumType())
+                continue;
+            QVERIFY2(back->property(n.constData()) == w->property(n.constData()),
+                     qPrintable(name + QStringLiteral(": ") + back->property(n.constData()).toString()
+                                + QStringLiteral(" after the round trip, expected ")
+                                + w->property(n.constData()).toString()));
+        }
+    }
+};
+
+QTEST_MAIN(TestDesignerPlugin)
+#include "tst_designer_plugin.moc"
