@@ -92,10 +92,9 @@ void tracePaper(vec3 o, vec3 d)
         if (valid && prevValid) {
             // Sign changes of (g - iso) for each surface; bisect each, composite in order.
             float hitT[POLYISO_MAX_SURFACES];
-            for (int s = 0; s < POLYISO_MAX_SURFACES; ++s) {
+            for (int s = 0; s < POLYISO_MAX_SURFACES; ++s)
                 hitT[s] = -1.0;
-                if (s >= uSurfaceCount)
-                    continue;
+            for (int s = 0; s < uSurfaceCount; ++s) {
                 float iso = uSurfaceIso[s];
                 float fa = prevF - iso, fb = f - iso;
                 if (!((fa < 0.0 && fb >= 0.0) || (fa >= 0.0 && fb < 0.0)))

@@ -48,6 +48,11 @@ std::vector<float> readPfm(const QString& path, int w, int h)
     std::memcpy(v.data(), data.constData(), data.size());
     return v;
 }
+// CI must have GL; POLYISO_ALLOW_NO_GL=1 marks a machine that cannot (then the GL runs skip).
+bool noGlAllowed(const Result& r)
+{
+    return qgetenv("POLYISO_ALLOW_NO_GL") == "1" && r.code != 0 && r.err.contains("no offscreen GL 4.5 context");
+}
 QString out(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
 } // namespace
 
@@ -60,6 +65,8 @@ private slots:
     {
         const QStringList common{"analytic:torus", "--grid", "24", "--size", "64x48", "--json"};
         const Result g = runTool(common + QStringList{"--out", out("cli-gl.png"), "--depth", out("cli-gl.pfm"), "--frames", "3"});
+        if (noGlAllowed(g))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(g.code == 0, g.err.constData());
         const Result r = runTool(common + QStringList{"--reference", "--depth", out("cli-ref.pfm")});
         QVERIFY2(r.code == 0, r.err.constData());
@@ -94,6 +101,8 @@ private slots:
     void newOptions()
     {
         const Result p = runTool({"analytic:sphere", "--grid", "16", "--size", "32x32", "--json", "--mode", "paper", "--max-steps", "50"});
+        if (noGlAllowed(p))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(p.code == 0, p.err.constData());
         const QJsonObject jp = QJsonDocument::fromJson(p.out).object();
         QCOMPARE(jp.value("mode").toString(), QStringLiteral("paper"));
