@@ -25,7 +25,7 @@ endif()
 
 find_package(Threads REQUIRED)
 find_package(glm CONFIG REQUIRED)
-find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test)
+find_package(Qt6 REQUIRED COMPONENTS Core Gui Widgets OpenGL OpenGLWidgets Test LinguistTools)
 
 if(POLYISO_BUILD_TESTS)
   enable_testing()

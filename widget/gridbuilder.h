@@ -24,6 +24,7 @@ struct BuildJob {
     OpenFn open;            ///< produces the input (reads the file ...); runs on the worker
     int cellsLongest = 0;   ///< 0 = native for volumes
     bool newSource = true;  ///< new data (adopt its default isovalue) or a rebuild of the same
+    QString label;          ///< becomes PolyIsoWidget::source() when the build succeeds
     std::atomic<bool> cancel{false};
 
     // Outcome

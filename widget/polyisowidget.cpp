@@ -234,10 +234,11 @@ public:
 
     /// `newSource`: the build loads new data, so its default isovalue and value window are
     /// adopted when it finishes (a new resolution of the same data keeps them).
-    void startBuild(widget::BuildJob::OpenFn open, bool newSource)
+    void startBuild(widget::BuildJob::OpenFn open, bool newSource, const QString& label)
     {
         auto job = std::make_shared<widget::BuildJob>();
         job->newSource = newSource;
+        job->label = label;
         job->generation = ++generation;
         job->open = std::move(open);
         job->cellsLongest = gridResolution;
@@ -270,6 +271,10 @@ public:
             || grid->grid().box.hi != job->built.grid->grid().box.hi;
         grid = job->built.grid;
         pyramid = job->built.pyramid;
+        if (job->label != source) {
+            source = job->label;
+            emit q->sourceChanged(source);
+        }
         input = job->input;
         ++buildCount;
         const QPointF range(job->built.sampleRange.x, job->built.sampleRange.y);
@@ -583,7 +588,7 @@ void PolyIsoWidget::setGridResolution(int n)
     emit gridResolutionChanged(n);
     if (d->input.source || d->input.volume) {
         const FieldInput in = d->input;
-        d->startBuild([in](Interrupter*) { return in; }, false);
+        d->startBuild([in](Interrupter*) { return in; }, false, d->source);
     }
 }
 
@@ -652,22 +657,14 @@ void PolyIsoWidget::setInteractive(bool interactive)
 // ---- sources -------------------------------------------------------------------------------
 void PolyIsoWidget::setSource(const QString& spec)
 {
-    if (spec != d->source) {
-        d->source = spec;
-        emit sourceChanged(spec);
-    }
     const std::string s = spec.toStdString();
-    d->startBuild([s](Interrupter* intr) { return openSource(s, {}, intr); }, true);
+    d->startBuild([s](Interrupter* intr) { return openSource(s, {}, intr); }, true, spec);
 }
 
 void PolyIsoWidget::setFunction(std::function<double(double, double, double)> f, const QVector3D& boxMin,
                                 const QVector3D& boxMax, const QString& name)
 {
     const QString label = name.isEmpty() ? tr("function") : name;
-    if (label != d->source) {
-        d->source = label;
-        emit sourceChanged(label);
-    }
     const Box3 box{toGlm(boxMin), toGlm(boxMax)};
     const std::string n = label.toStdString();
     d->startBuild([f = std::move(f), box, n](Interrupter*) {
@@ -679,17 +676,13 @@ void PolyIsoWidget::setFunction(std::function<double(double, double, double)> f,
         in.source = std::make_shared<CallableSource>(f, box, n);
         in.description = n;
         return in;
-    }, true);
+    }, true, label);
 }
 
 void PolyIsoWidget::setVolume(const QList<float>& values, int nx, int ny, int nz, const QVector3D& spacing,
                               const QVector3D& origin)
 {
     const QString label = tr("volume %1x%2x%3").arg(nx).arg(ny).arg(nz);
-    if (label != d->source) {
-        d->source = label;
-        emit sourceChanged(label);
-    }
     auto copy = std::make_shared<QList<float>>(values);
     const glm::dvec3 sp = toGlm(spacing), org = toGlm(origin);
     d->startBuild([copy, nx, ny, nz, sp, org](Interrupter*) {
@@ -709,7 +702,7 @@ void PolyIsoWidget::setVolume(const QList<float>& values, int nx, int ny, int nz
         const glm::dvec2 r = vol->valueRange();
         in.defaultIsovalue = 0.5 * (r.x + r.y);
         return in;
-    }, true);
+    }, true, label);
 }
 
 void PolyIsoWidget::cancelBuild() { d->builder->cancel(); }

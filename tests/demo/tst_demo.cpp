@@ -1,0 +1,315 @@
+// polyiso-demo's main window driven as a person uses it: the default scene, a real CT file,
+// the isovalue slider, the isosurface list, the slice, a resolution change that is cancelled,
+// a screenshot, a corrupt file, and scene save/load.
+#include "mainwindow.h"
+#include "histogramslider.h"
+
+#include <polyiso/polyisowidget.h>
+
+#include "core/build.h"
+#include "core/tracer.h"
+#include "sources/sources.h"
+
+#include <QtTest>
+
+#include <QCheckBox>
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QMessageBox>
+#include <QMetaProperty>
+#include <QPushButton>
+#include <QSlider>
+#include <QSpinBox>
+#include <QTableWidget>
+#include <QTemporaryDir>
+
+#include <cmath>
+
+using namespace polyiso;
+
+namespace {
+
+const QString kSkull = QStringLiteral(POLYISO_TEST_DATA "/volumes/skull_2.9.nhdr");
+
+bool waitForBuild(PolyIsoWidget* w, int timeoutMs = 120000)
+{
+    QElapsedTimer t;
+    t.start();
+    QTest::qWait(1);
+    while (w->isBuilding() && t.elapsed() < timeoutMs)
+        QTest::qWait(10);
+    QTest::qWait(20);
+    return !w->isBuilding();
+}
+
+Camera expectedCamera(const PolyIsoWidget* w)
+{
+    const PolyIsoCamera* c = w->camera();
+    const Box3 box{glm::dvec3(w->domainMin().x(), w->domainMin().y(), w->domainMin().z()),
+                   glm::dvec3(w->domainMax().x(), w->domainMax().y(), w->domainMax().z())};
+    const double az = glm::radians(c->azimuth()), el = glm::radians(c->elevation());
+    Camera cam;
+    cam.target = glm::dvec3(c->target().x(), c->target().y(), c->target().z());
+    cam.eye = cam.target + c->distance() * box.diagonal() * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+    cam.fovYDeg = c->fieldOfView();
+    return cam;
+}
+
+/// Fraction of pixels whose hit/no-hit differs between the frame and the CPU reference, and
+/// the mean colour error where both hit.
+QPair<double, double> compareWithReference(const QImage& frameIn, const PolyIsoWidget* w, const QString& spec)
+{
+    const QImage frame = frameIn.convertToFormat(QImage::Format_RGBA8888);
+    const BuiltGrid b = buildGrid(openSource(spec.toStdString()), BuildOptions{w->gridResolution(), 4});
+    Shading s;
+    s.surfaceColor = glm::dvec3(w->surfaceColor().redF(), w->surfaceColor().greenF(), w->surfaceColor().blueF());
+    s.backgroundColor = glm::dvec3(w->backgroundColor().redF(), w->backgroundColor().greenF(), w->backgroundColor().blueF());
+    s.lightDirView = glm::dvec3(w->lightDirection().x(), w->lightDirection().y(), w->lightDirection().z());
+    const RenderImage ref = renderReference(*b.grid, b.pyramid.get(), expectedCamera(w), frame.width(), frame.height(), w->isovalue(), s);
+    const QColor bg = w->backgroundColor();
+    std::int64_t mismatch = 0, both = 0;
+    double sum = 0;
+    for (int y = 0; y < frame.height(); ++y)
+        for (int x = 0; x < frame.width(); ++x) {
+            const QColor a = frame.pixelColor(x, y);
+            const bool frameHit = std::abs(a.red() - bg.red()) + std::abs(a.green() - bg.green()) + std::abs(a.blue() - bg.blue()) > 6;
+            const bool refHit = std::isfinite(ref.depth[std::size_t(y) * ref.width + x]);
+            if (frameHit != refHit) {
+                ++mismatch;
+            } else if (refHit) {
+                const std::uint8_t* r = ref.rgba.data() + (std::size_t(y) * ref.width + x) * 4;
+                sum += std::max({std::abs(a.red() - r[0]), std::abs(a.green() - r[1]), std::abs(a.blue() - r[2])});
+                ++both;
+            }
+        }
+    return {double(mismatch) / double(frame.width() * frame.height()), both ? sum / double(both) : 0.0};
+}
+
+QList<QMessageBox*> messageBoxes(QWidget* parent)
+{
+    QList<QMessageBox*> out;
+    for (QMessageBox* b : parent->findChildren<QMessageBox*>())
+        if (b->isVisible())
+            out.append(b);
+    return out;
+}
+
+} // namespace
+
+class TestDemo : public QObject {
+    Q_OBJECT
+private:
+    std::unique_ptr<MainWindow> m_win;
+
+private slots:
+    void initTestCase()
+    {
+        QCoreApplication::setOrganizationName(QStringLiteral("PolyIsoTests"));
+        QCoreApplication::setApplicationName(QStringLiteral("tst_demo"));
+        QSettings().clear();
+        m_win = std::make_unique<MainWindow>();
+        m_win->resize(900, 600);
+        m_win->show();
+        QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
+        m_win->view()->setProgressive(false);
+    }
+    void cleanupTestCase()
+    {
+        m_win.reset();
+        QSettings().clear();
+    }
+
+    void defaultScene()
+    {
+        PolyIsoWidget* v = m_win->view();
+        m_win->loadDefaultScene();
+        QVERIFY(waitForBuild(v));
+        QCOMPARE(v->source(), QStringLiteral("analytic:hydrogen"));
+        QCOMPARE(v->isovalue(), 0.05); // the scene's value, not the source's default
+        QCOMPARE(v->surfaces().size(), 1);
+        QVERIFY(v->sliceEnabled());
+        QCOMPARE(v->camera()->azimuth(), 35.0);
+        QCOMPARE(m_win->surfaceTable()->rowCount(), 1);
+        QVERIFY(m_win->isoSlider()->value() == 0.05);
+    }
+
+    void openRealFileAndMoveTheSlider()
+    {
+        PolyIsoWidget* v = m_win->view();
+        v->setGridResolution(0);
+        m_win->openSource(kSkull);
+        QVERIFY(waitForBuild(v));
+        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QCOMPARE(v->gridDimensions(), QVector3D(64, 64, 64));
+        QVERIFY(v->valueRange().x() >= 0.0 && v->valueRange().y() > 5.0 && v->valueRange().y() < 5.5);
+        QVERIFY(!v->valueHistogram().isEmpty());
+        v->setSurfaces({});
+        v->setSliceEnabled(false);
+        const int builds = v->buildCount();
+
+        // Drag the slider to the position of isovalue 2.9 (CGAL meshes this CT at 2.9).
+        QSlider* s = m_win->isoSlider()->slider();
+        const QPointF r = v->valueRange();
+        const int pos = int(std::lround((2.9 - r.x()) / (r.y() - r.x()) * s->maximum()));
+        s->setValue(pos);
+        QVERIFY(std::abs(v->isovalue() - 2.9) < (r.y() - r.x()) / s->maximum());
+        QCOMPARE(v->buildCount(), builds); // live, no rebuild
+        const QImage frame = v->grabFramebuffer();
+        const auto [mismatch, meanColour] = compareWithReference(frame, v, kSkull);
+        qInfo("skull at iso %.4f: mask mismatch %.4f, colour error %.2f", v->isovalue(), mismatch, meanColour);
+        QVERIFY(mismatch <= 0.005);
+        QVERIFY(meanColour <= 3.0);
+
+        s->setValue(s->maximum() / 10);
+        QVERIFY(v->grabFramebuffer() != frame);
+        QCOMPARE(v->buildCount(), builds);
+    }
+
+    void addAnIsosurfaceAndToggleTheSlice()
+    {
+        PolyIsoWidget* v = m_win->view();
+        const QImage before = v->grabFramebuffer();
+        QTest::mouseClick(m_win->addSurfaceButton(), Qt::LeftButton);
+        QCOMPARE(v->surfaces().size(), 1);
+        QCOMPARE(v->surfaces().at(0).value, v->isovalue());
+        QCOMPARE(m_win->surfaceTable()->rowCount(), 1);
+        // Edit its value in the table.
+        auto* spin = qobject_cast<QDoubleSpinBox*>(m_win->surfaceTable()->cellWidget(0, 0));
+        QVERIFY(spin);
+        spin->setValue(1.5);
+        QCOMPARE(v->surfaces().at(0).value, 1.5);
+        const QImage withSurface = v->grabFramebuffer();
+        QVERIFY(withSurface != before);
+        // Click on the box itself (the check box is wider than its indicator and label).
+        QTest::mouseClick(m_win->sliceCheck(), Qt::LeftButton, {}, QPoint(8, m_win->sliceCheck()->height() / 2));
+        QVERIFY(v->sliceEnabled());
+        QVERIFY(v->grabFramebuffer() != withSurface);
+    }
+
+    void changeResolutionAndCancel()
+    {
+        PolyIsoWidget* v = m_win->view();
+        const QVector3D dims = v->gridDimensions();
+        m_win->gridSpin()->setValue(300);
+        QVERIFY(!m_win->memoryLabel()->text().isEmpty()); // cost shown before building
+        QTest::mouseClick(m_win->applyGridButton(), Qt::LeftButton);
+        QVERIFY(v->isBuilding());
+        QVERIFY(m_win->cancelButton()->isVisible());
+        QTest::mouseClick(m_win->cancelButton(), Qt::LeftButton);
+        QVERIFY(waitForBuild(v));
+        QCOMPARE(v->gridDimensions(), dims);
+        QVERIFY(messageBoxes(m_win.get()).isEmpty()); // a cancel is not an error
+        QVERIFY(!m_win->cancelButton()->isVisible());
+    }
+
+    void screenshot()
+    {
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("shot.png"));
+        QString err;
+        QVERIFY2(m_win->saveScreenshot(path, QSize(320, 200), &err), qPrintable(err));
+        const QImage img(path);
+        QCOMPARE(img.size(), QSize(320, 200));
+        const QColor bg = m_win->view()->backgroundColor();
+        int nonBackground = 0;
+        for (int y = 0; y < img.height(); ++y)
+            for (int x = 0; x < img.width(); ++x)
+                nonBackground += img.pixelColor(x, y).rgb() != bg.rgb();
+        QVERIFY(nonBackground > 320 * 200 / 20);
+    }
+
+    void corruptFileKeepsTheScene()
+    {
+        PolyIsoWidget* v = m_win->view();
+        const QString before = v->source();
+        const QVector3D dims = v->gridDimensions();
+        const QImage frame = v->grabFramebuffer();
+        QTemporaryDir dir;
+        // A NRRD header that promises more data than the file has.
+        const QString bad = dir.filePath(QStringLiteral("truncated.nrrd"));
+        QFile f(bad);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("NRRD0004\ntype: float\ndimension: 3\nsizes: 64 64 64\nencoding: raw\nendian: little\n\n");
+        f.write(QByteArray(1000, '\0'));
+        f.close();
+        m_win->openSource(bad);
+        QVERIFY(waitForBuild(v));
+        QTRY_VERIFY(!messageBoxes(m_win.get()).isEmpty());
+        QMessageBox* box = messageBoxes(m_win.get()).front();
+        QVERIFY2(box->text().contains(QStringLiteral("truncated.nrrd")), qPrintable(box->text()));
+        QCOMPARE(m_win->lastError(), box->text());
+        box->close();
+        QCOMPARE(v->source(), before);
+        QCOMPARE(v->gridDimensions(), dims);
+        QCOMPARE(v->grabFramebuffer(), frame);
+    }
+
+    void sceneRoundTrip()
+    {
+        PolyIsoWidget* v = m_win->view();
+        m_win->resize(420, 300); // small frames: PaperMarch on a CPU rasteriser is slow
+        m_win->openSource(QStringLiteral("analytic:torus"));
+        QVERIFY(waitForBuild(v));
+        // Non-default values for every kind of property.
+        v->setIsovalue(0.05);
+        PolyIsoSurface s1, s2;
+        s1.value = 0.02, s1.color = QColor(10, 200, 30, 128), s1.opacity = 0.4;
+        s2.value = 0.09, s2.color = QColor(200, 20, 90), s2.opacity = 0.15;
+        v->setSurfaces({s1, s2});
+        v->setSurfaceColor(QColor(12, 34, 56));
+        v->setSurfaceOpacity(0.75);
+        v->setSliceEnabled(true);
+        v->setSliceAxis(PolyIsoWidget::Axis::X);
+        v->setSlicePosition(0.3);
+        v->setSliceOpacity(0.6);
+        v->setColorMap(PolyIsoWidget::ColorMap::CoolWarm);
+        v->setValueWindow(QPointF(0.01, 0.2));
+        v->setClipEnabled(true);
+        v->setClipMin(QVector3D(0.1f, 0.2f, 0.0f));
+        v->setClipMax(QVector3D(0.9f, 1.0f, 0.7f));
+        v->setRenderMode(PolyIsoWidget::RenderMode::PaperMarch);
+        v->setMaxSteps(150);
+        v->setGridResolution(40);
+        QVERIFY(waitForBuild(v));
+        v->setBackgroundColor(QColor(40, 40, 60));
+        v->setLightDirection(QVector3D(1, 1, 1));
+        v->setInteractiveScale(0.3);
+        v->setRefineDelayMs(300);
+        v->camera()->setView(-60.0, 40.0, 2.5, QVector3D(0.1f, 0.0f, -0.2f));
+        v->camera()->setProjection(PolyIsoCamera::Projection::Orthographic);
+        v->camera()->setFieldOfView(45.0);
+
+        QTemporaryDir dir;
+        const QString path = dir.filePath(QStringLiteral("scene.json"));
+        QString err;
+        QVERIFY2(m_win->saveScene(path, &err), qPrintable(err));
+        const QJsonObject saved = m_win->sceneToJson();
+
+        // A fresh window loads it and ends in the same state, property by property.
+        MainWindow other;
+        other.resize(420, 300);
+        other.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&other));
+        QVERIFY2(other.loadScene(path, &err), qPrintable(err));
+        QVERIFY(waitForBuild(other.view()));
+        QTRY_COMPARE(other.view()->source(), QStringLiteral("analytic:torus"));
+        QTest::qWait(50);
+        const QMetaObject& mo = PolyIsoWidget::staticMetaObject;
+        int compared = 0;
+        for (int i = mo.propertyOffset(); i < mo.propertyCount(); ++i) {
+            const QMetaProperty p = mo.property(i);
+            if (!p.isWritable())
+                continue;
+            QCOMPARE(p.read(other.view()), p.read(v));
+            ++compared;
+        }
+        QVERIFY(compared >= 20);
+        const QMetaObject& cmo = PolyIsoCamera::staticMetaObject;
+        for (int i = cmo.propertyOffset(); i < cmo.propertyCount(); ++i)
+            QCOMPARE(cmo.property(i).read(other.view()->camera()), cmo.property(i).read(v->camera()));
+        QCOMPARE(other.sceneToJson(), saved);
+    }
+};
+
+QTEST_MAIN(TestDemo)
+#include "tst_demo.moc"
