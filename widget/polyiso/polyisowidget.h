@@ -42,50 +42,109 @@ class PolyIsoWidgetPrivate;
 /// Thread: every function must be called on the GUI thread.
 class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     Q_OBJECT
+    /// Field value of the opaque isosurface {x : g(x) = isovalue}, in the field's own units. Any
+    /// finite value (NaN and infinities are ignored). Default 0; replaced by the source's suggested
+    /// isovalue when a build of new data finishes. Changing it never rebuilds the grid.
     Q_PROPERTY(double isovalue READ isovalue WRITE setIsovalue NOTIFY isovalueChanged)
+    /// Extra, usually transparent isosurfaces (value in field units, colour, opacity clamped to
+    /// [0,1]; entries with a non-finite value are dropped), composited front to back with the
+    /// opaque one in hit order. At most maxSurfaces() are kept. Default: none.
     Q_PROPERTY(QList<PolyIsoSurface> surfaces READ surfaces WRITE setSurfaces NOTIFY surfacesChanged)
+    /// Colour of the main isosurface (RGB; alpha is ignored, an invalid colour too). Default (217, 140, 64).
     Q_PROPERTY(QColor surfaceColor READ surfaceColor WRITE setSurfaceColor NOTIFY surfaceColorChanged)
+    /// Opacity of the main isosurface, clamped to [0,1]; below 1 it is composited as a transparent
+    /// surface. Default 1.
     Q_PROPERTY(double surfaceOpacity READ surfaceOpacity WRITE setSurfaceOpacity NOTIFY surfaceOpacityChanged)
+    /// Draws an axis-aligned slice through the domain, coloured with colorMap over valueWindow.
+    /// Default false.
     Q_PROPERTY(bool sliceEnabled READ sliceEnabled WRITE setSliceEnabled NOTIFY sliceEnabledChanged)
+    /// Normal axis of the slice. Default Axis::Z.
     Q_PROPERTY(Axis sliceAxis READ sliceAxis WRITE setSliceAxis NOTIFY sliceAxisChanged)
+    /// Slice position along sliceAxis as a fraction of the domain, clamped to [0,1]. Default 0.5.
     Q_PROPERTY(double slicePosition READ slicePosition WRITE setSlicePosition NOTIFY slicePositionChanged)
+    /// Slice opacity, clamped to [0,1]. Default 1.
     Q_PROPERTY(double sliceOpacity READ sliceOpacity WRITE setSliceOpacity NOTIFY sliceOpacityChanged)
+    /// Colour map of the slice. Default ColorMap::Viridis.
     Q_PROPERTY(ColorMap colorMap READ colorMap WRITE setColorMap NOTIFY colorMapChanged)
+    /// Field values (field units) mapped to the low (x) and high (y) end of the colour map; stored
+    /// with x <= y, non-finite values ignored. Default (0, 1); replaced by valueRange when a build
+    /// of new data finishes.
     Q_PROPERTY(QPointF valueWindow READ valueWindow WRITE setValueWindow NOTIFY valueWindowChanged)
+    /// Renders only the part of the field inside the clip box [clipMin, clipMax]. Default false.
     Q_PROPERTY(bool clipEnabled READ clipEnabled WRITE setClipEnabled NOTIFY clipEnabledChanged)
+    /// Lower clip-box corner as fractions of the domain per axis, each clamped to [0,1]. Default (0,0,0).
     Q_PROPERTY(QVector3D clipMin READ clipMin WRITE setClipMin NOTIFY clipBoxChanged)
+    /// Upper clip-box corner as fractions of the domain per axis, each clamped to [0,1]. Default (1,1,1).
     Q_PROPERTY(QVector3D clipMax READ clipMax WRITE setClipMax NOTIFY clipBoxChanged)
+    /// Ray-casting method. Default RenderMode::Exact.
     Q_PROPERTY(RenderMode renderMode READ renderMode WRITE setRenderMode NOTIFY renderModeChanged)
+    /// Steps per ray of RenderMode::PaperMarch (the paper's Mmax), clamped to [1, 10000]; Exact
+    /// ignores it. Default 100.
     Q_PROPERTY(int maxSteps READ maxSteps WRITE setMaxSteps NOTIFY maxStepsChanged)
+    /// Cells along the longest axis of the B-spline grid, clamped to [0, 1024]; 0 = a volume's
+    /// native resolution (96 for analytic, expression and function sources). GPU memory grows with
+    /// its cube. Changing it rebuilds the grid in the background. Default 0.
     Q_PROPERTY(int gridResolution READ gridResolution WRITE setGridResolution NOTIFY gridResolutionChanged)
+    /// Colour behind the field (RGB; an invalid colour is ignored). Default (20, 23, 28).
     Q_PROPERTY(QColor backgroundColor READ backgroundColor WRITE setBackgroundColor NOTIFY backgroundColorChanged)
+    /// Direction towards the light in view space (x right, y up, z towards the viewer), stored
+    /// normalised; zero and non-finite vectors are ignored. Default (-0.4, 0.5, 1) normalised.
     Q_PROPERTY(QVector3D lightDirection READ lightDirection WRITE setLightDirection NOTIFY lightDirectionChanged)
+    /// Progressive rendering: frames at interactiveScale while the user drags (or
+    /// setInteractive(true) is on), a full-resolution frame refineDelayMs later. Default true.
     Q_PROPERTY(bool progressive READ progressive WRITE setProgressive NOTIFY progressiveChanged)
+    /// Resolution factor of interactive frames, clamped to [0.1, 1]. Default 0.5.
     Q_PROPERTY(double interactiveScale READ interactiveScale WRITE setInteractiveScale NOTIFY interactiveScaleChanged)
+    /// Milliseconds after the last interaction before the full-resolution frame, clamped to
+    /// [0, 5000]. Default 150.
     Q_PROPERTY(int refineDelayMs READ refineDelayMs WRITE setRefineDelayMs NOTIFY refineDelayMsChanged)
+    /// The orbit camera, owned by the widget and never null; set the view through its properties.
     Q_PROPERTY(PolyIsoCamera* camera READ camera CONSTANT)
+    /// Read-only: the source string of the grid on screen (see setSource()).
     Q_PROPERTY(QString source READ source NOTIFY sourceChanged)
+    /// Read-only: true while a background build runs.
     Q_PROPERTY(bool building READ isBuilding NOTIFY buildingChanged)
+    /// Read-only: progress of the running build in percent, 0..100, never decreasing within a build.
     Q_PROPERTY(int buildProgress READ buildProgress NOTIFY buildProgressChanged)
+    /// Read-only: the last error (build, file, GL) as a translated message; empty after success.
     Q_PROPERTY(QString errorString READ errorString NOTIFY errorStringChanged)
+    /// Read-only: milliseconds the last frame took, GPU work included.
     Q_PROPERTY(double frameTimeMs READ frameTimeMs NOTIFY frameTimeMsChanged)
+    /// Read-only: minimum (x) and maximum (y) of the loaded field's samples, in field units.
     Q_PROPERTY(QPointF valueRange READ valueRange NOTIFY valueRangeChanged)
+    /// Read-only: GPU memory held by the renderer, in bytes.
     Q_PROPERTY(qint64 gpuBytes READ gpuBytes NOTIFY gpuBytesChanged)
+    /// Read-only: world-space lower corner of the field's domain box ((-1,-1,-1) without data).
     Q_PROPERTY(QVector3D domainMin READ domainMin NOTIFY domainChanged)
+    /// Read-only: world-space upper corner of the field's domain box ((1,1,1) without data).
     Q_PROPERTY(QVector3D domainMax READ domainMax NOTIFY domainChanged)
 
 public:
-    enum class RenderMode { Exact, PaperMarch };
+    /// How a ray finds the isosurface (both exist so that speed and error are compared on one frame).
+    enum class RenderMode {
+        Exact,     ///< cell-by-cell DDA, empty bricks skipped, exact per-cell roots: never misses a crossing
+        PaperMarch ///< the paper's method: maxSteps equal steps per ray and 5 bisection steps (baseline)
+    };
     Q_ENUM(RenderMode)
+    /// A coordinate axis of the domain (world x, y, z).
     enum class Axis { X, Y, Z };
     Q_ENUM(Axis)
-    enum class ColorMap { Grayscale, Viridis, CoolWarm };
+    /// Colour maps of the slice, from valueWindow().x() (left end) to valueWindow().y() (right end).
+    enum class ColorMap {
+        Grayscale, ///< black to white
+        Viridis,   ///< matplotlib's perceptually uniform purple - blue - green - yellow
+        CoolWarm   ///< Moreland's diverging blue - light grey - red
+    };
     Q_ENUM(ColorMap)
 
     /// Largest number of extra isosurfaces drawn (more are ignored, with an errorString note).
     static int maxSurfaces();
 
+    /// Creates an empty widget (no data until setSource(), setFunction() or setVolume()). It
+    /// requests an OpenGL 4.5 core context with a 24-bit depth buffer; change format() only before
+    /// the widget is first shown.
     explicit PolyIsoWidget(QWidget* parent = nullptr);
+    /// Cancels and joins a running build, then releases the GL resources with the context current.
     ~PolyIsoWidget() override;
 
     /// Opaque isosurface value, any finite number. Set to the source's default isovalue when a
@@ -97,19 +156,24 @@ public:
     QColor surfaceColor() const;
     /// Opacity of the main isosurface in [0,1]; below 1 it is drawn as a transparent surface.
     double surfaceOpacity() const;
+    /// Whether the slice is drawn. Default false.
     bool sliceEnabled() const;
+    /// Normal axis of the slice. Default Axis::Z.
     Axis sliceAxis() const;
     /// Slice position as a fraction [0,1] of the domain along sliceAxis. Default 0.5.
     double slicePosition() const;
     /// Slice opacity in [0,1]. Default 1.
     double sliceOpacity() const;
+    /// Colour map of the slice. Default ColorMap::Viridis.
     ColorMap colorMap() const;
     /// Field values mapped to the ends of the colour map (x = low, y = high). Default: the
     /// field's value range when a grid is loaded.
     QPointF valueWindow() const;
+    /// Whether the clip box restricts rendering. Default false.
     bool clipEnabled() const;
     /// Clip box corners as fractions [0,1]^3 of the domain. Default (0,0,0) - (1,1,1).
     QVector3D clipMin() const;
+    /// Upper clip-box corner as fractions [0,1]^3 of the domain. Default (1,1,1).
     QVector3D clipMax() const;
     /// Exact (default) or the paper's fixed-step march (baseline).
     RenderMode renderMode() const;
@@ -118,6 +182,7 @@ public:
     /// Cells along the longest axis of the grid, clamped to [0, 1024]; 0 = a volume's native
     /// resolution (analytic and expression sources then use 96). Default 0. Changing it rebuilds.
     int gridResolution() const;
+    /// Colour behind the field. Default (20, 23, 28).
     QColor backgroundColor() const;
     /// Direction towards the light in view space (x right, y up, z towards the viewer),
     /// normalised; a zero vector is ignored. Default (-0.4, 0.5, 1).
@@ -128,9 +193,11 @@ public:
     double interactiveScale() const;
     /// Delay before the full-resolution refinement, clamped to [0, 5000] ms. Default 150.
     int refineDelayMs() const;
+    /// The orbit camera (owned by the widget, never null).
     PolyIsoCamera* camera() const;
 
     QString source() const;
+    /// True while a background build runs.
     bool isBuilding() const;
     /// 0..100 during a build.
     int buildProgress() const;
@@ -145,7 +212,9 @@ public:
     QList<qint64> valueHistogram() const;
     /// GPU memory held by the renderer in bytes.
     qint64 gpuBytes() const;
+    /// World-space lower corner of the domain box ((-1,-1,-1) without data).
     QVector3D domainMin() const;
+    /// World-space upper corner of the domain box ((1,1,1) without data).
     QVector3D domainMax() const;
     /// Grid cells per axis of the loaded grid (0,0,0 before the first build).
     QVector3D gridDimensions() const;
@@ -175,6 +244,13 @@ public:
 public slots:
     /// A file path, "analytic:NAME" or "expr:EXPRESSION[@xmin,ymin,zmin,xmax,ymax,zmax]".
     void setSource(const QString& source);
+    /// @name Property setters
+
+    /// @{
+
+    /// Setter of the property of the same name: clamps to the documented range, ignores invalid
+    /// and equal (fuzzy for floating point) values, otherwise stores the value, emits the NOTIFY
+    /// signal once and updates the view (gridResolution starts a rebuild). GUI thread only.
     void setIsovalue(double value);
     void setSurfaces(const QList<PolyIsoSurface>& surfaces);
     void setSurfaceColor(const QColor& color);
@@ -196,6 +272,7 @@ public slots:
     void setProgressive(bool enabled);
     void setInteractiveScale(double scale);
     void setRefineDelayMs(int ms);
+    /// @}
     /// Frames the domain: default orbit angles, target = domain centre.
     void resetView();
     /// Looks along -axis (axis 0/1/2 = x/y/z; positive = from the + side).
@@ -206,6 +283,11 @@ public slots:
     void setInteractive(bool interactive);
 
 signals:
+    /// @name Property change notifications
+
+    /// @{
+
+    /// NOTIFY signal of the property of the same name: emitted once per actual change, with the new value.
     void isovalueChanged(double value);
     void surfacesChanged();
     void surfaceColorChanged(const QColor& color);
@@ -228,19 +310,39 @@ signals:
     void refineDelayMsChanged(int ms);
     void sourceChanged(const QString& source);
     void buildingChanged(bool building);
+    /// @}
+
+    /// A build of new data or a new resolution was queued (building becomes true).
     void buildStarted();
+    /// Progress of the running build in percent (0..100, never decreasing within one build).
     void buildProgressChanged(int percent);
+    /// The new grid is on the GPU (or uploads at the next paint); isovalue and valueWindow are set for new data.
     void buildFinished();
+    /// The build failed or was cancelled: `message` names the file and the problem (or
+    /// "cancelled"); the previous grid stays on screen.
     void buildFailed(const QString& message);
+    /// @name Status change notifications
+
+    /// @{
+
+    /// NOTIFY signal of the read-only property of the same name, emitted once per change.
     void errorStringChanged(const QString& message);
     void frameTimeMsChanged(double ms);
     void valueRangeChanged(const QPointF& range);
     void gpuBytesChanged(qint64 bytes);
     void domainChanged();
+    /// @}
     /// The user clicked (without dragging) on a point of the opaque isosurface.
     void surfacePicked(const PolyIsoPick& pick);
 
 protected:
+    /// @name QOpenGLWidget and input overrides
+
+    /// @{
+
+    /// QOpenGLWidget / QWidget override: GL set-up and painting (see the class comment on the
+    /// context lifecycle) or camera input (drag orbits, right/middle/shift-drag pans, wheel zooms,
+    /// keys R, O, X/Y/Z, +/-, arrows, Esc cancels a build).
     void initializeGL() override;
     void resizeGL(int w, int h) override;
     void paintGL() override;
@@ -249,6 +351,7 @@ protected:
     void mouseReleaseEvent(QMouseEvent* e) override;
     void wheelEvent(QWheelEvent* e) override;
     void keyPressEvent(QKeyEvent* e) override;
+    /// @}
 
 private:
     Q_DISABLE_COPY(PolyIsoWidget)
