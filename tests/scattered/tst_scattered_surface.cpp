@@ -102,55 +102,66 @@ private slots:
 
     // cube.pwn: a cube with sharp edges. Away from the edges the faces are flat and in place;
     // the edges and corners are rounded by no more than a small distance.
-    // cube.pwn: a box with sharp edges whose file normals are unsigned (half of them point
-    // inwards) and a quarter of which are not along their face's axis. Auto mode must detect
-    // it and re-orient (MST with the sharp-edge rule); measured: 50.1% outward before, 92.5%
-    // after. The remaining 7.5% inward patches leave the y and z faces off by up to 0.055 (a
-    // known limit); the -x and +x faces come out within 0.002 (measured 0.0018, 0.0017).
+    // cube.pwn: a CAD-like solid (a box with notches and a small inner part) with sharp edges,
+    // whose file normals are unsigned (+x, +y, +z: half of them point inwards). Auto mode must
+    // detect it and re-orient (MST with the sharp-edge rule). Checks that need no model of the
+    // shape: the normals of points on the bounding box's faces must point out of the box; the
+    // fit vanishes on the data and changes sign across the normals.
     void cubeSharpEdgesAndUnsignedNormals()
     {
         PointSet pts = readPointSet(dataFile("cube.pwn"));
         pts.validate();
-        const Box3 cube = pts.bounds();
-        const glm::dvec3 half = 0.5 * cube.extent(), c = cube.center();
-        auto outwardFraction = [&](const PointSet& s) {
-            std::size_t o = 0;
+        const Box3 bb = pts.bounds();
+        auto outerFaceAgreement = [&](const PointSet& s, std::size_t& onFaces) {
+            std::size_t ok = 0;
+            onFaces = 0;
             for (std::size_t i = 0; i < s.size(); ++i)
-                o += glm::dot(s.normals[i], s.positions[i] - c) > 0.0 ? 1 : 0;
-            return double(o) / double(s.size());
+                for (int a = 0; a < 3; ++a)
+                    for (int side = 0; side < 2; ++side) {
+                        const double d = side ? bb.hi[a] - s.positions[i][a] : s.positions[i][a] - bb.lo[a];
+                        if (d > 1e-4 || std::abs(s.normals[i][a]) < 0.9)
+                            continue;
+                        ++onFaces;
+                        ok += (s.normals[i][a] > 0.0) == (side == 1) ? 1 : 0;
+                    }
+            return double(ok) / double(std::max<std::size_t>(onFaces, 1));
         };
-        const double before = outwardFraction(pts);
+        std::size_t onFaces = 0;
+        const double before = outerFaceAgreement(pts, onFaces);
         QVERIFY(checkOrientation(pts).opposedFraction() > 0.01); // what makes Auto re-orient
         PointSet fixed = pts;
         orientNormals(fixed);
-        const double after = outwardFraction(fixed);
-        qInfo("cube: outward normals %.1f%% in the file, %.1f%% after re-orientation", 100 * before, 100 * after);
-        QVERIFY(before < 0.55);
-        QVERIFY(after > 0.9);
+        const double after = outerFaceAgreement(fixed, onFaces);
+        qInfo("cube: %zu points on the outer faces; normals pointing out %.1f%% in the file, %.1f%% after re-orientation; "
+              "opposed neighbour pairs %.2f%% -> %.2f%%",
+              onFaces, 100 * before, 100 * after, 100 * checkOrientation(pts).opposedFraction(),
+              100 * checkOrientation(fixed).opposedFraction());
+        QVERIFY(onFaces > 10000);
+        QVERIFY(before < 0.6);
+        QVERIFY(after > 0.99);
 
         const FieldInput in = openScattered(dataFile("cube.pwn"));
         QVERIFY2(QString::fromStdString(in.description).contains("normals re-oriented"), in.description.c_str());
         const auto& f = *in.source;
-        const Box3 box = in.domain();
-        QVERIFY(box.contains(cube.lo) && box.contains(cube.hi));
-        QVERIFY(f.value(c) < 0.0);                            // inside negative
-        QVERIFY(f.value(box.hi - 0.01 * box.extent()) > 0.0); // outside positive
-        // Points on the faces, away from the edges, where the orientation came out right.
-        double faceErr[6] = {0, 0, 0, 0, 0, 0};
-        for (int a = 0; a < 3; ++a)
-            for (int side = 0; side < 2; ++side)
-                for (double u : {-0.5, 0.0, 0.5})
-                    for (double v : {-0.5, 0.0, 0.5}) {
-                        glm::dvec3 p = c;
-                        p[a] += (side ? 1.0 : -1.0) * half[a];
-                        p[(a + 1) % 3] += u * half[(a + 1) % 3];
-                        p[(a + 2) % 3] += v * half[(a + 2) % 3];
-                        faceErr[2 * a + side] = std::max(faceErr[2 * a + side], std::abs(f.value(p)));
-                    }
-        qInfo("cube: max |f| on faces -x %.3g +x %.3g -y %.3g +y %.3g -z %.3g +z %.3g", faceErr[0], faceErr[1], faceErr[2],
-              faceErr[3], faceErr[4], faceErr[5]);
-        for (int face : {0, 1})
-            QVERIFY2(faceErr[face] < 3e-3, qPrintable(QString::number(faceErr[face])));
+        QVERIFY(in.domain().contains(bb.lo) && in.domain().contains(bb.hi));
+        QVERIFY(f.value(in.domain().hi - 0.01 * in.domain().extent()) > 0.0); // outside positive
+        const double diag = bb.diagonal();
+        std::vector<double> onSurface;
+        int signOk = 0;
+        for (std::size_t i = 0; i < fixed.size(); ++i) {
+            onSurface.push_back(std::abs(f.value(fixed.positions[i])));
+            const double e = 0.005 * diag;
+            if (f.value(fixed.positions[i] + e * fixed.normals[i]) > 0.0 && f.value(fixed.positions[i] - e * fixed.normals[i]) < 0.0)
+                ++signOk;
+        }
+        std::sort(onSurface.begin(), onSurface.end());
+        const double median = onSurface[onSurface.size() / 2], p95 = onSurface[onSurface.size() * 95 / 100];
+        qInfo("cube: |f| on the data: median %.3g, 95th percentile %.3g (diag %.3g); sign correct across the normal at "
+              "%d of %zu points",
+              median, p95, diag, signOk, fixed.size());
+        QVERIFY(median < 1e-3 * diag);
+        QVERIFY(p95 < 1e-2 * diag);
+        QVERIFY(signOk > int(0.95 * double(fixed.size())));
     }
 
     // fin90_with_PCA_normals.xyz: an open, bent sheet whose PCA normals, as shipped, agree
