@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # PolyIso set-up script for a fresh Debian 12 machine (run as root, or with sudo available).
-#   ./polyiso.sh run    install what is missing, build, and run PolyIso on its built-in default
+#   ./polyiso.sh run    install what is missing, build, and start the demo on its built-in default
+#                       scene (headless: render that scene under Xvfb to polyiso-demo.png)
 #   ./polyiso.sh test   install what is missing, build, and run the whole test suite
 # Environment: BUILD_DIR (default: build), JOBS (default: number of cores).
 set -euo pipefail
@@ -48,8 +49,16 @@ case "${1:-}" in
   run)
     install_missing
     build
-    out=polyiso-hydrogen.png
-    "$BUILD_DIR/demo/polyiso-render" analytic:hydrogen --grid 64 --size 512x512 --out "$out" --json
+    shift
+    if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+      # The demo on its built-in default scene (or on the arguments given after "run").
+      exec "$BUILD_DIR/demo/polyiso-demo" "$@"
+    fi
+    # No display (a server, CI): run the same demo under Xvfb and save what it shows.
+    out=polyiso-demo.png
+    echo "polyiso.sh: no display; running the demo under Xvfb and saving its default scene to $out"
+    QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1600x1000x24" \
+      "$BUILD_DIR/demo/polyiso-demo" "$@" --screenshot "$out" --size 1280x800
     echo "polyiso.sh: wrote $out"
     ;;
   test)

@@ -213,6 +213,8 @@ public:
         if (!glReady || !grid)
             return false;
         uploadPending = false;
+        // The paper's 27 floats per cell only when that mode is in use: model what the scene needs.
+        renderer->setPaperMarchEnabled(renderMode == PolyIsoWidget::RenderMode::PaperMarch);
         if (!renderer->setGrid(*grid, *pyramid)) {
             const QString msg = PolyIsoWidget::tr("Cannot upload the grid to the GPU: %1").arg(QString::fromStdString(renderer->errorString()));
             setError(msg);
@@ -565,6 +567,9 @@ void PolyIsoWidget::setRenderMode(RenderMode m)
     if (m == d->renderMode)
         return;
     d->renderMode = m;
+    // Switching to PaperMarch needs its per-cell monomials on the GPU; switching back frees them.
+    if (d->grid)
+        d->uploadPending = true;
     update();
     emit renderModeChanged(m);
 }

@@ -40,7 +40,8 @@ int main(int argc, char** argv)
     const QCommandLineOption grid(QStringLiteral("grid"), QApplication::translate("main", "cells along the longest axis"), QStringLiteral("N"));
     const QCommandLineOption shot(QStringLiteral("screenshot"), QApplication::translate("main", "save a screenshot once the scene is built, then quit"), QStringLiteral("FILE.png"));
     const QCommandLineOption size(QStringLiteral("size"), QApplication::translate("main", "screenshot size (default 1280x800)"), QStringLiteral("WxH"));
-    p.addOptions({scene, grid, shot, size});
+    const QCommandLineOption grabWindow(QStringLiteral("grab-window"), QApplication::translate("main", "save a picture of the whole window once the scene is built, then quit"), QStringLiteral("FILE.png"));
+    p.addOptions({scene, grid, shot, size, grabWindow});
     p.process(app);
 
     MainWindow window;
@@ -59,18 +60,25 @@ int main(int argc, char** argv)
         window.loadDefaultScene();
     }
 
-    if (p.isSet(shot)) {
+    if (p.isSet(shot) || p.isSet(grabWindow)) {
         // Scripted screenshot (docs, tests): wait for the build, render, save, quit.
         QSize s(1280, 800);
         if (p.isSet(size)) {
             const QStringList wh = p.value(size).split(QLatin1Char('x'));
             s = QSize(wh.value(0).toInt(), wh.value(1).toInt());
         }
-        const QString file = p.value(shot);
+        const QString file = p.isSet(shot) ? p.value(shot) : p.value(grabWindow);
         int rc = 1;
         auto save = [&] {
             QString err;
-            rc = window.saveScreenshot(file, s, &err) ? 0 : 1;
+            if (p.isSet(shot)) {
+                rc = window.saveScreenshot(file, s, &err) ? 0 : 1;
+            } else {
+                window.resize(s);
+                rc = window.grab().save(file, "PNG") ? 0 : 1;
+                if (rc)
+                    err = QApplication::translate("main", "cannot write '%1'").arg(file);
+            }
             if (rc)
                 std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(err));
             app.quit();
