@@ -23,3 +23,5 @@ target_include_directories(polyiso-fuzz-seeds PRIVATE "${PROJECT_SOURCE_DIR}/tes
 target_include_directories(polyiso-fuzz-seeds SYSTEM PRIVATE "${NIFTI_SEED_INCLUDE_DIR}")
 target_link_libraries(polyiso-fuzz-seeds PRIVATE polyiso_io ZLIB::ZLIB BZip2::BZip2 OpenVDB::openvdb)
 add_dependencies(polyiso_fuzzers polyiso-fuzz-seeds)
+# See widget/io/CMakeLists.txt: TBB's sentinel downcast in OpenVDB code.
+set_source_files_properties(make_seeds.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=alignment")

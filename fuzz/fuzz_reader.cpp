@@ -1,9 +1,10 @@
 // libFuzzer target for one PolyIso reader (POLYISO_FUZZ_READER selects it at compile time).
 // The input is written to a private temporary file with the reader's extension and opened
 // with openInput under a 64 MiB memory limit. InputError is the expected outcome for bad input;
-// anything else (a crash, a sanitizer report, another exception type, an "internal error"
-// message, or a non-finite voxel in a volume that did open) aborts, which libFuzzer reports.
+// anything else (a crash, a sanitizer report, a foreign exception that openInput reports as an
+// internal error, or a non-finite voxel in a volume that did open) aborts, which libFuzzer reports.
 #include "io/open.h"
+#include "io/readers.h"
 
 #include <cmath>
 #include <cstdio>
@@ -57,15 +58,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     polyiso::OpenOptions opt;
     opt.memoryLimitBytes = 64 << 20;
     const std::string reader = POLYISO_FUZZ_READER;
+    std::string spec;
     try {
         if (reader == "expr") {
-            const std::string text(reinterpret_cast<const char*>(data), size);
-            const polyiso::FieldInput in = polyiso::openInput("expr:" + text, opt);
+            spec = "expr:" + std::string(reinterpret_cast<const char*>(data), size);
+            const polyiso::FieldInput in = polyiso::openInput(spec, opt);
             if (in.source)
                 (void)in.source->value({0.25, -0.5, 0.75});
             return 0;
         }
         static const std::string path = tempPath();
+        spec = path;
         FILE* f = std::fopen(path.c_str(), "wb");
         if (!f)
             std::abort();
@@ -83,7 +86,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         check(polyiso::openInput(path, opt));
     } catch (const polyiso::InputError& e) {
-        if (std::strstr(e.what(), "internal error")) {
+        // openInput turns foreign exceptions into "<spec>: internal error while reading: ...";
+        // the prefix cannot be produced by echoing the input inside a normal message.
+        const std::string internal = polyiso::io::displayPath(spec) + ": internal error while reading: ";
+        if (std::strncmp(e.what(), internal.c_str(), internal.size()) == 0) {
             std::fprintf(stderr, "internal error: %s\n", e.what());
             std::abort();
         }

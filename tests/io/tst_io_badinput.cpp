@@ -434,18 +434,26 @@ private slots:
             const QString f = it.next();
             if (f.endsWith(".md"))
                 continue;
+#if defined(__SANITIZE_ADDRESS__)
+            // OpenVDB allocates sizes read from the file; ASan aborts on a huge allocation where
+            // the normal build gets std::bad_alloc and reports an InputError (fuzz/README.md).
+            if (QFileInfo(f).fileName().contains("-oom-")) {
+                qInfo("not under ASan: %s", qPrintable(QFileInfo(f).fileName()));
+                continue;
+            }
+#endif
             // The file name is <reader>-<id>; the reader's extension picks the format.
             const QString reader = QFileInfo(f).fileName().section('-', 0, 0);
             const std::string ext = reader == "nifti" ? ".nii" : reader == "metaimage" ? ".mha" : "." + reader.toStdString();
             const std::string p = path("regression" + ext);
             writeBytes(p, readBytes(f.toStdString()));
+            const auto bytes = readBytes(f.toStdString());
             try {
                 OpenOptions opt;
                 opt.memoryLimitBytes = 64 << 20;
-                openInput(reader == "expr" ? "expr:" + std::string(readBytes(f.toStdString()).begin(), readBytes(f.toStdString()).end())
-                                           : p,
-                          opt);
-            } catch (const InputError&) {
+                openInput(reader == "expr" ? "expr:" + std::string(bytes.begin(), bytes.end()) : p, opt);
+            } catch (const InputError& e) {
+                QVERIFY2(validUtf8(e.what()), e.what());
             }
             ++n;
         }

@@ -23,6 +23,11 @@ target_link_libraries(polyiso_io
   PUBLIC polyiso_core
   PRIVATE ${TEEM_LIBRARY} ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB muparser::muparser OpenVDB::openvdb)
 polyiso_warnings(polyiso_io)
+if(POLYISO_SANITIZE)
+  # TBB's concurrent_hash_map (used by OpenVDB's accessor registry) downcasts a sentinel
+  # pointer by design; UBSan's alignment check would abort on it in every OpenVDB user.
+  set_source_files_properties(vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=alignment")
+endif()
 
 # libFuzzer targets, one per reader (clang only): see scripts/run-fuzzers.sh.
 option(POLYISO_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)

@@ -356,8 +356,8 @@ FieldInput openInput(const std::string& spec, const OpenOptions& opt, VolumeInfo
         } else {
             in = openFile(spec, opt, info);
         }
-    } catch (const InputError&) {
-        throw;
+    } catch (const InputError& e) {
+        throw InputError(displayPath(e.what())); // messages echo user text: keep them UTF-8
     } catch (const std::bad_alloc&) {
         throw InputError(displayPath(spec) + ": out of memory while reading");
     } catch (const std::exception& e) {
