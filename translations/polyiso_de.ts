@@ -423,16 +423,6 @@
         <translation>Tastenkürzel</translation>
     </message>
     <message>
-        <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
-R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
-O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
-Esc: cancel the build    Ctrl+O: open    Ctrl+S: save scene</source>
-        <translation>Linke Maustaste ziehen: Drehen    Rechte/mittlere Maustaste oder Shift+Ziehen: Verschieben    Mausrad: Zoomen
-R: Ansicht zurücksetzen    X/Y/Z: Blick entlang einer Achse (Shift: von der Gegenseite)
-O: orthografisch/perspektivisch    S: Schnitt    +/-: Zoomen    Pfeiltasten: Drehen
-Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</translation>
-    </message>
-    <message>
         <source>&amp;About PolyIso</source>
         <translation>Ü&amp;ber PolyIso</translation>
     </message>
@@ -576,6 +566,18 @@ Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</transla
         <source>value %1 at (%2, %3, %4)</source>
         <translation>Wert %1 bei (%2, %3, %4)</translation>
     </message>
+    <message>
+        <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
+R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
+O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
+Esc: cancel the build    %1: open    %2: open scene    %3: save scene
+%4: screenshot    %5: expression field</source>
+        <translation>Linke Maustaste ziehen: Drehen    Rechte/mittlere Maustaste oder Shift+Ziehen: Verschieben    Mausrad: Zoomen
+R: Ansicht zurücksetzen    X/Y/Z: Blick entlang einer Achse (Shift: von der Gegenseite)
+O: orthografisch/perspektivisch    S: Schnitt    +/-: Zoomen    Pfeiltasten: Drehen
+Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speichern
+%4: Bildschirmfoto    %5: Ausdrucksfeld</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -662,14 +664,6 @@ Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</transla
         <translation>Datentyp:</translation>
     </message>
     <message>
-        <source>Little endian</source>
-        <translation>Little Endian</translation>
-    </message>
-    <message>
-        <source>Big endian</source>
-        <translation>Big Endian</translation>
-    </message>
-    <message>
         <source>Byte order:</source>
         <translation>Byte-Reihenfolge:</translation>
     </message>
@@ -692,6 +686,14 @@ Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</transla
     <message>
         <source>Layout needs %1 bytes but the file has only %2.</source>
         <translation>Das Layout benötigt %1 Byte, die Datei hat aber nur %2.</translation>
+    </message>
+    <message>
+        <source>Little-endian</source>
+        <translation>Little-Endian</translation>
+    </message>
+    <message>
+        <source>Big-endian</source>
+        <translation>Big-Endian</translation>
     </message>
 </context>
 <context>
@@ -726,6 +728,14 @@ Esc: Erstellung abbrechen    Ctrl+O: Öffnen    Ctrl+S: Szene speichern</transla
     <message>
         <source>screenshot size (default 1280x800)</source>
         <translation>Größe des Bildschirmfotos (Standard: 1280x800)</translation>
+    </message>
+    <message>
+        <source>save a picture of the whole window once the scene is built, then quit</source>
+        <translation>ein Bild des ganzen Fensters speichern, sobald die Szene erstellt ist, dann beenden</translation>
+    </message>
+    <message>
+        <source>cannot write &apos;%1&apos;</source>
+        <translation>&apos;%1&apos; kann nicht geschrieben werden</translation>
     </message>
 </context>
 </TS>

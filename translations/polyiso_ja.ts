@@ -423,16 +423,6 @@
         <translation>キーボードショートカット</translation>
     </message>
     <message>
-        <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
-R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
-O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
-Esc: cancel the build    Ctrl+O: open    Ctrl+S: save scene</source>
-        <translation>左ドラッグ: 回転    右/中ドラッグまたは Shift+ドラッグ: パン    ホイール: ズーム
-R: 表示をリセット    X/Y/Z: 軸方向から表示 (Shift: 反対側から)
-O: 平行投影/透視投影    S: スライス    +/-: ズーム    矢印キー: 回転
-Esc: 構築をキャンセル    Ctrl+O: 開く    Ctrl+S: シーンを保存</translation>
-    </message>
-    <message>
         <source>&amp;About PolyIso</source>
         <translation>PolyIso について(&amp;A)</translation>
     </message>
@@ -576,6 +566,18 @@ Esc: 構築をキャンセル    Ctrl+O: 開く    Ctrl+S: シーンを保存</t
         <source>value %1 at (%2, %3, %4)</source>
         <translation>(%2, %3, %4) での値 %1</translation>
     </message>
+    <message>
+        <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
+R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
+O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
+Esc: cancel the build    %1: open    %2: open scene    %3: save scene
+%4: screenshot    %5: expression field</source>
+        <translation>左ドラッグ: 回転    右/中ドラッグまたは Shift+ドラッグ: パン    ホイール: ズーム
+R: 表示をリセット    X/Y/Z: 軸方向から表示 (Shift: 反対側から)
+O: 平行投影/透視投影    S: スライス    +/-: ズーム    矢印キー: 回転
+Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シーンを保存
+%4: スクリーンショット    %5: 式によるフィールド</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -662,14 +664,6 @@ Esc: 構築をキャンセル    Ctrl+O: 開く    Ctrl+S: シーンを保存</t
         <translation>値の型:</translation>
     </message>
     <message>
-        <source>Little endian</source>
-        <translation>リトルエンディアン</translation>
-    </message>
-    <message>
-        <source>Big endian</source>
-        <translation>ビッグエンディアン</translation>
-    </message>
-    <message>
         <source>Byte order:</source>
         <translation>バイト順:</translation>
     </message>
@@ -692,6 +686,14 @@ Esc: 構築をキャンセル    Ctrl+O: 開く    Ctrl+S: シーンを保存</t
     <message>
         <source>Layout needs %1 bytes but the file has only %2.</source>
         <translation>このレイアウトには %1 バイト必要ですが、ファイルは %2 バイトしかありません。</translation>
+    </message>
+    <message>
+        <source>Little-endian</source>
+        <translation>リトルエンディアン</translation>
+    </message>
+    <message>
+        <source>Big-endian</source>
+        <translation>ビッグエンディアン</translation>
     </message>
 </context>
 <context>
@@ -726,6 +728,14 @@ Esc: 構築をキャンセル    Ctrl+O: 開く    Ctrl+S: シーンを保存</t
     <message>
         <source>screenshot size (default 1280x800)</source>
         <translation>スクリーンショットのサイズ (既定: 1280x800)</translation>
+    </message>
+    <message>
+        <source>save a picture of the whole window once the scene is built, then quit</source>
+        <translation>シーンの構築後にウィンドウ全体の画像を保存して終了する</translation>
+    </message>
+    <message>
+        <source>cannot write &apos;%1&apos;</source>
+        <translation>&apos;%1&apos; に書き込めません</translation>
     </message>
 </context>
 </TS>

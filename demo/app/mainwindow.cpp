@@ -451,7 +451,13 @@ void MainWindow::buildMenus()
                                  tr("Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom\n"
                                     "R: reset view    X/Y/Z: view along an axis (Shift: from the other side)\n"
                                     "O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit\n"
-                                    "Esc: cancel the build    Ctrl+O: open    Ctrl+S: save scene"));
+                                    "Esc: cancel the build    %1: open    %2: open scene    %3: save scene\n"
+                                    "%4: screenshot    %5: expression field")
+                                     .arg(QKeySequence(QKeySequence::Open).toString(QKeySequence::NativeText),
+                                          QKeySequence(tr("Ctrl+Shift+O")).toString(QKeySequence::NativeText),
+                                          QKeySequence(QKeySequence::Save).toString(QKeySequence::NativeText),
+                                          QKeySequence(tr("Ctrl+Shift+S")).toString(QKeySequence::NativeText),
+                                          QKeySequence(tr("Ctrl+E")).toString(QKeySequence::NativeText)));
     });
     help->addAction(tr("&About PolyIso"), this, [this] {
         QMessageBox::about(this, tr("About PolyIso"),

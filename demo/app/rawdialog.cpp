@@ -62,8 +62,8 @@ RawDialog::RawDialog(const QString& path, QWidget* parent) : QDialog(parent), m_
         m_type->addItem(QString::fromLatin1(t.name), t.bytes);
     form->addRow(tr("Value type:"), m_type);
     m_endian = new QComboBox;
-    m_endian->addItem(tr("Little endian"), QStringLiteral("le"));
-    m_endian->addItem(tr("Big endian"), QStringLiteral("be"));
+    m_endian->addItem(tr("Little-endian"), QStringLiteral("le"));
+    m_endian->addItem(tr("Big-endian"), QStringLiteral("be"));
     form->addRow(tr("Byte order:"), m_endian);
     form->addRow(tr("Spacing:"), spacingRow);
     m_offset = new QSpinBox;
