@@ -21,8 +21,8 @@ QString PolyIsoDesignerPlugin::whatsThis() const
               "field (volume file, OpenVDB grid, expression, scattered points) by GLSL ray casting. "
               "Set the data in code with setSource(), setFunction() or setVolume().");
 }
-// Designer writes the include from domXml (global <polyiso/polyisowidget.h>); this is the fallback.
-QString PolyIsoDesignerPlugin::includeFile() const { return QStringLiteral("polyiso/polyisowidget.h"); }
+// Angle brackets: Designer then writes <header location="global"> and uic #include <...>.
+QString PolyIsoDesignerPlugin::includeFile() const { return QStringLiteral("<polyiso/polyisowidget.h>"); }
 
 QIcon PolyIsoDesignerPlugin::icon() const
 {

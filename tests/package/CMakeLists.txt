@@ -25,16 +25,29 @@ if(TARGET polyiso_designer)
   target_compile_definitions(tst_package_install PRIVATE POLYISO_HAVE_DESIGNER_PLUGIN=1)
 endif()
 
-# (2) Load .ui files containing PolyIsoWidget with QUiLoader through the built plugin.
+# (2) The Designer plugin: a .ui file loaded with QUiLoader through it (tst_designer_plugin),
+# and the widget in Qt Designer's own form editor: widget database, property sheet, saved
+# form, uic (tst_designer_editor). QDesignerComponents is declared in QtDesigner's public
+# headers; Debian's CMake target for its library (Qt6::DesignerComponentsPrivate) wants the
+# private headers, so the library is linked directly (both come with qt6-tools-dev).
 if(TARGET polyiso_designer)
   find_package(Qt6 REQUIRED COMPONENTS UiTools Designer)
   polyiso_add_test(tst_designer_plugin SOURCES tst_designer_plugin.cpp
-    LIBS PolyIso::Widget Qt6::UiTools Qt6::Designer Qt6::UiPlugin TIMEOUT 120)
+    LIBS PolyIso::Widget Qt6::UiTools Qt6::UiPlugin TIMEOUT 120)
   target_compile_definitions(tst_designer_plugin PRIVATE
     POLYISO_DESIGNER_PLUGIN_DIR="$<TARGET_FILE_DIR:polyiso_designer>"
     POLYISO_DESIGNER_PLUGIN_FILE="$<TARGET_FILE:polyiso_designer>"
     POLYISO_PACKAGE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_dependencies(tst_designer_plugin polyiso_designer)
+
+  find_library(POLYISO_QT6_DESIGNER_COMPONENTS NAMES Qt6DesignerComponents REQUIRED)
+  polyiso_add_test(tst_designer_editor SOURCES tst_designer_editor.cpp
+    LIBS PolyIso::Widget Qt6::UiTools Qt6::Designer "${POLYISO_QT6_DESIGNER_COMPONENTS}" TIMEOUT 120)
+  target_compile_definitions(tst_designer_editor PRIVATE
+    POLYISO_PLUGIN_ROOT="${CMAKE_BINARY_DIR}/plugins"
+    POLYISO_UIC="$<TARGET_FILE:Qt6::uic>"
+    POLYISO_PACKAGE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(tst_designer_editor polyiso_designer)
 endif()
 
 # (3) The API documentation builds with Doxygen warnings as errors (undocumented public API fails).

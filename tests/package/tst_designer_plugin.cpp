@@ -1,18 +1,15 @@
-// The Qt Designer plugin of PolyIsoWidget: what Designer's widget box reads from it, and .ui
-// files containing the widget loaded at run time with QUiLoader through the built plugin.
+// The Qt Designer plugin of PolyIsoWidget: what Designer's widget box reads from it, and a .ui
+// file containing the widget loaded at run time with QUiLoader through the built plugin
+// (tst_designer_editor covers Designer's own form editor, saving and uic).
 #include <polyiso/polyisowidget.h>
 
 #include <QtTest>
 
-#include <QBuffer>
-#include <QDir>
 #include <QFile>
 #include <QLabel>
-#include <QMetaProperty>
 #include <QPluginLoader>
 #include <QUiLoader>
 #include <QXmlStreamReader>
-#include <QtDesigner/QFormBuilder>
 #include <QtUiPlugin/QDesignerCustomWidgetInterface>
 
 #include <memory>
@@ -26,24 +23,6 @@ std::unique_ptr<QUiLoader> pluginLoader()
     loader->clearPluginPaths();
     loader->addPluginPath(QStringLiteral(POLYISO_DESIGNER_PLUGIN_DIR));
     return loader;
-}
-
-/// Types Designer's property editor edits (and its .ui format stores) among those PolyIsoWidget uses.
-bool designerEditable(const QMetaProperty& p)
-{
-    if (p.isEnumType())
-        return true;
-    switch (p.metaType().id()) {
-    case QMetaType::Bool:
-    case QMetaType::Int:
-    case QMetaType::Double:
-    case QMetaType::QString:
-    case QMetaType::QColor:
-    case QMetaType::QPointF:
-        return true;
-    default:
-        return false;
-    }
 }
 
 } // namespace
@@ -62,7 +41,7 @@ private slots:
         QVERIFY2(iface, "the plugin does not implement QDesignerCustomWidgetInterface");
         QCOMPARE(iface->name(), QStringLiteral("PolyIsoWidget"));
         QCOMPARE(iface->group(), QStringLiteral("PolyIso"));
-        QCOMPARE(iface->includeFile(), QStringLiteral("polyiso/polyisowidget.h"));
+        QCOMPARE(iface->includeFile(), QStringLiteral("<polyiso/polyisowidget.h>"));
         QVERIFY(!iface->isContainer());
         QVERIFY(!iface->toolTip().isEmpty());
         QVERIFY(!iface->whatsThis().isEmpty());
@@ -139,78 +118,6 @@ private slots:
         // No data in a .ui file: nothing is built until the application sets a source.
         QVERIFY(!w->isBuilding());
         QVERIFY(w->source().isEmpty());
-    }
-
-    // Every property Designer can edit survives a save and a load: written to .ui by
-    // QFormBuilder (the form writer of QtDesigner) and read back by QUiLoader through the plugin.
-    void designerPropertiesRoundTrip()
-    {
-        QWidget form;
-        form.setObjectName(QStringLiteral("Form"));
-        auto* w = new PolyIsoWidget(&form);
-        w->setObjectName(QStringLiteral("view"));
-        const PolyIsoWidget defaults;
-        w->setIsovalue(-3.25);
-        w->setSurfaceColor(QColor(1, 2, 3));
-        w->setSurfaceOpacity(0.55);
-        w->setSliceEnabled(true);
-        w->setSliceAxis(PolyIsoWidget::Axis::X);
-        w->setSlicePosition(0.8);
-        w->setSliceOpacity(0.35);
-        w->setColorMap(PolyIsoWidget::ColorMap::Grayscale);
-        w->setValueWindow(QPointF(2.0, 7.5));
-        w->setClipEnabled(true);
-        w->setRenderMode(PolyIsoWidget::RenderMode::PaperMarch);
-        w->setMaxSteps(321);
-        w->setGridResolution(77);
-        w->setBackgroundColor(QColor(9, 8, 7));
-        w->setProgressive(false);
-        w->setInteractiveScale(0.3);
-        w->setRefineDelayMs(999);
-
-        // The property set Designer offers: writable, designable, of an editable type, declared
-        // by PolyIsoWidget. All of them were changed above, so the round trip below is a real check.
-        const QMetaObject* mo = &PolyIsoWidget::staticMetaObject;
-        QStringList editable;
-        for (int i = mo->propertyOffset(); i < mo->propertyCount(); ++i) {
-            const QMetaProperty p = mo->property(i);
-            if (p.isWritable() && p.isDesignable() && designerEditable(p))
-                editable << QString::fromLatin1(p.name());
-        }
-        QCOMPARE(editable.size(), 17);
-        QFile formFile(QStringLiteral(POLYISO_PACKAGE_TEST_DIR "/polyiso_form.ui"));
-        QVERIFY(formFile.open(QIODevice::ReadOnly));
-        const QString formText = QString::fromUtf8(formFile.readAll());
-        for (const QString& name : editable) {
-            const QByteArray n = name.toLatin1();
-            QVERIFY2(w->property(n.constData()) != defaults.property(n.constData()),
-                     qPrintable(name + QStringLiteral(" still has its default value")));
-            // loadUiFile reads every one of them from a .ui file as Designer writes it.
-            QVERIFY2(formText.contains(QStringLiteral("<property name=\"%1\">").arg(name)),
-                     qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
-        }
-
-        QFormBuilder writer;
-        QBuffer ui;
-        ui.open(QIODevice::ReadWrite);
-        writer.save(&ui, &form);
-        ui.seek(0);
-        auto loader = pluginLoader();
-        std::unique_ptr<QWidget> loaded(loader->load(&ui));
-        QVERIFY2(loaded, qPrintable(loader->errorString()));
-        auto* back = loaded->findChild<PolyIsoWidget*>(QStringLiteral("view"));
-        QVERIFY2(back, "the saved form has no PolyIsoWidget");
-        // QFormBuilder writes no enum properties of widget classes (Designer's own writer does,
-        // as "PolyIsoWidget::Key"; loadUiFile reads all three enums in that form).
-        for (const QString& name : editable) {
-            const QByteArray n = name.toLatin1();
-            if (mo->property(mo->indexOfProperty(n.constData())).isEnumType())
-                continue;
-            QVERIFY2(back->property(n.constData()) == w->property(n.constData()),
-                     qPrintable(name + QStringLiteral(": ") + back->property(n.constData()).toString()
-                                + QStringLiteral(" after the round trip, expected ")
-                                + w->property(n.constData()).toString()));
-        }
     }
 };
 
