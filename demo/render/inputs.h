@@ -1,14 +1,23 @@
-// How polyiso-render turns an INPUT string into a FieldInput.
+// How polyiso-render turns an INPUT string and its reader options into a FieldInput.
 #pragma once
 
-#include "core/field.h"
+#include "sources/sources.h"
+
+#include <QCommandLineOption>
+#include <QCommandLineParser>
 
 #include <string>
 
 namespace polyiso::tool {
 
-/// Accepts "analytic:NAME" (and, where the readers are built in, files and "expr:...").
-/// Throws InputError with a one-line message.
-FieldInput openRenderInput(const std::string& spec);
+/// The reader and interpolant options polyiso-render accepts (--raw, --vdb-grid, --orbital,
+/// --expr-box, --method, --support-radius, --neighbours, --tolerance).
+QList<QCommandLineOption> sourceOptionList();
+/// Reads those options; throws InputError with a one-line message for bad values.
+SourceOptions parseSourceOptions(const QCommandLineParser& p);
+
+/// Any INPUT: a file (volume or point set), "analytic:NAME", "expr:...", "raw:LAYOUT|PATH",
+/// "vdb:GRID|PATH". Throws InputError with a one-line message.
+FieldInput openRenderInput(const std::string& spec, const SourceOptions& opt = {});
 
 } // namespace polyiso::tool

@@ -62,6 +62,8 @@ struct Options {
     std::int64_t samples = 1000000;
     unsigned seed = 1;
     std::int64_t memoryLimit = std::int64_t(8) << 30;
+    SourceOptions sources; // reader / interpolant options (render/inputs.h)
+    bool info = false;
 };
 
 double parseNumber(const QString& text, const char* what)
@@ -112,6 +114,9 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("refuse builds needing more host memory (default 8 GiB)"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
                   slice, slicePlane, clip, frames});
+    p.addOptions(tool::sourceOptionList());
+    const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
+    p.addOption(info);
     if (!p.parse(app.arguments()))
         throw UsageError(p.errorText().toStdString());
     if (p.isSet(QStringLiteral("help"))) {
@@ -123,6 +128,8 @@ Options parseOptions(const QCoreApplication& app)
         throw UsageError(pos.isEmpty() ? "missing INPUT (try --help)" : "exactly one INPUT expected");
     Options o;
     o.input = pos.front();
+    o.info = p.isSet(info);
+    o.sources = tool::parseSourceOptions(p);
     for (const QString& v : p.values(iso)) {
         const QStringList parts = v.split(QLatin1Char(':'));
         if (parts.size() > 3)
@@ -281,7 +288,11 @@ FieldError measureFieldError(const FieldSource& f, const CoefficientGrid& g, std
 
 int run(const Options& o)
 {
-    const FieldInput input = tool::openRenderInput(o.input.toStdString());
+    if (o.info) {
+        QTextStream(stdout) << QString::fromStdString(formatInfo(inspectInput(o.input.toStdString(), o.sources.open)));
+        return 0;
+    }
+    const FieldInput input = tool::openRenderInput(o.input.toStdString(), o.sources);
     BuildOptions bopt;
     bopt.cellsLongest = o.grid > 0 ? o.grid : (input.volume ? 0 : 64);
     const glm::ivec3 dims = bopt.cellsLongest > 0 ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest).dims

@@ -57,6 +57,10 @@ private slots:
         QTest::newRow("unknown option") << QStringList{"analytic:sphere", "--frobnicate"} << "frobnicate";
         QTest::newRow("bad camera") << QStringList{"analytic:sphere", "--camera", "1,2"} << "--camera";
         QTest::newRow("field error on nothing") << QStringList{"nofile.xyz123", "--field-error"} << "nofile.xyz123";
+        QTest::newRow("missing volume") << QStringList{"/nonexistent/head.nii.gz", "--info"} << "head.nii.gz";
+        QTest::newRow("bad raw layout") << QStringList{POLYISO_TEST_DATA "/volumes/skull_2.9.inr", "--raw", "12x3:float"} << "raw layout";
+        QTest::newRow("bad method") << QStringList{POLYISO_TEST_DATA "/points/sphere_20k_normal.xyz", "--method", "magic"} << "magic";
+        QTest::newRow("bad expr box") << QStringList{"expr:x+y", "--expr-box", "1,1,1,0,0,0"} << "--expr-box";
     }
     void badInputExitsTwoWithOneLine()
     {
@@ -109,6 +113,31 @@ private slots:
                 }
             }
         QCOMPARE(j.value("hit_pixels").toInt(), hits);
+    }
+
+    void fileInputsAndInfo()
+    {
+        // --info on a real CT header: the NRRD's own dimensions and spacing.
+        const Result info = runTool({POLYISO_TEST_DATA "/volumes/skull_2.9.nhdr", "--info"});
+        QCOMPARE(info.code, 0);
+        QVERIFY2(info.out.contains("64 x 64 x 64"), info.out.constData());
+        QVERIFY2(info.out.contains("3.94305 x 3.94305 x 3.65079"), info.out.constData());
+        // The same volume read as raw through --raw (256-byte INRIMAGE header skipped) renders
+        // the same hit pixels as the NRRD header describes it.
+        const QStringList common{"--reference", "--iso", "2.9", "--size", "40x40", "--ortho", "--json"};
+        const Result nrrd = runTool(QStringList{POLYISO_TEST_DATA "/volumes/skull_2.9.nhdr"} + common);
+        const Result raw = runTool(QStringList{POLYISO_TEST_DATA "/volumes/skull_2.9.inr", "--raw",
+                                               "64x64x64:float:le:spacing=3.94305,3.94305,3.65079:offset=256"} + common);
+        QCOMPARE(nrrd.code, 0);
+        QCOMPARE(raw.code, 0);
+        const int hits = QJsonDocument::fromJson(nrrd.out).object().value("hit_pixels").toInt();
+        QVERIFY(hits > 200);
+        QCOMPARE(QJsonDocument::fromJson(raw.out).object().value("hit_pixels").toInt(), hits);
+        // A point set goes through the scattered-data interpolants.
+        const Result pts = runTool({POLYISO_TEST_DATA "/points/sphere_20k_normal.xyz", "--reference", "--grid", "24", "--size",
+                                    "32x32", "--ortho", "--json"});
+        QCOMPARE(pts.code, 0);
+        QVERIFY(QJsonDocument::fromJson(pts.out).object().value("hit_pixels").toInt() > 100);
     }
 
     void fieldErrorTable()
