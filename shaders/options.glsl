@@ -57,13 +57,20 @@
 #define POLYISO_REHIT_GAP_CELLS 1.0e-3
 #endif
 
-// Skipping (Exact mode): 1 = skip bricks by the min/max pyramid; 1 = skip cells by their
-// Bernstein bounds. Both are exact (they never drop a crossing); 0 exists for measurements.
+// Skipping (Exact mode). POLYISO_USE_PYRAMID 1 = skip bricks by the min/max pyramid.
+// POLYISO_USE_CELL_BOUNDS: 1 = skip a cell by its Bernstein range read from a per-cell RG32F
+// texture (one fetch; the range is computed on upload from the float coefficients the shader
+// uses and rounded outward), 2 = compute the range in the shader from the 27 coefficients,
+// 0 = no cell test (the segment polynomial's own hull still rejects). All are exact: they never
+// drop a crossing; the alternatives exist for measurements.
 #ifndef POLYISO_USE_PYRAMID
 #define POLYISO_USE_PYRAMID 1
 #endif
 #ifndef POLYISO_USE_CELL_BOUNDS
 #define POLYISO_USE_CELL_BOUNDS 1
+#endif
+#if POLYISO_USE_CELL_BOUNDS < 0 || POLYISO_USE_CELL_BOUNDS > 2
+#error POLYISO_USE_CELL_BOUNDS must be 0, 1 or 2
 #endif
 
 // Point evaluation of g (slices): 0 = 27 texelFetch of the coefficients, 1 = 8 trilinear

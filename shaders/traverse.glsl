@@ -14,14 +14,22 @@ uniform int uLevelCount;
 uniform ivec3 uLevelDims[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelOffset[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
+uniform sampler3D uCellRange;   // RG32F (min, max) of each cell's Bernstein control points
 
 // "No boundary ahead on this axis" (a direction component that is zero).
 #define POLYISO_T_NEVER POLYISO_FLT_BIG
 
+// Brick of `cell` at `level`: floor((cell + 1/2) / brick) in float, exact for these small
+// integers and much cheaper than an integer division on CPU rasterisers (llvmpipe).
+ivec3 brickOf(int level, ivec3 cell)
+{
+    return ivec3((vec3(cell) + 0.5) / float(uLevelBrick[level]));
+}
+
 bool brickActive(int level, ivec3 cell)
 {
     ivec3 dims = uLevelDims[level];
-    ivec3 b = min(cell / uLevelBrick[level], dims - 1);
+    ivec3 b = min(brickOf(level, cell), dims - 1);
     vec2 r = texelFetch(uPyramid, uLevelOffset[level] + b.x + dims.x * (b.y + dims.y * b.z)).rg;
     return isoInRange(r);
 }
@@ -43,13 +51,18 @@ vec3 nextBoundaryT(ivec3 cell, vec3 o, vec3 invD, ivec3 stepv)
 
 void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
 {
+#if POLYISO_USE_CELL_BOUNDS == 1
+    vec2 r = texelFetch(uCellRange, cell, 0).rg;
+    if (!isoInRange(r))
+        return;
+#endif
     float c[27];
     fetchCell27(cell, c);
-#if POLYISO_USE_CELL_BOUNDS
+#if POLYISO_USE_CELL_BOUNDS == 2
     vec2 r = cellBernsteinRange(c);
     if (!isoInRange(r))
         return;
-#else
+#elif POLYISO_USE_CELL_BOUNDS == 0
     vec2 r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
 #endif
     vec3 fc = vec3(cell);
@@ -117,14 +130,14 @@ void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
     int budget = 2 * (uDims.x + uDims.y + uDims.z) + 8;
     for (int it = 0; it < budget; ++it) {
 #if POLYISO_USE_PYRAMID
-        ivec3 brick = cell / uLevelBrick[0];
+        ivec3 brick = brickOf(0, cell);
         if (brick != lastBrick) {
             if (!brickActive(0, cell)) {
                 int level = 0;
                 while (level + 1 < uLevelCount && !brickActive(level + 1, cell))
                     ++level;
                 int bs = uLevelBrick[level];
-                ivec3 bmin = (cell / bs) * bs;
+                ivec3 bmin = brickOf(level, cell) * bs;
                 ivec3 bmax = min(bmin + bs, uDims);
                 float tx = POLYISO_T_NEVER;
                 int axis = 0;

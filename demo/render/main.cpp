@@ -415,6 +415,7 @@ int run(const Options& o)
         j[QStringLiteral("gpu_bytes")] = double(mem.total());
         j[QStringLiteral("gpu_bytes_coefficients")] = double(mem.coefficients);
         j[QStringLiteral("gpu_bytes_pyramid")] = double(mem.pyramid);
+        j[QStringLiteral("gpu_bytes_cell_bounds")] = double(mem.cellBounds);
         j[QStringLiteral("gpu_bytes_paper_monomials")] = double(mem.paperMonomials);
         j[QStringLiteral("frames")] = o.frames;
         j[QStringLiteral("frame_ms_median")] = median;

@@ -6,13 +6,19 @@ add_library(polyiso_gl STATIC
   colormaps.cpp colormaps.h
   glfunctions.cpp glfunctions.h
   globjects.h
-  offscreencontext.cpp offscreencontext.h
   renderer.cpp renderer.h
   shaderbuilder.cpp shaderbuilder.h)
 set_target_properties(polyiso_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")
-target_link_libraries(polyiso_gl PUBLIC polyiso_core Qt6::Core PRIVATE PkgConfig::OSMESA)
+target_link_libraries(polyiso_gl PUBLIC polyiso_core Qt6::Core)
 polyiso_warnings(polyiso_gl)
+
+# The OSMesa context for the tools and GL tests, apart from polyiso_gl: libOSMesa exports every
+# gl* symbol, so a process that also uses Qt's GL (the widget, apps) must not load it.
+add_library(polyiso_gl_osmesa STATIC offscreencontext.cpp offscreencontext.h)
+set_target_properties(polyiso_gl_osmesa PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(polyiso_gl_osmesa PUBLIC polyiso_gl PRIVATE PkgConfig::OSMESA)
+polyiso_warnings(polyiso_gl_osmesa)
 
 # Shader files, embedded under :/polyiso/shaders (POLYISO_SHADER_DIR overrides at run time).
 set(POLYISO_SHADER_FILES

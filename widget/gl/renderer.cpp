@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <tuple>
 
@@ -65,6 +66,7 @@ struct Renderer::Impl {
     Texture pyramidTex;
     Buffer monoBuf;
     Texture monoTex;
+    Texture cellRangeTex;
     std::vector<glm::ivec3> levelDims;
     std::vector<int> levelOffset;
     std::vector<int> levelBrick;
@@ -109,8 +111,9 @@ struct Renderer::Impl {
         pyramidTex.reset();
         monoBuf.reset();
         monoTex.reset();
+        cellRangeTex.reset();
         hasGrid = false;
-        mem.coefficients = mem.pyramid = mem.paperMonomials = 0;
+        mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = 0;
     }
 
     bool ensureTarget(int w, int h)
@@ -272,20 +275,47 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
         return false;
     }
     const std::int64_t fbBytes = m.mem.framebuffer;
-    if (m.budget > 0 && coeffBytes + pyrBytes + fbBytes > m.budget) {
+    const std::int64_t cellBytes = spec.cellCount() * 8;
+    if (m.budget > 0 && coeffBytes + pyrBytes + cellBytes + fbBytes > m.budget) {
         m.error = "grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
-            + std::to_string(spec.dims.z) + " cells needs " + mib(coeffBytes + pyrBytes)
+            + std::to_string(spec.dims.z) + " cells needs " + mib(coeffBytes + pyrBytes + cellBytes)
             + " of GPU memory, over the renderer's budget of " + mib(m.budget);
         return false;
     }
 
     m.f.takeError(); // start from a clean error state
+    const std::vector<float> cf = grid.toFloat();
     Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
     m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, cd.x, cd.y, cd.z);
+    m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
+    // Per-cell Bernstein range of the float coefficients the shader evaluates, rounded outward.
+    Texture cellRange = Texture::create(m.f, GL_TEXTURE_3D);
     {
-        const std::vector<float> cf = grid.toFloat();
-        m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
+        const glm::ivec3 dims = spec.dims;
+        std::vector<glm::vec2> ranges(std::size_t(spec.cellCount()));
+        parallelFor(spec.cellCount(), [&](std::int64_t b, std::int64_t e) {
+            double c[27], bz[27];
+            for (std::int64_t i = b; i < e; ++i) {
+                const int x = int(i % dims.x), y = int((i / dims.x) % dims.y), z = int(i / (std::int64_t(dims.x) * dims.y));
+                for (int k = 0; k < 3; ++k)
+                    for (int j = 0; j < 3; ++j)
+                        for (int a = 0; a < 3; ++a)
+                            c[a + 3 * j + 9 * k] = double(cf[grid.index(x + a, y + j, z + k)]);
+                cellBernstein27(c, bz);
+                const auto mm = std::minmax_element(bz, bz + 27);
+                float lo = float(*mm.first), hi = float(*mm.second);
+                if (double(lo) > *mm.first)
+                    lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
+                if (double(hi) < *mm.second)
+                    hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
+                ranges[std::size_t(i)] = glm::vec2(lo, hi);
+            }
+        });
+        m.f.TextureStorage3D(cellRange.id(), 1, GL_RG32F, dims.x, dims.y, dims.z);
+        m.f.TextureSubImage3D(cellRange.id(), 0, 0, 0, 0, dims.x, dims.y, dims.z, GL_RG, GL_FLOAT, ranges.data());
+        m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     }
     m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -311,7 +341,7 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     } else if (monoBytes / 4 > lim.maxTextureBufferTexels) {
         paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + " for " + std::to_string(spec.cellCount())
             + " cells, more than GL_MAX_TEXTURE_BUFFER_SIZE (" + std::to_string(lim.maxTextureBufferTexels) + " texels)";
-    } else if (m.budget > 0 && coeffBytes + pyrBytes + fbBytes + monoBytes > m.budget) {
+    } else if (m.budget > 0 && coeffBytes + pyrBytes + cellBytes + fbBytes + monoBytes > m.budget) {
         paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + ", over the renderer's GPU budget of "
             + mib(m.budget) + " with the grid's " + mib(coeffBytes + pyrBytes);
     } else {
@@ -344,12 +374,14 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     m.pyramidTex = std::move(ptex);
     m.monoBuf = std::move(mbuf);
     m.monoTex = std::move(mtex);
+    m.cellRangeTex = std::move(cellRange);
     m.levelDims = std::move(levelDims);
     m.levelOffset = std::move(levelOffset);
     m.levelBrick = std::move(levelBrick);
     m.spec = spec;
     m.mem.coefficients = coeffBytes;
     m.mem.pyramid = pyrBytes;
+    m.mem.cellBounds = cellBytes;
     m.mem.paperMonomials = m.monoTex ? monoBytes : 0;
     m.paperError = paperError;
     m.hasGrid = true;
@@ -545,11 +577,12 @@ bool Renderer::draw(const FrameParams& p)
     const glm::mat4 viewProj = glm::mat4(proj * glm::lookAt(cam.eye, cam.target, cam.up));
     m.f.ProgramUniformMatrix4fv(pr, m.f.GetUniformLocation(pr, "uViewProj"), 1, GL_FALSE, glm::value_ptr(viewProj));
 
-    // Textures: 0 coefficients, 1 pyramid, 2 colour maps, 3 monomials.
+    // Textures: 0 coefficients, 1 pyramid, 2 colour maps, 3 monomials, 4 cell ranges.
     m.uni(pr, "uCoeffTex", 0);
     m.uni(pr, "uColorMaps", 2);
     if (p.mode == RenderMode::Exact) {
         m.uni(pr, "uPyramid", 1);
+        m.uni(pr, "uCellRange", 4);
         const int nl = int(m.levelDims.size());
         m.uni(pr, "uLevelCount", nl);
         m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uLevelDims"), nl, &m.levelDims[0].x);
@@ -565,6 +598,7 @@ bool Renderer::draw(const FrameParams& p)
     m.f.BindTextureUnit(1, m.pyramidTex.id());
     m.f.BindTextureUnit(2, m.colorMaps.id());
     m.f.BindTextureUnit(3, m.monoTex ? m.monoTex.id() : 0);
+    m.f.BindTextureUnit(4, m.cellRangeTex.id());
 
     // Target.
     GLint prevDraw = 0;

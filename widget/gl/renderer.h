@@ -85,9 +85,10 @@ struct FrameParams {
 struct GpuMemory {
     std::int64_t coefficients = 0; ///< (N+2)^3 R32F 3D texture
     std::int64_t pyramid = 0;      ///< min/max pyramid buffer texture
+    std::int64_t cellBounds = 0;   ///< Exact mode: per-cell Bernstein range, RG32F N^3
     std::int64_t paperMonomials = 0; ///< PaperMarch: 27 floats per cell (0 if not uploaded)
     std::int64_t framebuffer = 0;  ///< own offscreen target
-    std::int64_t total() const { return coefficients + pyramid + paperMonomials + framebuffer; }
+    std::int64_t total() const { return coefficients + pyramid + cellBounds + paperMonomials + framebuffer; }
 };
 
 /// GL limits the renderer checks.
