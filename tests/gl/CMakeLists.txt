@@ -2,7 +2,7 @@
 # fail (POLYISO_ALLOW_NO_GL=1 turns that into a skip, for machines that cannot have GL).
 set(CMAKE_AUTOMOC ON)
 add_library(polyiso_gl_testhelpers STATIC glhelpers.cpp glhelpers.h)
-target_link_libraries(polyiso_gl_testhelpers PUBLIC polyiso_gl Qt6::Gui Qt6::Test)
+target_link_libraries(polyiso_gl_testhelpers PUBLIC polyiso_gl_osmesa Qt6::Gui Qt6::Test)
 target_compile_definitions(polyiso_gl_testhelpers PRIVATE POLYISO_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
 polyiso_warnings(polyiso_gl_testhelpers)
 

@@ -1,7 +1,7 @@
 # polyiso_gl: the only code that calls GL. Static with PIC (a shared widget library links it).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-
+# It does not link libOSMesa: libOSMesa exports every gl* symbol, and loaded into a Qt GUI
+# process it can capture Qt's own GL calls (HEADLESS.md). The OSMesa context lives in
+# polyiso_gl_osmesa, linked only by tools and tests that render without a display.
 add_library(polyiso_gl STATIC
   colormaps.cpp colormaps.h
   glfunctions.cpp glfunctions.h
@@ -13,10 +13,9 @@ target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")
 target_link_libraries(polyiso_gl PUBLIC polyiso_core Qt6::Core)
 polyiso_warnings(polyiso_gl)
 
-# The OSMesa context for the tools and GL tests, apart from polyiso_gl: libOSMesa exports every
-# gl* symbol, so a process that also uses Qt's GL (the widget, apps) must not load it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 add_library(polyiso_gl_osmesa STATIC offscreencontext.cpp offscreencontext.h)
-set_target_properties(polyiso_gl_osmesa PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(polyiso_gl_osmesa PUBLIC polyiso_gl PRIVATE PkgConfig::OSMESA)
 polyiso_warnings(polyiso_gl_osmesa)
 
