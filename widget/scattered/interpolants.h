@@ -8,7 +8,8 @@
 //                      of a base field (the least-squares linear trend, or a given source),
 //                      multilevel (Floater & Iske 1996: nested subsets, each 8x sparser with a
 //                      support twice as wide, fitted to what the coarser levels leave); sparse
-//                      SPD solves (direct LDLT for small systems, conjugate gradients above);
+//                      SPD solves (direct LDLT for small systems, conjugate gradients with an
+//                      incomplete-Cholesky preconditioner above);
 //                      exact interpolation at the finest level; scales to 10^6 points.
 //  MlsSource           moving least squares, k nearest neighbours (nanoflann), linear or
 //                      quadratic basis, Wendland or Gaussian weights, radius = distance to the
