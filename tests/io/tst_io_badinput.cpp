@@ -313,6 +313,14 @@ private slots:
             add("vdb-headonly.vdb", head, "");
             head.resize(300, 0xFF);
             add("vdb-junk.vdb", head, "");
+            // A current-format header whose file metadata claims a 2 GiB string value.
+            std::vector<unsigned char> lie = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0, 224, 0, 0, 0, 10, 0, 0, 0, 0, 0, 0, 0, 1};
+            const std::string uuid = "c3d74ad9-ba85-4b5c-9976-e53bbecb8e6e";
+            lie.insert(lie.end(), uuid.begin(), uuid.end());
+            const unsigned char meta[] = {1, 0, 0, 0, 4, 0, 0, 0, 'n', 'a', 'm', 'e', 6, 0, 0, 0, 's', 't', 'r', 'i', 'n', 'g', 0xff, 0xff, 0xff, 0x7f};
+            lie.insert(lie.end(), std::begin(meta), std::end(meta));
+            lie.resize(lie.size() + 64, 'x');
+            add("vdb-metalength.vdb", lie, "metadata value of 2147483647 bytes");
         }
 
         // ------------------------------------------------------------ unknown, empty

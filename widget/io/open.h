@@ -105,8 +105,12 @@ inline constexpr int kInfoHistogramBins = 256;
 /// an optional box "expr:EXPRESSION@X0,Y0,Z0,X1,Y1,Z1" (muparser syntax, variables x, y, z,
 /// e.g. "expr:x^4-5*x^2+y^4-5*y^2+z^4-5*z^2+11.8@-3,-3,-3,3,3,3"; without a box
 /// OpenOptions::exprBox is used; default isovalue 0). The format of a file is chosen by its
-/// extension (.nrrd .nhdr .nii .nii.gz .hdr .img .mhd .mha .raw .vdb .mrc .map .ccp4 .cube)
-/// and, for other names, by its magic bytes; OpenOptions::raw forces the raw reader.
+/// extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .raw .vdb .mrc .map .ccp4 .cube) and,
+/// for other names, by its magic bytes (NIfTI excepted: nifticlib needs .nii/.nii.gz/.hdr; an
+/// Analyze/NIfTI pair is opened by its .hdr); OpenOptions::raw forces the raw reader.
+/// MRC mode 0 is signed int8 (MRC2014). Muparser syntax: + - * / ^, comparisons, "c ? a : b",
+/// sin cos tan asin acos atan sinh cosh tanh exp ln log log2 log10 sqrt abs sign rint min max
+/// sum avg, constants pi, _pi, _e; r is the distance from the origin.
 /// Returns a FieldInput with `source` set for analytic/expr and `volume` set for files.
 /// If `info` is given it is filled as inspectInput would (the file is read once).
 /// Throws polyiso::InputError naming the file and the problem. Thread-safe (readers whose

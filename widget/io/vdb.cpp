@@ -10,6 +10,7 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
+#include <fstream>
 #include <mutex>
 #include <sstream>
 
@@ -51,6 +52,117 @@ void densify(const GridT& grid, const openvdb::CoordBBox& bbox, FileVolume& v)
         nullptr, "", 16);
 }
 
+/// OpenVDB trusts the length fields of a file: a corrupt string or metadata length makes it
+/// allocate and clear gigabytes before it notices (found by fuzz_vdb). This walks the header,
+/// the file metadata, the grid descriptors and each grid's metadata of a current-format file
+/// (version >= 222, with grid offsets) and checks every length against the file size first.
+class VdbScanner {
+public:
+    VdbScanner(const std::string& path, std::int64_t size) : m_path(path), m_size(size), m_in(path, std::ios::binary) {}
+
+    void check()
+    {
+        if (!m_in)
+            fail(m_path, "cannot open the file");
+        skip(8); // magic, checked by the caller
+        const std::uint32_t version = u32();
+        if (version < 222)
+            return; // older layouts: left to OpenVDB
+        skip(8);    // library major, minor
+        const int hasOffsets = u8();
+        skip(36);   // UUID
+        metaMap("file");
+        if (!hasOffsets)
+            return;
+        const std::int32_t grids = i32();
+        if (grids < 0 || grids > 100000)
+            bad("a grid count of " + std::to_string(grids));
+        for (std::int32_t g = 0; g < grids; ++g) {
+            string("grid name");
+            string("grid type");
+            string("grid parent name");
+            const std::int64_t gridPos = i64(), blockPos = i64(), endPos = i64();
+            for (std::int64_t pos : {gridPos, blockPos, endPos})
+                if (pos < 0 || pos > m_size)
+                    bad("a grid offset of " + std::to_string(pos) + " outside the file");
+            seek(gridPos);
+            skip(4); // compression flags
+            metaMap("grid");
+            seek(endPos);
+        }
+    }
+
+private:
+    [[noreturn]] void bad(const std::string& what) { fail(m_path, "is a corrupt OpenVDB file (" + what + ")"); }
+    std::int64_t remaining() { return m_size - std::int64_t(m_in.tellg()); }
+    void read(void* p, std::size_t n)
+    {
+        m_in.read(static_cast<char*>(p), std::streamsize(n));
+        if (std::size_t(m_in.gcount()) != n)
+            bad("it ends early");
+    }
+    std::uint8_t u8()
+    {
+        std::uint8_t v;
+        read(&v, 1);
+        return v;
+    }
+    std::uint32_t u32()
+    {
+        std::uint32_t v;
+        read(&v, 4);
+        return v;
+    }
+    std::int32_t i32()
+    {
+        std::int32_t v;
+        read(&v, 4);
+        return v;
+    }
+    std::int64_t i64()
+    {
+        std::int64_t v;
+        read(&v, 8);
+        return v;
+    }
+    void skip(std::int64_t n)
+    {
+        if (n < 0 || n > remaining())
+            bad("a length of " + std::to_string(n) + " bytes beyond the end of the file");
+        m_in.seekg(n, std::ios::cur);
+    }
+    void seek(std::int64_t pos)
+    {
+        m_in.clear();
+        m_in.seekg(pos);
+    }
+    void string(const char* what)
+    {
+        const std::uint32_t n = u32();
+        if (std::int64_t(n) > remaining())
+            bad(std::string("a ") + what + " of " + std::to_string(n) + " bytes beyond the end of the file");
+        skip(n);
+    }
+    void metaMap(const char* whose)
+    {
+        const std::int32_t count = i32();
+        if (count < 0 || count > 100000)
+            bad(std::string("a ") + whose + " metadata count of " + std::to_string(count));
+        for (std::int32_t m = 0; m < count; ++m) {
+            string("metadata name");
+            string("metadata type");
+            const std::uint32_t n = u32();
+            if (std::int64_t(n) > remaining())
+                bad("a metadata value of " + std::to_string(n) + " bytes beyond the end of the file");
+            skip(n);
+        }
+    }
+
+    const std::string& m_path;
+    std::int64_t m_size;
+    std::ifstream m_in;
+};
+
 } // namespace
 
 FileVolume readVdb(const std::string& path, const OpenOptions& opt)
@@ -64,6 +176,7 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
         if (magic != openvdb::OPENVDB_MAGIC)
             fail(path, "is not an OpenVDB file (wrong magic number)");
     }
+    VdbScanner(path, size).check();
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
 
