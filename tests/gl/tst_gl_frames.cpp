@@ -101,6 +101,7 @@ private slots:
         QTest::addColumn<QString>("field");
         QTest::addColumn<int>("cells");
         QTest::addColumn<int>("view"); // 0 orbit, 1 orthographic front, 2 camera inside the box
+        QTest::addColumn<int>("size");
         QTest::addColumn<double>("band");      // max fraction of mismatched pixels (all in the silhouette band)
         QTest::addColumn<double>("depthMax");  // max |t_gl - t_ref| / box diagonal over common hits
         QTest::addColumn<double>("depthMean"); // mean of the same
@@ -112,20 +113,23 @@ private slots:
         // mean <= 2e-6 diag, colour max 2/255; the limits leave ~3x headroom. The orthographic
         // rows have rays parallel to cell faces (zero direction components).
         const double b = 0.003, dMax = 1e-4, dMean = 5e-6, cMax = 3.0 / 255, cMean = 0.5 / 255;
-        QTest::newRow("sphere") << "sphere" << 40 << 0 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("torus") << "torus" << 40 << 0 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("torus-ortho") << "torus" << 40 << 1 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("tangle") << "tangle" << 40 << 0 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("tangle-inside") << "tangle" << 40 << 2 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("marschner-lobb") << "marschner-lobb" << 48 << 0 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("thin-shell") << "thin-shell" << 48 << 0 << b << dMax << dMean << cMax << cMean;
-        QTest::newRow("thin-shell-ortho") << "thin-shell" << 48 << 1 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("sphere") << "sphere" << 40 << 0 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("torus") << "torus" << 40 << 0 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("torus-ortho") << "torus" << 40 << 1 << 112 << b << dMax << dMean << cMax << cMean;
+        // 48 pixels over 96 cells: every ray runs along cell faces in x and y (to rounding).
+        QTest::newRow("sphere-on-faces") << "sphere" << 96 << 1 << 48 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("tangle") << "tangle" << 40 << 0 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("tangle-inside") << "tangle" << 40 << 2 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("marschner-lobb") << "marschner-lobb" << 48 << 0 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("thin-shell") << "thin-shell" << 48 << 0 << 112 << b << dMax << dMean << cMax << cMean;
+        QTest::newRow("thin-shell-ortho") << "thin-shell" << 48 << 1 << 112 << b << dMax << dMean << cMax << cMean;
     }
     void matchesReference()
     {
         QFETCH(QString, field);
         QFETCH(int, cells);
         QFETCH(int, view);
+        QFETCH(int, size);
         QFETCH(double, band);
         QFETCH(double, depthMax);
         QFETCH(double, depthMean);
@@ -135,7 +139,6 @@ private slots:
         auto src = makeAnalytic(field.toStdString());
         const double iso = src->defaultIsovalue();
         QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
-        const int size = 112;
         FrameParams p = frame(g, size, iso);
         if (view == 1)
             p.camera = Camera::orthoFront(g.grid->grid().box);
