@@ -1,0 +1,10 @@
+# Smoke test of polyiso-bench: a tiny run checked against docs/bench/schema.md and known answers.
+# Added from demo/bench/CMakeLists.txt; the guard keeps a second add_subdirectory harmless.
+if(TARGET tst_bench OR NOT TARGET polyiso-bench)
+  return()
+endif()
+polyiso_add_test(tst_bench SOURCES tst_bench.cpp LIBS Qt6::Core Qt6::Gui TIMEOUT 180)
+target_compile_definitions(tst_bench PRIVATE
+  POLYISO_BENCH_EXE="$<TARGET_FILE:polyiso-bench>"
+  POLYISO_BENCH_SCHEMA="${PROJECT_SOURCE_DIR}/docs/bench/schema.md")
+add_dependencies(tst_bench polyiso-bench)
