@@ -323,6 +323,12 @@ private slots:
             ol.normals.emplace_back(0, 0, 1);
         }
         expectInputError([&] { fitScattered(ol, {}); }, "line.pwn: all 20 oriented points lie on one line");
+        // A Wendland support that would make the sparse matrix dense is refused up front.
+        PointSet many = valueSet(randomPoints(30000, unitBox(), 44), smoothField, "many.xyz");
+        ScatteredOptions wide;
+        wide.method = ScatteredMethod::RbfWendland;
+        wide.supportRadius = 10.0;
+        expectInputError([&] { fitScattered(many, wide); }, "many.xyz: Wendland RBF: support radius", "choose a smaller radius");
         // The dense thin-plate spline has a size limit.
         PointSet big = valueSet(randomPoints(ThinPlateRbf::kMaxPoints + 1, unitBox(), 43), smoothField, "big.xyz");
         ScatteredOptions tp;

@@ -204,6 +204,25 @@ double medianKthDistance(const std::vector<glm::dvec3>& pts, const PointIndex& i
     return dk[samples / 2];
 }
 
+// Estimates the matrix size from a sample before anything is assembled: a support radius that
+// is too large for the point count must be an error, not an exhausted memory.
+void checkMatrixSize(const std::vector<glm::dvec3>& pts, const PointIndex& index, double h)
+{
+    const std::size_t n = pts.size();
+    std::vector<PointIndex::Match> near;
+    const std::size_t samples = std::min<std::size_t>(n, 256);
+    double total = 0.0;
+    for (std::size_t s = 0; s < samples; ++s) {
+        index.radius(pts[s * n / samples], h, near);
+        total += double(near.size());
+    }
+    const double perRow = total / double(samples);
+    if (perRow * double(n) > 4e8)
+        throw InputError("Wendland RBF: support radius " + std::to_string(h) + " puts about "
+                         + std::to_string(std::llround(perRow)) + " points in each support (" + std::to_string(n)
+                         + " points): the sparse matrix would not fit; choose a smaller radius");
+}
+
 struct LevelSolve {
     std::vector<double> coeffs;
     int iterations = 0;
@@ -220,6 +239,7 @@ LevelSolve solveLevel(const std::vector<glm::dvec3>& pts, const PointIndex& inde
                       double tol, std::size_t directLimit, Interrupter* intr, const std::string& stage)
 {
     const std::size_t n = pts.size();
+    checkMatrixSize(pts, index, h);
     std::vector<std::vector<PointIndex::Match>> rows(n);
     const std::string matrixStage = stage + " matrix", solveStage = stage + " solve";
     parallelFor(
@@ -387,6 +407,10 @@ WendlandRbf::WendlandRbf(std::vector<glm::dvec3> points, std::vector<double> val
     for (int l = levels - 2; l >= 0; --l)
         sizes[std::size_t(l)] = std::max<std::size_t>(1, sizes[std::size_t(l) + 1] / 8);
 
+    if (opt.supportRadius > 0.0) { // the finest level has the largest matrix: check it first
+        const PointIndex all(points);
+        checkMatrixSize(points, all, opt.supportRadius);
+    }
     if (!m_base)
         m_trend = LinearTrend::fit(points, values);
     std::vector<double> residual(n);
