@@ -35,7 +35,7 @@ namespace {
 
 struct Result {
     double fitMs = 0, sampleMs = 0, heldMiB = 0, maxErr = 0, rmsErr = 0;
-    char detail[160] = {};
+    char detail[480] = {};
 };
 
 Result runOne(ScatteredMethod method, std::size_t n, int grid)
