@@ -199,6 +199,25 @@ private slots:
         QVERIFY2(exactPixels > 20, qPrintable(QString::number(exactPixels)));
     }
 
+    // --report-only rebuilds the same tables from results.json alone.
+    void reportFromJson()
+    {
+        QFile md(m_out + QStringLiteral("/results.md"));
+        QVERIFY(md.open(QIODevice::ReadOnly));
+        const QByteArray before = md.readAll();
+        md.close();
+        QVERIFY(QFile::remove(m_out + QStringLiteral("/results.md")));
+        QVERIFY(QFile::remove(m_out + QStringLiteral("/plot.png")));
+        const Run r = runBench({QStringLiteral("--report-only"), QStringLiteral("--out"), m_out});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY(md.open(QIODevice::ReadOnly));
+        QCOMPARE(md.readAll(), before);
+        QVERIFY(!QImage(m_out + QStringLiteral("/plot.png")).isNull());
+        const Run bad = runBench({QStringLiteral("--report-only"), QStringLiteral("--out"), QStringLiteral(POLYISO_TEST_OUT "/bench-nothing-here")});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains(QLatin1String("bench-nothing-here/results.json")), qPrintable(bad.err));
+    }
+
     void badArguments_data()
     {
         QTest::addColumn<QStringList>("args");
