@@ -4,7 +4,7 @@ add_executable(polyiso-render
   render/inputs.cpp render/inputs.h
   render/imageio.cpp render/imageio.h)
 target_include_directories(polyiso-render PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(polyiso-render PRIVATE polyiso_core polyiso_gl polyiso_sources Qt6::Core Qt6::Gui)
+target_link_libraries(polyiso-render PRIVATE polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-render)
 add_subdirectory(bench) # polyiso-bench: speed against error (issue 8)
 

@@ -179,8 +179,6 @@ private slots:
         const QStringList needed = neededLibraries(soFull);
         QVERIFY2(needed.contains(QStringLiteral("libQt6Widgets.so.6")), qPrintable(needed.join(QLatin1Char(' '))));
         const bool needsOSMesa = !needed.filter(QStringLiteral("libOSMesa")).isEmpty();
-        QEXPECT_FAIL("", "polyiso_gl's link-only PkgConfig::OSMESA reaches the widget library and -Wl,--as-needed "
-                         "still records it (it satisfies Qt's gl* references); reported to the lead", Continue);
         QVERIFY2(!needsOSMesa, "libpolyiso-widget NEEDs libOSMesa");
         // No shader files are installed: they are embedded (runExampleAndCheckFrame runs without
         // POLYISO_SHADER_DIR and would show no surface if the library could not find them).
