@@ -32,7 +32,7 @@ if(POLYISO_BUILD_TESTS)
 endif()
 
 add_subdirectory(widget/core)
-foreach(part widget/io widget/scattered widget/gl)
+foreach(part widget/io widget/scattered widget/gl widget/sparse)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -2,7 +2,7 @@
 include(PolyIsoTesting)
 
 add_subdirectory(core)
-foreach(part io scattered gl widget demo package)
+foreach(part io scattered gl widget demo package sparse)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -1,0 +1,2 @@
+# Sparse bricked grids (issue 9).
+polyiso_add_test(tst_sparsegrid SOURCES tst_sparsegrid.cpp LIBS polyiso_sparse polyiso_io TIMEOUT 120)

@@ -1,0 +1,246 @@
+#include "sparse/sparsegrid.h"
+
+#include "core/parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace polyiso {
+
+glm::dvec2 RangeOfInterest::valueRange() const
+{
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (double v : isovalues) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+    }
+    if (isoRange.x <= isoRange.y) {
+        lo = std::min(lo, isoRange.x);
+        hi = std::max(hi, isoRange.y);
+    }
+    return {lo, hi};
+}
+
+bool RangeOfInterest::covers(double iso) const
+{
+    const glm::dvec2 r = valueRange();
+    return r.x <= iso && iso <= r.y;
+}
+
+glm::dvec2 cellRangeBounds(const CoefficientGrid& dense, const glm::ivec3& c0, const glm::ivec3& c1)
+{
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int k = c0.z; k < c1.z; ++k)
+        for (int j = c0.y; j < c1.y; ++j)
+            for (int i = c0.x; i < c1.x; ++i) {
+                const glm::dvec2 r = dense.cellBounds({i, j, k});
+                lo = std::min(lo, r.x);
+                hi = std::max(hi, r.y);
+            }
+    return {lo, hi};
+}
+
+namespace {
+std::string mib(std::int64_t bytes)
+{
+    std::ostringstream s;
+    s.precision(1);
+    s << std::fixed << double(bytes) / (1024.0 * 1024.0) << " MiB";
+    return s.str();
+}
+
+bool planeCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dvec3& hi)
+{
+    double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 q((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+        const double d = glm::dot(p.normalWS, q) - p.offset;
+        dmin = std::min(dmin, d);
+        dmax = std::max(dmax, d);
+    }
+    return dmin <= 0.0 && dmax >= 0.0;
+}
+} // namespace
+
+SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest& roi, const SparseOptions& opt,
+                             Interrupter* intr)
+{
+    if (opt.brickCells < 1 || opt.brickCells > 64)
+        throw InputError("sparse grid: brick size " + std::to_string(opt.brickCells) + " is outside [1, 64] cells");
+    const glm::ivec3 cd = dense.coeffDims();
+    if (dense.coefficients().empty() || dense.coefficients().size() != std::size_t(cd.x) * cd.y * cd.z)
+        throw InputError("sparse grid: the dense coefficient grid is empty or inconsistent");
+    for (const SlicePlaneWS& s : roi.slices)
+        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
+            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
+            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
+
+    SparseGrid g;
+    g.m_grid = dense.grid();
+    g.m_brick = opt.brickCells;
+    const int B = g.m_brick;
+    const glm::ivec3 d = dense.dims();
+    g.m_brickDims = (d + B - 1) / B;
+    g.m_valueRange = roi.valueRange();
+    const std::int64_t nb = g.brickCount();
+    g.m_bounds.assign(std::size_t(nb), glm::dvec2(0.0));
+    g.m_slot.assign(std::size_t(nb), kEmptySlot);
+
+    const glm::dvec2 vr = g.m_valueRange;
+    const glm::dvec3 cs = g.m_grid.cellSizeWS();
+    std::vector<std::int8_t> keep(std::size_t(nb), 0); // 0 empty, 1 constant, 2 stored
+    parallelFor(
+        nb,
+        [&](std::int64_t b0, std::int64_t b1) {
+            for (std::int64_t idx = b0; idx < b1; ++idx) {
+                const glm::ivec3 bi(int(idx % g.m_brickDims.x), int((idx / g.m_brickDims.x) % g.m_brickDims.y),
+                                    int(idx / (std::int64_t(g.m_brickDims.x) * g.m_brickDims.y)));
+                const glm::ivec3 c0 = bi * B, c1 = glm::min(c0 + B, d);
+                const glm::dvec2 r = cellRangeBounds(dense, c0, c1);
+                g.m_bounds[std::size_t(idx)] = r;
+                if (r.x == r.y) {
+                    keep[std::size_t(idx)] = 1;
+                    continue;
+                }
+                bool need = r.x <= vr.y && r.y >= vr.x;
+                const glm::dvec3 lo = g.m_grid.box.lo + glm::dvec3(c0) * cs, hi = g.m_grid.box.lo + glm::dvec3(c1) * cs;
+                for (std::size_t s = 0; !need && s < roi.slices.size(); ++s)
+                    need = planeCrossesBox(roi.slices[s], lo, hi);
+                keep[std::size_t(idx)] = need ? 2 : 0;
+            }
+        },
+        intr, "bricks");
+
+    std::int64_t stored = 0;
+    for (std::int64_t idx = 0; idx < nb; ++idx) {
+        if (keep[std::size_t(idx)] == 1) {
+            g.m_slot[std::size_t(idx)] = kConstantSlot;
+            ++g.m_constantCount;
+        } else if (keep[std::size_t(idx)] == 2) {
+            ++stored;
+        }
+    }
+    if (stored > std::numeric_limits<std::int32_t>::max())
+        throw InputError("sparse grid: " + std::to_string(stored) + " bricks are more than an int32 indirection can address");
+    const std::int64_t edge = B + 2;
+    const std::int64_t slotSize = edge * edge * edge;
+    const std::int64_t bytes = stored * slotSize * 4 + nb * 4 + nb * 8;
+    if (opt.memoryBudget > 0 && bytes > opt.memoryBudget)
+        throw InputError("sparse grid of " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z)
+                         + " cells keeps " + std::to_string(stored) + " of " + std::to_string(nb) + " bricks and needs "
+                         + mib(bytes) + ", more than the memory budget of " + mib(opt.memoryBudget)
+                         + "; narrow the isovalue range, hide slices or use fewer cells");
+
+    g.m_slotBrick.reserve(std::size_t(stored));
+    for (std::int64_t idx = 0; idx < nb; ++idx)
+        if (keep[std::size_t(idx)] == 2) {
+            g.m_slot[std::size_t(idx)] = std::int32_t(g.m_slotBrick.size());
+            g.m_slotBrick.push_back(idx);
+        }
+    g.m_atlas.assign(std::size_t(stored * slotSize), 0.0);
+    const std::vector<double>& c = dense.coefficients();
+    parallelFor(
+        stored,
+        [&](std::int64_t s0, std::int64_t s1) {
+            for (std::int64_t s = s0; s < s1; ++s) {
+                const std::int64_t idx = g.m_slotBrick[std::size_t(s)];
+                const glm::ivec3 bi(int(idx % g.m_brickDims.x), int((idx / g.m_brickDims.x) % g.m_brickDims.y),
+                                    int(idx / (std::int64_t(g.m_brickDims.x) * g.m_brickDims.y)));
+                const glm::ivec3 base = bi * B;
+                double* out = g.m_atlas.data() + s * slotSize;
+                for (int k = 0; k < edge; ++k)
+                    for (int j = 0; j < edge; ++j)
+                        for (int i = 0; i < edge; ++i) {
+                            const glm::ivec3 q = glm::min(base + glm::ivec3(i, j, k), cd - 1);
+                            out[i + edge * (j + edge * k)] = c[dense.index(q.x, q.y, q.z)];
+                        }
+            }
+        },
+        intr, "bricks");
+    return g;
+}
+
+BrickKind SparseGrid::kind(const glm::ivec3& brick) const
+{
+    const std::int32_t s = m_slot[std::size_t(brickIndex(brick))];
+    return s >= 0 ? BrickKind::Stored : s == kConstantSlot ? BrickKind::Constant : BrickKind::Empty;
+}
+
+bool SparseGrid::cellCoefficients(const glm::ivec3& cell, double c[27]) const
+{
+    const glm::ivec3 b = brickOfCell(cell);
+    const std::int32_t s = m_slot[std::size_t(brickIndex(b))];
+    if (s < 0)
+        return false;
+    const int edge = m_brick + 2;
+    const glm::ivec3 l = cell - b * m_brick;
+    const double* base = m_atlas.data() + std::size_t(s) * std::size_t(edge * edge * edge);
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i)
+                c[i + 3 * j + 9 * k] = base[(l.x + i) + edge * ((l.y + j) + edge * (l.z + k))];
+    return true;
+}
+
+namespace {
+// Same clamping as CoefficientGrid::cellOfGS.
+glm::ivec3 cellOf(const glm::ivec3& d, const glm::dvec3& sGS, glm::dvec3& local)
+{
+    glm::ivec3 cell;
+    for (int a = 0; a < 3; ++a) {
+        const double s = std::clamp(sGS[a], 0.0, double(d[a]));
+        cell[a] = std::clamp(int(std::floor(s)), 0, d[a] - 1);
+        local[a] = s - cell[a];
+    }
+    return cell;
+}
+} // namespace
+
+double SparseGrid::evalGS(const glm::dvec3& sGS) const
+{
+    glm::dvec3 u;
+    const glm::ivec3 cell = cellOf(m_grid.dims, sGS, u);
+    double c[27];
+    if (cellCoefficients(cell, c))
+        return evalCell27(c, u);
+    const glm::ivec3 b = brickOfCell(cell);
+    return kind(b) == BrickKind::Constant ? constantValue(b) : std::numeric_limits<double>::quiet_NaN();
+}
+
+glm::dvec3 SparseGrid::gradGS(const glm::dvec3& sGS) const
+{
+    glm::dvec3 u;
+    const glm::ivec3 cell = cellOf(m_grid.dims, sGS, u);
+    double c[27];
+    if (cellCoefficients(cell, c))
+        return gradCell27<double>(c, u);
+    return kind(brickOfCell(cell)) == BrickKind::Constant ? glm::dvec3(0.0)
+                                                           : glm::dvec3(std::numeric_limits<double>::quiet_NaN());
+}
+
+std::int64_t SparseGrid::gpuBytes() const
+{
+    return std::int64_t(m_atlas.size()) * 4 + brickCount() * 4 + brickCount() * 8;
+}
+
+std::int64_t SparseGrid::gpuBytesHalf() const
+{
+    return std::int64_t(m_atlas.size()) * 2 + brickCount() * 4 + brickCount() * 8;
+}
+
+std::int64_t SparseGrid::denseGpuBytes() const
+{
+    const glm::ivec3 cd = m_grid.dims + 2;
+    return std::int64_t(cd.x) * cd.y * cd.z * 4;
+}
+
+std::vector<float> SparseGrid::atlasFloat() const
+{
+    std::vector<float> f(m_atlas.size());
+    std::transform(m_atlas.begin(), m_atlas.end(), f.begin(), [](double v) { return float(v); });
+    return f;
+}
+
+} // namespace polyiso
