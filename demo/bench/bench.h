@@ -68,9 +68,10 @@ struct Results {
     std::vector<QJsonObject> isoSweep;  ///< one per dataset x mode (schema.md "iso_sweep")
     std::vector<QJsonObject> skipped;   ///< dataset x N combinations not measured, with the reason
     double wallSeconds = 0.0;
+    double cpuSeconds = 0.0; ///< user + system time of all the process's threads (llvmpipe's included)
 };
 
-/// results.json: {schema, machine, settings, rows, iso_sweep, skipped, wall_s}.
+/// results.json: {schema, machine, settings, rows, iso_sweep, skipped, wall_s, cpu_s}.
 QJsonObject toJson(const Results& r);
 /// results.md: tables in the paper's layout plus the ratios the README quotes. `linkPrefix` is
 /// put before plot.png / results.md in links; `summary` leaves out the per-dataset tables and

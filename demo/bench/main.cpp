@@ -25,6 +25,7 @@
 #include <QJsonDocument>
 #include <QTextStream>
 
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -304,6 +305,7 @@ int rewriteReport(const Options& o)
     res.machine = j.value(QLatin1String("machine")).toObject();
     res.settings = j.value(QLatin1String("settings")).toObject();
     res.wallSeconds = j.value(QLatin1String("wall_s")).toDouble();
+    res.cpuSeconds = j.value(QLatin1String("cpu_s")).toDouble();
     for (const QJsonValue& v : j.value(QLatin1String("rows")).toArray())
         res.rows.push_back(v.toObject());
     for (const QJsonValue& v : j.value(QLatin1String("iso_sweep")).toArray())
@@ -538,6 +540,9 @@ int run(const Options& o)
     renderer.release();
     res.machine[QStringLiteral("load_average_end")] = loadAverage();
     res.wallSeconds = msSince(tRun) / 1000.0;
+    struct rusage ru {};
+    if (getrusage(RUSAGE_SELF, &ru) == 0)
+        res.cpuSeconds = double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 
     writeOutputs(res, o, true);
     return 0;

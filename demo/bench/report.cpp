@@ -67,6 +67,7 @@ QJsonObject toJson(const Results& r)
     j[QStringLiteral("iso_sweep")] = sweep;
     j[QStringLiteral("skipped")] = skipped;
     j[QStringLiteral("wall_s")] = r.wallSeconds;
+    j[QStringLiteral("cpu_s")] = r.cpuSeconds;
     return j;
 }
 
@@ -91,8 +92,10 @@ QString toMarkdown(const Results& r, const QString& linkPrefix, bool summary)
     t << "- Machine: " << str(m, "cpu") << ", " << m.value(QLatin1String("hardware_threads")).toInt() << " hardware threads; GL: "
       << str(m, "gl_renderer") << "\n";
     t << "- Load average (1/5/15 min) at start " << loads(m.value(QLatin1String("load_average_start"))) << ", at end "
-      << loads(m.value(QLatin1String("load_average_end"))) << "; run took " << num(r.wallSeconds, 0) << " s ("
-      << str(m, "date") << ")\n";
+      << loads(m.value(QLatin1String("load_average_end"))) << "; the run took " << num(r.wallSeconds, 0) << " s of wall time and "
+      << num(r.cpuSeconds, 0) << " s of CPU time (all threads; on " << m.value(QLatin1String("hardware_threads")).toInt()
+      << " idle hardware threads that is about " << num(r.cpuSeconds / std::max(1, m.value(QLatin1String("hardware_threads")).toInt()), 0)
+      << " s of wall time) (" << str(m, "date") << ")\n";
     t << "- Frames " << size.at(0).toInt() << "x" << size.at(1).toInt() << ", median of "
       << r.settings.value(QLatin1String("frames")).toInt() << " timed frames per mode after one warm-up; the modes of a row are "
       << "interleaved frame by frame. Views: " << views.join(QStringLiteral(", ")) << ".\n";

@@ -103,6 +103,10 @@ private slots:
                                 QStringLiteral("--frames"), QStringLiteral("2"), QStringLiteral("--size"), QStringLiteral("32x32"),
                                 QStringLiteral("--views"), QStringLiteral("oblique"), QStringLiteral("--iso-sweep"), QStringLiteral("3"),
                                 QStringLiteral("--field-samples"), QStringLiteral("20000"), QStringLiteral("--out"), m_out});
+        // Like the GL tests: no GL context is a failure unless POLYISO_ALLOW_NO_GL=1 says this
+        // machine cannot have one.
+        if (r.code == 1 && r.err.contains(QLatin1String("no offscreen GL")) && qgetenv("POLYISO_ALLOW_NO_GL") == "1")
+            QSKIP(qPrintable(QStringLiteral("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1): ") + r.err.trimmed()));
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QFile f(m_out + QStringLiteral("/results.json"));
         QVERIFY(f.open(QIODevice::ReadOnly));
@@ -118,6 +122,9 @@ private slots:
         for (const char* sec : {"machine", "rows", "iso_sweep", "skipped"})
             QVERIFY2(schema.contains(QLatin1String(sec)) && !schema[QLatin1String(sec)].isEmpty(), sec);
         QCOMPARE(m_json.value(QLatin1String("schema")).toString(), QStringLiteral("polyiso-bench/1"));
+        QVERIFY(m_json.value(QLatin1String("settings")).isObject());
+        QVERIFY(m_json.value(QLatin1String("wall_s")).toDouble() > 0.0);
+        QVERIFY(m_json.value(QLatin1String("cpu_s")).toDouble() > 0.0);
         QString e = checkObject(m_json.value(QLatin1String("machine")).toObject(), schema[QStringLiteral("machine")], QStringLiteral("machine"));
         QVERIFY2(e.isEmpty(), qPrintable(e));
         for (const char* sec : {"rows", "iso_sweep", "skipped"}) {
