@@ -55,7 +55,8 @@ void densify(const GridT& grid, const openvdb::CoordBBox& bbox, FileVolume& v)
 /// OpenVDB trusts the length fields of a file: a corrupt string or metadata length makes it
 /// allocate and clear gigabytes before it notices (found by fuzz_vdb). This walks the header,
 /// the file metadata, the grid descriptors and each grid's metadata of a current-format file
-/// (version >= 222, with grid offsets) and checks every length against the file size first.
+/// and checks every length against the file size first. Only the current layout (version >= 222,
+/// grid offsets present, as openvdb::io::File writes it) is accepted.
 class VdbScanner {
 public:
     VdbScanner(const std::string& path, std::int64_t size) : m_path(path), m_size(size), m_in(path, std::ios::binary) {}
@@ -66,14 +67,16 @@ public:
             fail(m_path, "cannot open the file");
         skip(8); // magic, checked by the caller
         const std::uint32_t version = u32();
-        if (version < 222)
-            return; // older layouts: left to OpenVDB
-        skip(8);    // library major, minor
+        if (version < 222 || version > 1000)
+            fail(m_path, "has OpenVDB file format version " + std::to_string(version) +
+                             "; versions 222 and later (OpenVDB 2.0 and later) are supported");
+        skip(8); // library major, minor
         const int hasOffsets = u8();
-        skip(36);   // UUID
+        skip(36); // UUID
         metaMap("file");
         if (!hasOffsets)
-            return;
+            fail(m_path, "is a streamed OpenVDB file without grid offsets, which is not supported (re-save it with "
+                         "openvdb::io::File)");
         const std::int32_t grids = i32();
         if (grids < 0 || grids > 100000)
             bad("a grid count of " + std::to_string(grids));
@@ -136,12 +139,30 @@ private:
         m_in.clear();
         m_in.seekg(pos);
     }
-    void string(const char* what)
+    std::string string(const char* what)
     {
         const std::uint32_t n = u32();
         if (std::int64_t(n) > remaining())
             bad(std::string("a ") + what + " of " + std::to_string(n) + " bytes beyond the end of the file");
-        skip(n);
+        std::string s(n < 64 ? n : 0, '\0');
+        if (n < 64)
+            read(s.data(), n);
+        else
+            skip(n);
+        return s;
+    }
+    /// Typed metadata reads its own size whatever the file declares; a mismatch would make
+    /// OpenVDB read the following lengths from the wrong place.
+    static int fixedSize(const std::string& type)
+    {
+        static const std::pair<const char*, int> sizes[] = {
+            {"bool", 1},   {"int32", 4},  {"int64", 8},  {"float", 4},  {"double", 8}, {"vec2i", 8},  {"vec2s", 8},
+            {"vec2d", 16}, {"vec3i", 12}, {"vec3s", 12}, {"vec3d", 24}, {"vec4i", 16}, {"vec4s", 16}, {"vec4d", 32},
+            {"mat4s", 64}, {"mat4d", 128}};
+        for (const auto& p : sizes)
+            if (type == p.first)
+                return p.second;
+        return -1;
     }
     void metaMap(const char* whose)
     {
@@ -149,11 +170,15 @@ private:
         if (count < 0 || count > 100000)
             bad(std::string("a ") + whose + " metadata count of " + std::to_string(count));
         for (std::int32_t m = 0; m < count; ++m) {
-            string("metadata name");
-            string("metadata type");
+            if (string("metadata name").empty())
+                bad("an empty metadata name");
+            const std::string type = string("metadata type");
             const std::uint32_t n = u32();
             if (std::int64_t(n) > remaining())
                 bad("a metadata value of " + std::to_string(n) + " bytes beyond the end of the file");
+            const int fixed = fixedSize(type);
+            if (fixed >= 0 && std::int64_t(n) != fixed)
+                bad("metadata of type " + type + " with " + std::to_string(n) + " bytes instead of " + std::to_string(fixed));
             skip(n);
         }
     }

@@ -1,0 +1,16 @@
+// LeakSanitizer suppressions built into the io tests and fuzzers (read by LSan at start-up in
+// sanitizer builds; an unused function otherwise). They cover leaks inside third-party
+// libraries on their error paths, which PolyIso cannot free:
+//  - Teem leaks its gzip/bzip2 decoder state and an airArray when an encoded NRRD is corrupt;
+//  - OpenVDB leaks tree nodes when readTopology throws on a corrupt file.
+extern "C" const char* __lsan_default_suppressions();
+extern "C" const char* __lsan_default_suppressions()
+{
+    return "leak:_nrrdGzOpen\n"
+           "leak:BZ2_bzDecompressInit\n"
+           "leak:BZ2_decompress\n"
+           "leak:BZ2_bzReadOpen\n"
+           "leak:libteem.so\n"
+           "leak:readTopology\n"
+           "leak:libopenvdb.so\n";
+}
