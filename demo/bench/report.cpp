@@ -162,10 +162,17 @@ QString toMarkdown(const Results& r, const QString& linkPrefix, bool summary)
             for (const QString& v : views) {
                 t << "| " << d << " | " << v << " |";
                 for (const QString& md : modes) {
-                    const QJsonObject* hi = findRow(r.rows, d, nmax, v, md);
+                    // A mode without a row at N = nmax (PaperMarch over the GL limits) uses its
+                    // largest measured N, named next to the ratio.
+                    int nTop = 0;
+                    for (int n : ns)
+                        if (n > nlo && findRow(r.rows, d, n, v, md))
+                            nTop = n;
+                    const QJsonObject* hi = nTop ? findRow(r.rows, d, nTop, v, md) : nullptr;
                     const QJsonObject* lo = findRow(r.rows, d, nlo, v, md);
                     if (hi && lo && dbl(*lo, "frame_ms_median") > 0.0)
-                        t << " " << num(dbl(*hi, "frame_ms_median") / dbl(*lo, "frame_ms_median"), 2) << " |";
+                        t << " " << num(dbl(*hi, "frame_ms_median") / dbl(*lo, "frame_ms_median"), 2)
+                          << (nTop != nmax ? QStringLiteral(" (N=%1)").arg(nTop) : QString()) << " |";
                     else
                         t << " – |";
                 }
