@@ -8,8 +8,9 @@ target_link_libraries(polyiso-bench PRIVATE polyiso_core polyiso_gl_osmesa polyi
 polyiso_warnings(polyiso-bench)
 
 # Its smoke test lives in tests/bench (tests/CMakeLists.txt has no entry for it, so it is
-# added from here; enable_testing() has already run at the top level).
+# added from here, into its own binary folder so that a later add_subdirectory(bench) in
+# tests/ stays harmless; enable_testing() has already run at the top level).
 if(POLYISO_BUILD_TESTS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/bench/CMakeLists.txt")
   include(PolyIsoTesting)
-  add_subdirectory("${PROJECT_SOURCE_DIR}/tests/bench" "${CMAKE_BINARY_DIR}/tests/bench")
+  add_subdirectory("${PROJECT_SOURCE_DIR}/tests/bench" "${CMAKE_CURRENT_BINARY_DIR}/tests")
 endif()
