@@ -196,6 +196,8 @@ public:
     /// The orbit camera (owned by the widget, never null).
     PolyIsoCamera* camera() const;
 
+    /// The source of the grid on screen (set when a build succeeds; a failed setSource()
+    /// leaves it unchanged).
     QString source() const;
     /// True while a background build runs.
     bool isBuilding() const;
