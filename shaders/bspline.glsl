@@ -23,13 +23,42 @@ vec3 bsplineWeightDerivs(float u)
     return vec3(u - 1.0, 1.0 - 2.0 * u, u);
 }
 
+#if POLYISO_SPARSE
+// Sparse grid (widget/sparse/sparsegrid.h): uCoeffTex is the brick atlas, slots of
+// (uSparseBrick + 2)^3 coefficients (brick cells + apron) laid out uAtlasSlots per axis, and
+// uBrickSlot holds per brick (slot, value): slot >= 0 stored, -2 constant brick (g = value),
+// -1 empty brick (value NaN; the pyramid skips it, so the traversal never reads it).
+uniform sampler3D uBrickSlot; // RG32F, bricks per axis
+uniform ivec3 uAtlasSlots;
+uniform int uSparseBrick;
+#endif
+
 // The 27 coefficients of cell `cell`, c[a + 3b + 9c] (x fastest).
 void fetchCell27(ivec3 cell, out float c[27])
 {
+#if POLYISO_SPARSE
+    // Brick of the cell: floor((cell + 1/2) / B) in float (exact here, cheap on llvmpipe).
+    ivec3 b = ivec3((vec3(cell) + 0.5) / float(uSparseBrick));
+    vec2 sv = texelFetch(uBrickSlot, b, 0).rg;
+    int slot = int(sv.r);
+    if (slot < 0) {
+        for (int q = 0; q < 27; ++q)
+            c[q] = sv.g;
+        return;
+    }
+    int perLayer = uAtlasSlots.x * uAtlasSlots.y;
+    int sz = int((float(slot) + 0.5) / float(perLayer));
+    int rest = slot - sz * perLayer;
+    int sy = int((float(rest) + 0.5) / float(uAtlasSlots.x));
+    ivec3 so = ivec3(rest - sy * uAtlasSlots.x, sy, sz);
+    ivec3 base = so * (uSparseBrick + 2) + cell - b * uSparseBrick;
+#else
+    ivec3 base = cell;
+#endif
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j)
             for (int i = 0; i < 3; ++i)
-                c[i + 3 * j + 9 * k] = texelFetch(uCoeffTex, cell + ivec3(i, j, k), 0).r;
+                c[i + 3 * j + 9 * k] = texelFetch(uCoeffTex, base + ivec3(i, j, k), 0).r;
 }
 
 float evalCell27(float c[27], vec3 u)

@@ -73,10 +73,23 @@
 #error POLYISO_USE_CELL_BOUNDS must be 0, 1 or 2
 #endif
 
+// POLYISO_SPARSE 1: coefficients come from a brick atlas through a per-brick slot texture
+// (bspline.glsl); the renderer then also sets POLYISO_USE_CELL_BOUNDS 2 (no dense per-cell
+// texture) and POLYISO_POINT_EVAL_TRILINEAR 0 (trilinear fetches would cross slot borders).
+#ifndef POLYISO_SPARSE
+#define POLYISO_SPARSE 0
+#endif
+#if POLYISO_SPARSE != 0 && POLYISO_SPARSE != 1
+#error POLYISO_SPARSE must be 0 or 1
+#endif
+
 // Point evaluation of g (slices): 0 = 27 texelFetch of the coefficients, 1 = 8 trilinear
 // fetches (Sigg–Hadwiger). See renderer.cpp for the measurement behind the default.
 #ifndef POLYISO_POINT_EVAL_TRILINEAR
 #define POLYISO_POINT_EVAL_TRILINEAR 0
+#endif
+#if POLYISO_SPARSE && (POLYISO_POINT_EVAL_TRILINEAR || POLYISO_USE_CELL_BOUNDS == 1)
+#error POLYISO_SPARSE needs POLYISO_POINT_EVAL_TRILINEAR 0 and POLYISO_USE_CELL_BOUNDS 0 or 2
 #endif
 
 // PaperMarch: bisection steps after a sign change (the paper uses 5).

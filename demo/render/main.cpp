@@ -9,6 +9,7 @@
 #include "core/tracer.h"
 #include "gl/offscreencontext.h"
 #include "gl/renderer.h"
+#include "sparse/sparsegrid.h"
 
 #include <QCommandLineParser>
 #include <QCoreApplication>
@@ -64,6 +65,10 @@ struct Options {
     std::int64_t memoryLimit = std::int64_t(8) << 30;
     SourceOptions sources; // reader / interpolant options (render/inputs.h)
     bool info = false;
+    bool sparse = false;              // --sparse: bricked grid (issue 9); default dense
+    bool compareDense = false;        // --compare-dense: also time the dense grid in this run
+    std::optional<glm::dvec2> isoRange; // --iso-range LO:HI (range of interest of --sparse)
+    std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
 };
 
 double parseNumber(const QString& text, const char* what)
@@ -112,8 +117,13 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption samples(QStringLiteral("samples"), QStringLiteral("random points for --field-error (default 1000000)"), QStringLiteral("M"));
     const QCommandLineOption seed(QStringLiteral("seed"), QStringLiteral("random seed for --field-error (default 1)"), QStringLiteral("S"));
     const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("refuse builds needing more host memory (default 8 GiB)"), QStringLiteral("BYTES"));
+    const QCommandLineOption sparse(QStringLiteral("sparse"), QStringLiteral("upload a sparse bricked grid: only the 8^3-cell bricks whose bounds reach the isovalues, --iso-range or a slice (Exact mode)"));
+    const QCommandLineOption dense(QStringLiteral("dense"), QStringLiteral("upload the dense (N+2)^3 coefficient grid (default)"));
+    const QCommandLineOption compareDense(QStringLiteral("compare-dense"), QStringLiteral("with --sparse: also render the dense grid in the same run and report its GPU bytes and frame time"));
+    const QCommandLineOption isoRange(QStringLiteral("iso-range"), QStringLiteral("with --sparse: isovalue range the kept bricks must cover, besides the isovalues"), QStringLiteral("LO:HI"));
+    const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
-                  slice, slicePlane, clip, frames});
+                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -243,6 +253,25 @@ Options parseOptions(const QCoreApplication& app)
         o.seed = unsigned(parseInteger(p.value(seed), "--seed", 0, 4294967295LL));
     if (p.isSet(memLimit))
         o.memoryLimit = parseInteger(p.value(memLimit), "--memory-limit", 1, std::int64_t(1) << 50);
+    if (p.isSet(sparse) && p.isSet(dense))
+        throw UsageError("--sparse and --dense exclude each other");
+    o.sparse = p.isSet(sparse);
+    o.compareDense = p.isSet(compareDense);
+    if (p.isSet(isoRange)) {
+        const QStringList v = p.value(isoRange).split(QLatin1Char(':'));
+        if (v.size() != 2)
+            throw UsageError("bad --iso-range '" + p.value(isoRange).toStdString() + "' (expected LO:HI)");
+        const glm::dvec2 r(parseNumber(v[0], "--iso-range LO"), parseNumber(v[1], "--iso-range HI"));
+        if (r.x > r.y)
+            throw UsageError("bad --iso-range '" + p.value(isoRange).toStdString() + "': LO is above HI");
+        o.isoRange = r;
+    }
+    if (p.isSet(memBudget))
+        o.memoryBudget = parseInteger(p.value(memBudget), "--memory-budget", 1, std::int64_t(1) << 50);
+    if ((o.isoRange || o.compareDense) && !o.sparse)
+        throw UsageError("--iso-range and --compare-dense need --sparse");
+    if (o.sparse && (o.reference || o.mode == gl::RenderMode::PaperMarch || o.fieldError))
+        throw UsageError("--sparse renders with the GL Exact mode; it excludes --reference, --mode paper and --field-error");
     return o;
 }
 
@@ -390,22 +419,58 @@ int run(const Options& o)
         gl::Renderer renderer;
         if (!renderer.initialize(ctx.resolver()))
             throw std::runtime_error("GL renderer: " + renderer.errorString());
-        if (!renderer.setGrid(*built.grid, *built.pyramid))
-            throw InputError(renderer.errorString());
-        std::vector<double> frameMs;
-        for (int f = 0; f < o.frames; ++f) {
-            const auto t0 = std::chrono::steady_clock::now();
-            if (!renderer.draw(fp))
+        if (o.memoryBudget > 0)
+            renderer.setMemoryBudget(o.memoryBudget);
+        const auto timeFrames = [&](std::vector<double>& frameMs) {
+            for (int f = 0; f < o.frames; ++f) {
+                const auto t0 = std::chrono::steady_clock::now();
+                if (!renderer.draw(fp))
+                    throw InputError(renderer.errorString());
+                renderer.finish();
+                frameMs.push_back(msSince(t0));
+            }
+            std::vector<double> sorted = frameMs;
+            std::sort(sorted.begin(), sorted.end());
+            return sorted.size() % 2 ? sorted[sorted.size() / 2] : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+        };
+        j[QStringLiteral("sparse")] = o.sparse;
+        if (o.sparse && o.compareDense) {
+            // Dense first, in the same process and context, so the two frame times compare
+            // (without PaperMarch's monomials: Exact mode does not use them).
+            renderer.setPaperMarchEnabled(false);
+            if (!renderer.setGrid(*built.grid, *built.pyramid))
                 throw InputError(renderer.errorString());
-            renderer.finish();
-            frameMs.push_back(msSince(t0));
+            std::vector<double> denseMs;
+            j[QStringLiteral("dense_frame_ms_median")] = timeFrames(denseMs);
+            j[QStringLiteral("dense_gpu_bytes")] = double(renderer.gpuMemory().total());
         }
+        if (o.sparse) {
+            RangeOfInterest roi;
+            for (const QJsonValue& v : isoList)
+                roi.isovalues.push_back(v.toDouble());
+            if (o.isoRange)
+                roi.isoRange = *o.isoRange;
+            for (const gl::Slice& s : fp.slices)
+                roi.slices.push_back(SlicePlaneWS{s.normalWS, s.offset});
+            SparseOptions sopt;
+            sopt.memoryBudget = o.memoryBudget;
+            const auto tBrick = std::chrono::steady_clock::now();
+            const SparseGrid sg = SparseGrid::build(*built.grid, roi, sopt);
+            j[QStringLiteral("brick_ms")] = msSince(tBrick);
+            j[QStringLiteral("brick_cells")] = sg.brickCells();
+            j[QStringLiteral("bricks_stored")] = double(sg.storedCount());
+            j[QStringLiteral("bricks_constant")] = double(sg.constantCount());
+            j[QStringLiteral("bricks_total")] = double(sg.brickCount());
+            j[QStringLiteral("iso_range")] = QJsonArray{sg.valueRange().x, sg.valueRange().y};
+            if (!renderer.setSparseGrid(sg))
+                throw InputError(renderer.errorString());
+        } else if (!renderer.setGrid(*built.grid, *built.pyramid)) {
+            throw InputError(renderer.errorString());
+        }
+        std::vector<double> frameMs;
+        const double median = timeFrames(frameMs);
         if (!renderer.readback(img))
             throw std::runtime_error(renderer.errorString());
-        std::vector<double> sorted = frameMs;
-        std::sort(sorted.begin(), sorted.end());
-        const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
-                                                : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
         const gl::GpuMemory mem = renderer.gpuMemory();
         j[QStringLiteral("renderer")] = QStringLiteral("gl");
         j[QStringLiteral("gl_renderer")] = QString::fromStdString(renderer.rendererString());
@@ -417,6 +482,7 @@ int run(const Options& o)
         j[QStringLiteral("gpu_bytes_pyramid")] = double(mem.pyramid);
         j[QStringLiteral("gpu_bytes_cell_bounds")] = double(mem.cellBounds);
         j[QStringLiteral("gpu_bytes_paper_monomials")] = double(mem.paperMonomials);
+        j[QStringLiteral("gpu_bytes_brick_slots")] = double(mem.brickSlots);
         j[QStringLiteral("frames")] = o.frames;
         j[QStringLiteral("frame_ms_median")] = median;
         j[QStringLiteral("render_ms")] = std::accumulate(frameMs.begin(), frameMs.end(), 0.0);

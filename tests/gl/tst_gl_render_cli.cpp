@@ -124,6 +124,40 @@ private slots:
         QVERIFY2(c.red() > c.green() && c.green() >= c.blue(), qPrintable(c.name()));
     }
 
+    // Issue 9: --sparse renders the same picture as the dense grid from fewer GPU bytes, the
+    // JSON reports bricks and both runs' bytes and frame times, the budget is enforced.
+    void sparseOptions()
+    {
+        const QStringList base{"analytic:thin-shell", "--grid", "48", "--size", "48x48", "--json"};
+        const Result d = runTool(base + QStringList{"--dense", "--depth", out("cli-dense.pfm")});
+        if (noGlAllowed(d))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
+        QVERIFY2(d.code == 0, d.err.constData());
+        const Result r = runTool(base + QStringList{"--sparse", "--iso-range", "0:0.001", "--compare-dense", "--depth", out("cli-sparse.pfm")});
+        QVERIFY2(r.code == 0, r.err.constData());
+        const QJsonObject j = QJsonDocument::fromJson(r.out).object();
+        QVERIFY(j.value("sparse").toBool());
+        QCOMPARE(j.value("bricks_total").toInt(), 216);
+        QVERIFY(j.value("bricks_stored").toInt() > 0 && j.value("bricks_stored").toInt() < 216);
+        QCOMPARE(j.value("iso_range").toArray().at(1).toDouble(), 0.001);
+        QVERIFY(j.value("gpu_bytes").toDouble() < j.value("dense_gpu_bytes").toDouble());
+        QVERIFY(j.value("frame_ms_median").toDouble() > 0.0 && j.value("dense_frame_ms_median").toDouble() > 0.0);
+        const std::vector<float> a = readPfm(out("cli-dense.pfm"), 48, 48), b = readPfm(out("cli-sparse.pfm"), 48, 48);
+        QVERIFY(!a.empty() && a.size() == b.size());
+        int hits = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(std::isfinite(a[i]), std::isfinite(b[i]));
+            if (std::isfinite(a[i])) {
+                ++hits;
+                QVERIFY2(std::abs(a[i] - b[i]) <= 1e-4f * 3.47f, qPrintable(QString::number(std::abs(a[i] - b[i]))));
+            }
+        }
+        QVERIFY(hits > 100);
+        const Result tight = runTool(base + QStringList{"--sparse", "--memory-budget", "10000"});
+        QCOMPARE(tight.code, 2);
+        QVERIFY2(tight.err.contains("memory budget") && tight.err.contains("of 216 bricks"), tight.err.constData());
+    }
+
     void badOptions_data()
     {
         QTest::addColumn<QStringList>("args");
@@ -139,6 +173,12 @@ private slots:
         QTest::newRow("slice plane") << (s + QStringList{"--slice-plane", "0,0,0,1"}) << "zero";
         QTest::newRow("clip") << (s + QStringList{"--clip", "1,1,1,0,0,0"}) << "--clip";
         QTest::newRow("frames") << (s + QStringList{"--frames", "0"}) << "--frames";
+        QTest::newRow("sparse dense") << (s + QStringList{"--sparse", "--dense"}) << "exclude";
+        QTest::newRow("iso-range order") << (s + QStringList{"--sparse", "--iso-range", "2:1"}) << "--iso-range";
+        QTest::newRow("iso-range form") << (s + QStringList{"--sparse", "--iso-range", "1"}) << "--iso-range";
+        QTest::newRow("iso-range dense") << (s + QStringList{"--iso-range", "0:1"}) << "need --sparse";
+        QTest::newRow("sparse paper") << (s + QStringList{"--sparse", "--mode", "paper"}) << "--sparse";
+        QTest::newRow("memory-budget") << (s + QStringList{"--memory-budget", "0"}) << "--memory-budget";
         QTest::newRow("reference slice") << (s + QStringList{"--reference", "--slice", "x:0"}) << "GL renderer";
         QStringList many = s;
         for (int i = 0; i < 8; ++i)

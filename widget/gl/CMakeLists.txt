@@ -10,7 +10,7 @@ add_library(polyiso_gl STATIC
   shaderbuilder.cpp shaderbuilder.h)
 set_target_properties(polyiso_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")
-target_link_libraries(polyiso_gl PUBLIC polyiso_core Qt6::Core)
+target_link_libraries(polyiso_gl PUBLIC polyiso_core polyiso_sparse Qt6::Core)
 polyiso_warnings(polyiso_gl)
 
 find_package(PkgConfig REQUIRED)

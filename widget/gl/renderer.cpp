@@ -73,6 +73,11 @@ struct Renderer::Impl {
     GpuMemory mem;
     std::int64_t budget = kDefaultBudget;
     bool paperEnabled = true;
+    // Sparse grid (setSparseGrid): coeffTex is the atlas.
+    bool sparse = false;
+    Texture brickSlotTex;
+    glm::ivec3 atlasSlots{0};
+    int sparseBrick = 0;
 
     // Offscreen target.
     Framebuffer fbo;
@@ -87,7 +92,11 @@ struct Renderer::Impl {
         d.set("POLYISO_MAX_TRANSPARENT", kMaxTransparentSurfaces);
         d.set("POLYISO_MAX_SLICES", kMaxSlices);
         d.set("POLYISO_MAX_PYRAMID_LEVELS", kMaxPyramidLevels);
-        d.set("POLYISO_POINT_EVAL_TRILINEAR", kPointEvalTrilinear);
+        d.set("POLYISO_POINT_EVAL_TRILINEAR", sparse ? false : kPointEvalTrilinear);
+        if (sparse) {
+            d.set("POLYISO_SPARSE", 1);
+            d.set("POLYISO_USE_CELL_BOUNDS", 2);
+        }
         return d;
     }
 
@@ -112,8 +121,10 @@ struct Renderer::Impl {
         monoBuf.reset();
         monoTex.reset();
         cellRangeTex.reset();
+        brickSlotTex.reset();
         hasGrid = false;
-        mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = 0;
+        sparse = false;
+        mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = mem.brickSlots = 0;
     }
 
     bool ensureTarget(int w, int h)
@@ -375,6 +386,9 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     m.monoBuf = std::move(mbuf);
     m.monoTex = std::move(mtex);
     m.cellRangeTex = std::move(cellRange);
+    m.brickSlotTex.reset();
+    m.sparse = false;
+    m.mem.brickSlots = 0;
     m.levelDims = std::move(levelDims);
     m.levelOffset = std::move(levelOffset);
     m.levelBrick = std::move(levelBrick);
@@ -388,6 +402,159 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     return true;
 }
 
+bool Renderer::setSparseGrid(const SparseGrid& grid)
+{
+    Impl& m = *d;
+    if (!m.initialized) {
+        m.error = "setSparseGrid: the renderer is not initialised";
+        return false;
+    }
+    const GridSpec& spec = grid.grid();
+    const int B = grid.brickCells();
+    const int e = grid.slotEdge();
+    const glm::ivec3 bd = grid.brickDims();
+    if (spec.cellCount() < 1 || grid.brickCount() < 1) {
+        m.error = "setSparseGrid: the sparse grid is empty";
+        return false;
+    }
+    const GlLimits lim = limits();
+    // Atlas: slots laid out close to a cube, each axis within GL_MAX_3D_TEXTURE_SIZE.
+    const std::int64_t S = std::max<std::int64_t>(1, grid.storedCount());
+    const int maxSlots = lim.max3DTextureSize / e;
+    glm::ivec3 as(1);
+    as.x = int(std::min<std::int64_t>(maxSlots, std::int64_t(std::ceil(std::cbrt(double(S))))));
+    as.y = int(std::min<std::int64_t>(maxSlots, (S + as.x - 1) / as.x));
+    as.y = int(std::min<std::int64_t>(as.y, std::int64_t(std::ceil(std::sqrt(double((S + as.x - 1) / as.x))))));
+    as.z = int((S + std::int64_t(as.x) * as.y - 1) / (std::int64_t(as.x) * as.y));
+    if (maxSlots < 1 || as.z > maxSlots || glm::any(glm::greaterThan(bd, glm::ivec3(lim.max3DTextureSize)))) {
+        m.error = "sparse grid of " + std::to_string(S) + " bricks of " + std::to_string(e) + "^3 coefficients does not fit a 3D texture of "
+            + std::to_string(lim.max3DTextureSize) + "^3 (GL_MAX_3D_TEXTURE_SIZE); use fewer cells or a narrower isovalue range";
+        return false;
+    }
+    const glm::ivec3 ad = as * e;
+
+    // Pyramid: level 0 = the sparse bricks, empty bricks as an empty range, then 2x2x2 merges.
+    std::vector<glm::vec2> l0(std::size_t(grid.brickCount()));
+    std::vector<glm::vec2> slotVals(std::size_t(grid.brickCount()));
+    const float big = std::numeric_limits<float>::max();
+    for (std::int64_t i = 0; i < grid.brickCount(); ++i) {
+        const glm::ivec3 bi(int(i % bd.x), int((i / bd.x) % bd.y), int(i / (std::int64_t(bd.x) * bd.y)));
+        const glm::dvec2 r = grid.brickBounds(bi);
+        const std::int32_t slot = grid.indirection()[std::size_t(i)];
+        if (slot == SparseGrid::kEmptySlot) {
+            l0[std::size_t(i)] = glm::vec2(big, -big);
+            slotVals[std::size_t(i)] = glm::vec2(-1.0f, std::numeric_limits<float>::quiet_NaN());
+            continue;
+        }
+        float lo = float(r.x), hi = float(r.y);
+        if (double(lo) > r.x)
+            lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
+        if (double(hi) < r.y)
+            hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
+        l0[std::size_t(i)] = glm::vec2(lo, hi);
+        slotVals[std::size_t(i)] = slot == SparseGrid::kConstantSlot ? glm::vec2(-2.0f, float(r.x)) : glm::vec2(float(slot), 0.0f);
+    }
+    std::vector<glm::vec2> pyr;
+    std::vector<glm::ivec3> levelDims;
+    std::vector<int> levelOffset, levelBrick;
+    {
+        std::vector<glm::vec2> cur = std::move(l0);
+        glm::ivec3 dims = bd;
+        int brick = B;
+        for (;;) {
+            levelDims.push_back(dims);
+            levelOffset.push_back(int(pyr.size()));
+            levelBrick.push_back(brick);
+            pyr.insert(pyr.end(), cur.begin(), cur.end());
+            if (!glm::any(glm::greaterThan(dims, glm::ivec3(1))))
+                break;
+            const glm::ivec3 nd = (dims + 1) / 2;
+            std::vector<glm::vec2> next(std::size_t(nd.x) * nd.y * nd.z, glm::vec2(big, -big));
+            for (int k = 0; k < dims.z; ++k)
+                for (int j = 0; j < dims.y; ++j)
+                    for (int i = 0; i < dims.x; ++i) {
+                        const glm::vec2 r = cur[std::size_t(i) + std::size_t(dims.x) * (std::size_t(j) + std::size_t(dims.y) * k)];
+                        glm::vec2& t = next[std::size_t(i / 2) + std::size_t(nd.x) * (std::size_t(j / 2) + std::size_t(nd.y) * (k / 2))];
+                        t.x = std::min(t.x, r.x);
+                        t.y = std::max(t.y, r.y);
+                    }
+            cur = std::move(next);
+            dims = nd;
+            brick *= 2;
+        }
+    }
+    if (int(levelDims.size()) > kMaxPyramidLevels) {
+        m.error = "sparse bounds pyramid has " + std::to_string(levelDims.size()) + " levels, more than the shader's "
+            + std::to_string(kMaxPyramidLevels);
+        return false;
+    }
+    const std::int64_t atlasBytes = std::int64_t(ad.x) * ad.y * ad.z * 4;
+    const std::int64_t pyrBytes = std::int64_t(pyr.size()) * 8;
+    const std::int64_t slotBytes = grid.brickCount() * 8;
+    const std::int64_t fbBytes = m.mem.framebuffer;
+    if (m.budget > 0 && atlasBytes + pyrBytes + slotBytes + fbBytes > m.budget) {
+        m.error = "sparse grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
+            + std::to_string(spec.dims.z) + " cells (" + std::to_string(grid.storedCount()) + " of "
+            + std::to_string(grid.brickCount()) + " bricks stored) needs " + mib(atlasBytes + pyrBytes + slotBytes)
+            + " of GPU memory, over the renderer's budget of " + mib(m.budget);
+        return false;
+    }
+
+    m.f.takeError();
+    std::vector<float> atlas(std::size_t(ad.x) * ad.y * ad.z, 0.0f);
+    const std::vector<double>& src = grid.atlas();
+    const std::size_t slotSize = std::size_t(e) * e * e;
+    for (std::int64_t s = 0; s < grid.storedCount(); ++s) {
+        const glm::ivec3 so(int(s % as.x), int((s / as.x) % as.y), int(s / (std::int64_t(as.x) * as.y)));
+        const glm::ivec3 o = so * e;
+        for (int k = 0; k < e; ++k)
+            for (int j = 0; j < e; ++j)
+                for (int i = 0; i < e; ++i)
+                    atlas[std::size_t(o.x + i) + std::size_t(ad.x) * (std::size_t(o.y + j) + std::size_t(ad.y) * std::size_t(o.z + k))]
+                        = float(src[std::size_t(s) * slotSize + std::size_t(i + e * (j + e * k))]);
+    }
+    Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
+    m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, ad.x, ad.y, ad.z);
+    m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_FLOAT, atlas.data());
+    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    Texture slots = Texture::create(m.f, GL_TEXTURE_3D);
+    m.f.TextureStorage3D(slots.id(), 1, GL_RG32F, bd.x, bd.y, bd.z);
+    m.f.TextureSubImage3D(slots.id(), 0, 0, 0, 0, bd.x, bd.y, bd.z, GL_RG, GL_FLOAT, slotVals.data());
+    m.f.TextureParameteri(slots.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    m.f.TextureParameteri(slots.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    Buffer pbuf = Buffer::create(m.f);
+    m.f.NamedBufferStorage(pbuf.id(), GLsizeiptr(pyrBytes), pyr.data(), 0);
+    Texture ptex = Texture::create(m.f, GL_TEXTURE_BUFFER);
+    m.f.TextureBuffer(ptex.id(), GL_RG32F, pbuf.id());
+    const std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "uploading the " + mib(atlasBytes + pyrBytes + slotBytes) + " sparse grid failed (" + glErr
+            + "); the previous grid is kept";
+        return false;
+    }
+    m.releaseGrid();
+    m.coeffTex = std::move(coeff);
+    m.brickSlotTex = std::move(slots);
+    m.pyramidBuf = std::move(pbuf);
+    m.pyramidTex = std::move(ptex);
+    m.levelDims = std::move(levelDims);
+    m.levelOffset = std::move(levelOffset);
+    m.levelBrick = std::move(levelBrick);
+    m.atlasSlots = as;
+    m.sparseBrick = B;
+    m.spec = spec;
+    m.mem.coefficients = atlasBytes;
+    m.mem.pyramid = pyrBytes;
+    m.mem.brickSlots = slotBytes;
+    m.paperError = "PaperMarch needs the dense grid (27 monomials per cell); this grid is sparse";
+    m.sparse = true;
+    m.hasGrid = true;
+    return true;
+}
+
+bool Renderer::isSparse() const { return d->sparse; }
 bool Renderer::hasGrid() const { return d->hasGrid; }
 void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::int64_t>(0, bytes); }
 void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
@@ -599,6 +766,13 @@ bool Renderer::draw(const FrameParams& p)
     m.f.BindTextureUnit(2, m.colorMaps.id());
     m.f.BindTextureUnit(3, m.monoTex ? m.monoTex.id() : 0);
     m.f.BindTextureUnit(4, m.cellRangeTex.id());
+    if (m.sparse) {
+        // 5: per-brick slot texture of the sparse atlas.
+        m.uni(pr, "uBrickSlot", 5);
+        m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uAtlasSlots"), 1, &m.atlasSlots.x);
+        m.uni(pr, "uSparseBrick", m.sparseBrick);
+        m.f.BindTextureUnit(5, m.brickSlotTex.id());
+    }
 
     // Target.
     GLint prevDraw = 0;

@@ -15,6 +15,7 @@
 #include "core/camera.h"
 #include "core/tracer.h"
 #include "gl/glfunctions.h"
+#include "sparse/sparsegrid.h"
 
 #include <glm/glm.hpp>
 
@@ -83,12 +84,13 @@ struct FrameParams {
 
 /// Bytes the renderer holds on the GPU.
 struct GpuMemory {
-    std::int64_t coefficients = 0; ///< (N+2)^3 R32F 3D texture
+    std::int64_t coefficients = 0; ///< (N+2)^3 R32F 3D texture, or the sparse brick atlas (whole texture)
     std::int64_t pyramid = 0;      ///< min/max pyramid buffer texture
     std::int64_t cellBounds = 0;   ///< Exact mode: per-cell Bernstein range, RG32F N^3
     std::int64_t paperMonomials = 0; ///< PaperMarch: 27 floats per cell (0 if not uploaded)
     std::int64_t framebuffer = 0;  ///< own offscreen target
-    std::int64_t total() const { return coefficients + pyramid + cellBounds + paperMonomials + framebuffer; }
+    std::int64_t brickSlots = 0;   ///< sparse grid: RG32F (slot, constant) per brick
+    std::int64_t total() const { return coefficients + pyramid + cellBounds + paperMonomials + framebuffer + brickSlots; }
 };
 
 /// GL limits the renderer checks.
@@ -117,6 +119,14 @@ public:
     /// previous grid. PaperMarch monomials (27 floats per cell) are uploaded too when they fit;
     /// when they do not, the grid is still accepted and PaperMarch frames fail with a message.
     bool setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid);
+    /// Uploads a sparse bricked grid (brick atlas + per-brick slot texture + a pyramid whose
+    /// level 0 is the grid's bricks, empty bricks marked empty so the traversal skips them).
+    /// Exact mode only (PaperMarch frames fail with a message); frames equal the dense path's
+    /// for isovalues that grid.covers(). Slices must be part of the grid's range of interest.
+    /// Same failure rules as setGrid (texture limits, budget; the previous grid is kept).
+    bool setSparseGrid(const SparseGrid& grid);
+    /// True when the current grid came from setSparseGrid().
+    bool isSparse() const;
     bool hasGrid() const;
     /// Upper bound of GPU bytes the renderer may allocate for one grid (default 4 GiB; 0 = no
     /// limit other than the driver's).
