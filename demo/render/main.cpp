@@ -9,6 +9,7 @@
 #include "core/tracer.h"
 #include "gl/offscreencontext.h"
 #include "gl/renderer.h"
+#include "sparse/resolution.h"
 #include "sparse/sparsegrid.h"
 
 #include <QCommandLineParser>
@@ -69,6 +70,7 @@ struct Options {
     bool compareDense = false;        // --compare-dense: also time the dense grid in this run
     std::optional<glm::dvec2> isoRange; // --iso-range LO:HI (range of interest of --sparse)
     std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
+    double errorTarget = 0.0;         // --error-target: choose N from a relative field error (0 = off)
 };
 
 double parseNumber(const QString& text, const char* what)
@@ -121,9 +123,10 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption dense(QStringLiteral("dense"), QStringLiteral("upload the dense (N+2)^3 coefficient grid (default)"));
     const QCommandLineOption compareDense(QStringLiteral("compare-dense"), QStringLiteral("with --sparse: also render the dense grid in the same run and report its GPU bytes and frame time"));
     const QCommandLineOption isoRange(QStringLiteral("iso-range"), QStringLiteral("with --sparse: isovalue range the kept bricks must cover, besides the isovalues"), QStringLiteral("LO:HI"));
+    const QCommandLineOption errorTarget(QStringLiteral("error-target"), QStringLiteral("choose the smallest N whose estimated relative field error (N vs 2N at random points) is at most E, instead of --grid"), QStringLiteral("E"));
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
-                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget});
+                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -268,6 +271,13 @@ Options parseOptions(const QCoreApplication& app)
     }
     if (p.isSet(memBudget))
         o.memoryBudget = parseInteger(p.value(memBudget), "--memory-budget", 1, std::int64_t(1) << 50);
+    if (p.isSet(errorTarget)) {
+        o.errorTarget = parseNumber(p.value(errorTarget), "--error-target");
+        if (!(o.errorTarget > 0.0 && o.errorTarget < 1.0))
+            throw UsageError("bad --error-target '" + p.value(errorTarget).toStdString() + "' (expected a relative error in (0, 1))");
+        if (p.isSet(grid))
+            throw UsageError("--error-target chooses N; it excludes --grid");
+    }
     if ((o.isoRange || o.compareDense) && !o.sparse)
         throw UsageError("--iso-range and --compare-dense need --sparse");
     if (o.sparse && (o.reference || o.mode == gl::RenderMode::PaperMarch || o.fieldError))
@@ -324,6 +334,11 @@ int run(const Options& o)
     const FieldInput input = tool::openRenderInput(o.input.toStdString(), o.sources);
     BuildOptions bopt;
     bopt.cellsLongest = o.grid > 0 ? o.grid : (input.volume ? 0 : 64);
+    std::optional<ResolutionChoice> chosen;
+    if (o.errorTarget > 0.0) {
+        chosen = chooseResolution(input, o.errorTarget, 8, 512);
+        bopt.cellsLongest = chosen->cellsLongest;
+    }
     const glm::ivec3 dims = bopt.cellsLongest > 0 ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest).dims
                                                   : input.volume->grid.dims;
     const std::int64_t need = estimateBuildBytes(dims);
@@ -348,6 +363,11 @@ int run(const Options& o)
     j[QStringLiteral("prefilter_ms")] = built.prefilterMs;
     j[QStringLiteral("bounds_ms")] = built.boundsMs;
     j[QStringLiteral("threads")] = workerCount();
+    if (chosen) {
+        j[QStringLiteral("error_target")] = o.errorTarget;
+        j[QStringLiteral("chosen_n")] = chosen->cellsLongest;
+        j[QStringLiteral("error_estimate")] = chosen->estimatedError;
+    }
 
     if (o.fieldError) {
         if (!input.source)

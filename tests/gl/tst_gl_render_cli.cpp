@@ -153,6 +153,12 @@ private slots:
             }
         }
         QVERIFY(hits > 100);
+        // --error-target chooses N and reports it with its estimate.
+        const Result e = runTool({"analytic:marschner-lobb", "--error-target", "0.02", "--size", "16x16", "--json"});
+        QVERIFY2(e.code == 0, e.err.constData());
+        const QJsonObject je = QJsonDocument::fromJson(e.out).object();
+        QVERIFY(je.value("chosen_n").toInt() > 8 && je.value("error_estimate").toDouble() <= 0.02);
+        QCOMPARE(je.value("grid").toArray().at(0).toInt(), je.value("chosen_n").toInt());
         const Result tight = runTool(base + QStringList{"--sparse", "--memory-budget", "10000"});
         QCOMPARE(tight.code, 2);
         QVERIFY2(tight.err.contains("memory budget") && tight.err.contains("of 216 bricks"), tight.err.constData());
@@ -178,6 +184,8 @@ private slots:
         QTest::newRow("iso-range form") << (s + QStringList{"--sparse", "--iso-range", "1"}) << "--iso-range";
         QTest::newRow("iso-range dense") << (s + QStringList{"--iso-range", "0:1"}) << "need --sparse";
         QTest::newRow("sparse paper") << (s + QStringList{"--sparse", "--mode", "paper"}) << "--sparse";
+        QTest::newRow("error-target range") << (s + QStringList{"--error-target", "2"}) << "--error-target";
+        QTest::newRow("error-target grid") << (QStringList{"analytic:sphere", "--grid", "8", "--error-target", "0.1"}) << "excludes --grid";
         QTest::newRow("memory-budget") << (s + QStringList{"--memory-budget", "0"}) << "--memory-budget";
         QTest::newRow("reference slice") << (s + QStringList{"--reference", "--slice", "x:0"}) << "GL renderer";
         QStringList many = s;
