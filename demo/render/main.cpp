@@ -482,6 +482,9 @@ int run(const Options& o)
             j[QStringLiteral("bricks_constant")] = double(sg.constantCount());
             j[QStringLiteral("bricks_total")] = double(sg.brickCount());
             j[QStringLiteral("iso_range")] = QJsonArray{sg.valueRange().x, sg.valueRange().y};
+            // Half-float storage is estimated, not uploaded: bytes it would take and its error bound.
+            j[QStringLiteral("sparse_bytes_half_estimate")] = double(sg.gpuBytesHalf());
+            j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
             if (!renderer.setSparseGrid(sg))
                 throw InputError(renderer.errorString());
         } else if (!renderer.setGrid(*built.grid, *built.pyramid)) {

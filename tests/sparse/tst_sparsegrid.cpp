@@ -248,6 +248,40 @@ private slots:
         }
     }
 
+    void halfFloatErrorBoundsTheField()
+    {
+        const BuiltGrid b = buildAnalytic("hydrogen", 32);
+        RangeOfInterest roi;
+        roi.isoRange = {0.02, 0.2};
+        const SparseGrid s = SparseGrid::build(*b.grid, roi);
+        const double bound = s.halfFloatError();
+        // Half has an 11-bit significand: relative rounding <= 2^-11 of the largest |c| (<= ~1 here).
+        QVERIFY(bound > 0.0 && bound <= std::ldexp(1.0, -11) * 1.1);
+        // The field of half-rounded coefficients stays within the bound (evaluated by hand here).
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<double> u(0.0, 1.0);
+        double worst = 0.0;
+        for (int i = 0; i < 5000; ++i) {
+            const glm::dvec3 p(u(rng) * 32, u(rng) * 32, u(rng) * 32);
+            glm::dvec3 local;
+            const glm::ivec3 cell = b.grid->cellOfGS(p, local);
+            double c[27];
+            if (!s.cellCoefficients(cell, c))
+                continue;
+            const double exact = evalCell27(c, local);
+            for (double& v : c) {
+                const float f = float(v);
+                // round to 11 significant bits = IEEE half for these normal magnitudes
+                int e = 0;
+                const double m = std::frexp(double(f), &e);
+                v = std::ldexp(std::nearbyint(std::ldexp(m, 11)), e - 11);
+            }
+            worst = std::max(worst, std::abs(evalCell27(c, local) - exact));
+        }
+        QVERIFY2(worst <= bound, qPrintable(QString::number(worst) + " > " + QString::number(bound)));
+        QVERIFY(s.gpuBytesHalf() < s.gpuBytes());
+    }
+
     void memoryDenseVsSparse_data()
     {
         QTest::addColumn<QString>("spec");

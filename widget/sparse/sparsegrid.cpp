@@ -2,6 +2,8 @@
 
 #include "core/parallel.h"
 
+#include <glm/gtc/packing.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -228,6 +230,18 @@ std::int64_t SparseGrid::gpuBytes() const
 std::int64_t SparseGrid::gpuBytesHalf() const
 {
     return std::int64_t(m_atlas.size()) * 2 + brickCount() * 4 + brickCount() * 8;
+}
+
+double SparseGrid::halfFloatError() const
+{
+    double worst = 0.0;
+    for (double v : m_atlas) {
+        if (std::abs(v) > 65504.0)
+            return std::numeric_limits<double>::infinity();
+        const double h = double(glm::unpackHalf1x16(glm::packHalf1x16(float(v))));
+        worst = std::max(worst, std::abs(h - v));
+    }
+    return worst;
 }
 
 std::int64_t SparseGrid::denseGpuBytes() const

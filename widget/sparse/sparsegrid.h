@@ -125,6 +125,10 @@ public:
     std::int64_t gpuBytes() const;
     /// GPU bytes of the stored coefficients in half precision (atlas only halves).
     std::int64_t gpuBytesHalf() const;
+    /// Largest |c - half(c)| over the stored coefficients (IEEE half, round to nearest). Since
+    /// the B-spline weights are non-negative and sum to 1, it bounds |g - g_half| everywhere in
+    /// the stored bricks. Infinity if a coefficient overflows half (|c| > 65504).
+    double halfFloatError() const;
     /// GPU bytes of the dense float (N+2)^3 coefficient texture for the same grid.
     std::int64_t denseGpuBytes() const;
     /// The atlas in float, slot after slot (what the GPU atlas holds).
