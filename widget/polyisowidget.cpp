@@ -101,6 +101,9 @@ public:
 
     // Build state
     widget::GridBuilder* builder;
+    widget::BuildJob::OpenFn lastOpen; ///< the latest request (re-sent when N changes mid-build)
+    bool lastOpenIsNewSource = false;
+    QString lastLabel;
     quint64 generation = 0;
     bool building = false;
     int buildProgress = 0;
@@ -238,6 +241,9 @@ public:
     /// adopted when it finishes (a new resolution of the same data keeps them).
     void startBuild(widget::BuildJob::OpenFn open, bool newSource, const QString& label)
     {
+        lastOpen = open;
+        lastOpenIsNewSource = newSource;
+        lastLabel = label;
         auto job = std::make_shared<widget::BuildJob>();
         job->newSource = newSource;
         job->label = label;
@@ -591,7 +597,10 @@ void PolyIsoWidget::setGridResolution(int n)
         return;
     d->gridResolution = n;
     emit gridResolutionChanged(n);
-    if (d->input.source || d->input.volume) {
+    if (d->building && d->lastOpenIsNewSource) {
+        // New data is still loading: build that at the new resolution, not the old grid.
+        d->startBuild(d->lastOpen, true, d->lastLabel);
+    } else if (d->input.source || d->input.volume) {
         const FieldInput in = d->input;
         d->startBuild([in](Interrupter*) { return in; }, false, d->source);
     }

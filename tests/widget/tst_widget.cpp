@@ -358,6 +358,12 @@ private slots:
         QVERIFY(waitForBuild(*w));
         QCOMPARE(w->gridDimensions(), QVector3D(69, 69, 69));
         QVERIFY(w->errorString().isEmpty());
+        // A resolution change while new data loads applies to the new data.
+        w->setSource(QStringLiteral("analytic:torus"));
+        w->setGridResolution(30);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->source(), QStringLiteral("analytic:torus"));
+        QCOMPARE(w->gridDimensions(), QVector3D(30, 30, 30));
         // Destroyed in the middle of a build: the destructor cancels and joins.
         w->setGridResolution(300);
         QVERIFY(w->isBuilding());
