@@ -6,6 +6,7 @@
 #include "core/bspline.h"
 #include "core/camera.h"
 #include "core/field.h"
+#include "core/fielderror.h"
 #include "core/tracer.h"
 
 #include <QJsonObject>
@@ -48,14 +49,6 @@ struct ImageError {
 /// Compares a GL frame with the reference (same size). Normals are the spline's gradient
 /// evaluated in double precision at each image's hit point (the GL readback carries no normals).
 ImageError compareImages(const RenderImage& gl, const RenderImage& ref, const CoefficientGrid& grid, const Camera& cam);
-
-/// Paper's field error: max and mean of |f - g| / (max f - min f) at `count` uniform random
-/// points of the domain (fixed seed).
-struct FieldError {
-    double maxRel = 0.0, meanRel = 0.0;
-    std::int64_t points = 0;
-};
-FieldError measureFieldError(const FieldSource& f, const CoefficientGrid& g, std::int64_t count, unsigned seed);
 
 /// Median of a non-empty list.
 double median(std::vector<double> v);

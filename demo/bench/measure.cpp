@@ -76,36 +76,6 @@ ImageError compareImages(const RenderImage& gl, const RenderImage& ref, const Co
     return e;
 }
 
-FieldError measureFieldError(const FieldSource& f, const CoefficientGrid& g, std::int64_t count, unsigned seed)
-{
-    const Box3 box = g.grid().box;
-    std::vector<glm::dvec3> pts(static_cast<std::size_t>(count));
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    for (auto& p : pts)
-        p = box.lo + glm::dvec3(u01(rng), u01(rng), u01(rng)) * box.extent();
-    std::vector<double> fv(pts.size()), err(pts.size());
-    parallelFor(count, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t i = b; i < e; ++i) {
-            const std::size_t k = std::size_t(i);
-            fv[k] = f.value(pts[k]);
-            err[k] = std::abs(fv[k] - g.evalWS(pts[k]));
-        }
-    });
-    const auto mm = std::minmax_element(fv.begin(), fv.end());
-    const double range = *mm.second - *mm.first;
-    const double denom = range > 0.0 ? range : 1.0;
-    FieldError r;
-    r.points = count;
-    double sum = 0.0;
-    for (double x : err) {
-        r.maxRel = std::max(r.maxRel, x / denom);
-        sum += x / denom;
-    }
-    r.meanRel = sum / double(count);
-    return r;
-}
-
 double median(std::vector<double> v)
 {
     if (v.empty())

@@ -5,6 +5,7 @@
 #include "render/inputs.h"
 
 #include "core/build.h"
+#include "core/fielderror.h"
 #include "core/parallel.h"
 #include "core/tracer.h"
 #include "gl/offscreencontext.h"
@@ -290,39 +291,6 @@ QJsonArray toJson(const glm::dvec3& v) { return QJsonArray{v.x, v.y, v.z}; }
 double msSince(std::chrono::steady_clock::time_point t0)
 {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// Max and mean of |f - g| / (max f - min f) at `count` uniform random points of the domain.
-struct FieldError {
-    double maxRel = 0.0, meanRel = 0.0, range = 0.0;
-};
-
-FieldError measureFieldError(const FieldSource& f, const CoefficientGrid& g, std::int64_t count, unsigned seed)
-{
-    const Box3 box = g.grid().box;
-    std::vector<glm::dvec3> pts(static_cast<std::size_t>(count));
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    for (auto& p : pts)
-        p = box.lo + glm::dvec3(u01(rng), u01(rng), u01(rng)) * box.extent();
-    std::vector<double> fv(pts.size()), err(pts.size());
-    parallelFor(count, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t i = b; i < e; ++i) {
-            fv[std::size_t(i)] = f.value(pts[std::size_t(i)]);
-            err[std::size_t(i)] = std::abs(fv[std::size_t(i)] - g.evalWS(pts[std::size_t(i)]));
-        }
-    });
-    const auto mm = std::minmax_element(fv.begin(), fv.end());
-    FieldError r;
-    r.range = *mm.second - *mm.first;
-    const double denom = r.range > 0.0 ? r.range : 1.0;
-    double sum = 0.0;
-    for (double e : err) {
-        r.maxRel = std::max(r.maxRel, e / denom);
-        sum += e / denom;
-    }
-    r.meanRel = sum / double(count);
-    return r;
 }
 
 int run(const Options& o)

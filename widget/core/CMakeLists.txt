@@ -6,6 +6,7 @@ add_library(polyiso_core STATIC
   build.cpp build.h
   camera.cpp camera.h
   field.cpp field.h
+  fielderror.cpp fielderror.h
   parallel.cpp parallel.h
   ray.cpp ray.h
   roots.cpp roots.h
