@@ -7,33 +7,15 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QProcess>
+#include "../common/runtool.h"
 
 #include <cmath>
 #include <cstring>
 #include <vector>
 
 namespace {
-struct Result {
-    int code = -1;
-    QByteArray out, err;
-};
-Result runTool(const QStringList& args)
-{
-    QProcess p;
-    p.start(QStringLiteral(POLYISO_RENDER_EXE), args);
-    Result r;
-    if (!p.waitForFinished(120000)) {
-        p.kill();
-        p.waitForFinished();
-        r.err = "timeout";
-        return r;
-    }
-    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -2;
-    r.out = p.readAllStandardOutput();
-    r.err = p.readAllStandardError();
-    return r;
-}
+using Result = polyiso::test::ToolResult;
+Result runTool(const QStringList& args) { return polyiso::test::runTool(QStringLiteral(POLYISO_RENDER_EXE), args); }
 // 1-channel PFM as written by polyiso-render (little endian, bottom row first).
 std::vector<float> readPfm(const QString& path, int w, int h)
 {
