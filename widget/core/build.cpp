@@ -28,16 +28,22 @@ BuiltGrid buildGrid(const FieldInput& input, const BuildOptions& opt, Interrupte
     SampledField resampled;
     const SampledField* samples = nullptr;
     auto t0 = clock::now();
-    if (input.volume) {
-        const glm::ivec3 nd = input.volume->grid.dims;
+    SampledField read;
+    std::shared_ptr<const SampledField> volume = input.volume;
+    if (input.blocks && !input.volume) {
+        read = readAllBlocks(*input.blocks, intr);
+        volume = std::shared_ptr<const SampledField>(&read, [](const SampledField*) {});
+    }
+    if (volume) {
+        const glm::ivec3 nd = volume->grid.dims;
         const int nativeLongest = std::max(nd.x, std::max(nd.y, nd.z));
         if (opt.cellsLongest <= 0 || opt.cellsLongest == nativeLongest) {
-            samples = input.volume.get();
+            samples = volume.get();
         } else {
             // Resample through the volume's own spline: C1 and exact at its samples.
-            auto native = std::make_shared<const CoefficientGrid>(CoefficientGrid::fromSamples(*input.volume, intr));
+            auto native = std::make_shared<const CoefficientGrid>(CoefficientGrid::fromSamples(*volume, intr));
             const SplineSource spline(native);
-            resampled = sampleSource(spline, GridSpec::fromLongestAxis(input.volume->grid.box, opt.cellsLongest), intr);
+            resampled = sampleSource(spline, GridSpec::fromLongestAxis(volume->grid.box, opt.cellsLongest), intr);
             samples = &resampled;
         }
     } else if (input.source) {

@@ -197,6 +197,26 @@ SampledField sampleSource(const FieldSource& source, const GridSpec& grid, Inter
     return out;
 }
 
+SampledField readAllBlocks(const BlockVolume& blocks, Interrupter* intr)
+{
+    SampledField out;
+    out.grid = blocks.grid();
+    out.grid.validate();
+    out.description = blocks.description();
+    const glm::ivec3 d = out.grid.dims;
+    out.values.resize(std::size_t(out.grid.cellCount()));
+    // One z slab at a time: each block is a contiguous part of the x-fastest array.
+    parallelFor(
+        d.z,
+        [&](std::int64_t k0, std::int64_t k1) {
+            for (std::int64_t k = k0; k < k1; ++k)
+                blocks.readBlock({0, 0, int(k)}, {d.x, d.y, int(k) + 1},
+                                 out.values.data() + std::size_t(k) * std::size_t(d.x) * std::size_t(d.y));
+        },
+        intr, "reading");
+    return out;
+}
+
 std::vector<std::int64_t> histogram(const std::vector<float>& values, glm::dvec2 range, int bins)
 {
     std::vector<std::int64_t> h(std::size_t(std::max(bins, 1)), 0);

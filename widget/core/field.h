@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -85,16 +86,47 @@ std::int64_t replaceNonFinite(SampledField& field);
 /// exactly on the domain faces. Parallel; progress stage "sampling".
 SampledField sampleSource(const FieldSource& source, const GridSpec& grid, Interrupter* intr = nullptr);
 
-/// What a grid build starts from: either an analytic/procedural source that can be sampled
-/// anywhere, or a volume of samples at its native resolution. Exactly one is set.
+/// A volume read on demand, block by block, at its native samples (the cell centres of grid()):
+/// for volumes that are sparse in their file (OpenVDB trees), so that a sparse build never holds
+/// the whole box. Implementations guarantee finite values and are thread-safe.
+class BlockVolume {
+public:
+    virtual ~BlockVolume() = default;
+    /// The sample grid (cell centres are the voxels).
+    virtual GridSpec grid() const = 0;
+    /// Samples of cells [lo, hi) (within the grid, lo < hi), x fastest, into `out`
+    /// ((hi - lo).x * (hi - lo).y * (hi - lo).z floats).
+    virtual void readBlock(const glm::ivec3& lo, const glm::ivec3& hi, float* out) const = 0;
+    /// If every sample of cells [lo, hi) is known, without reading them, to equal one value,
+    /// that value (e.g. a region no leaf of a VDB tree touches). Conservative: may return
+    /// nothing for a uniform region, never a value for a region that is not uniform.
+    virtual std::optional<float> uniformValue(const glm::ivec3& lo, const glm::ivec3& hi) const = 0;
+    /// Minimum and maximum of all samples.
+    virtual glm::dvec2 valueRange() const = 0;
+    /// `bins` equal bins over valueRange() of all samples (the counts sum to grid().cellCount()).
+    virtual std::vector<std::int64_t> histogram(int bins) const = 0;
+    virtual std::string description() const { return {}; }
+};
+
+/// Reads a whole BlockVolume into a SampledField (the dense path). Parallel; stage "reading".
+SampledField readAllBlocks(const BlockVolume& blocks, Interrupter* intr = nullptr);
+
+/// What a grid build starts from: an analytic/procedural source that can be sampled anywhere,
+/// a volume of samples at its native resolution, or a volume read block by block. Exactly one
+/// is set.
 struct FieldInput {
     std::shared_ptr<const FieldSource> source;
     std::shared_ptr<const SampledField> volume;
+    std::shared_ptr<const BlockVolume> blocks;
     /// Suggested isovalue (source->defaultIsovalue() or a reader's guess for volumes).
     double defaultIsovalue = 0.0;
     std::string description;
 
-    Box3 domain() const { return volume ? volume->grid.box : source->domain(); }
+    /// True for volumes (in memory or block by block): they have a native resolution.
+    bool isVolume() const { return volume || blocks; }
+    /// The native sample grid of a volume (isVolume() must hold).
+    GridSpec nativeGrid() const { return volume ? volume->grid : blocks->grid(); }
+    Box3 domain() const { return isVolume() ? nativeGrid().box : source->domain(); }
 };
 
 /// Value histogram with `bins` equal bins over [range.x, range.y].
