@@ -1,20 +1,552 @@
 #include "sparse/sparsebuild.h"
 
+#include "core/parallel.h"
+
+#include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <sstream>
 
 namespace polyiso {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string mib(std::int64_t bytes)
+{
+    std::ostringstream s;
+    s.precision(1);
+    s << std::fixed << double(bytes) / (1024.0 * 1024.0) << " MiB";
+    return s.str();
+}
+
+/// A complete sparse grid (every non-constant brick stored) as a FieldSource: resamples a
+/// block volume through its native spline without the dense grid.
+class SparseSplineSource : public FieldSource {
+public:
+    explicit SparseSplineSource(std::shared_ptr<const SparseGrid> g) : m_grid(std::move(g)) {}
+    double value(const glm::dvec3& p) const override { return m_grid->evalWS(p); }
+    Box3 domain() const override { return m_grid->grid().box; }
+    bool definedOutside() const override { return true; }
+
+private:
+    std::shared_ptr<const SparseGrid> m_grid;
+};
+
+/// Where the samples of a tiled build come from. Exactly one of source / volume / blocks.
+struct TileInput {
+    GridSpec grid;
+    const FieldSource* source = nullptr; ///< sampled at collocation points
+    bool exactFaces = false;             ///< source->definedOutside(): faces sampled, not extrapolated
+    const SampledField* volume = nullptr;
+    const BlockVolume* blocks = nullptr;
+};
+
+/// Thomas factors of one axis of a window [w0, w1) of collocation rows of an axis with n cells
+/// (rows 0 and n+1 are the faces). Rows at an artificial window end assume the coefficient
+/// beyond equals the last one inside: b = 7/8, c (or a) = 1/8.
+struct WindowSolver {
+    std::vector<double> lower, upperPrime, invDenom;
+
+    WindowSolver(int w0, int w1, int n)
+    {
+        const int m = w1 - w0;
+        lower.resize(std::size_t(m));
+        upperPrime.resize(std::size_t(m));
+        invDenom.resize(std::size_t(m));
+        double prevC = 0.0;
+        for (int i = 0; i < m; ++i) {
+            const int r = w0 + i;
+            double a = 0.125, b = 0.75, c = 0.125;
+            if (r == 0) {
+                a = 0.0, b = 0.5, c = 0.5;
+            } else if (r == n + 1) {
+                a = 0.5, b = 0.5, c = 0.0;
+            } else {
+                if (i == 0)
+                    a = 0.0, b += 0.125;
+                if (i == m - 1)
+                    c = 0.0, b += 0.125;
+            }
+            const double denom = b - a * prevC;
+            lower[std::size_t(i)] = a;
+            invDenom[std::size_t(i)] = 1.0 / denom;
+            upperPrime[std::size_t(i)] = c / denom;
+            prevC = upperPrime[std::size_t(i)];
+        }
+    }
+
+    // Same arithmetic as the dense solver (bspline.cpp), so a window that spans the whole axis
+    // gives the dense coefficients bit for bit.
+    void solve(double* x, std::size_t stride, int m, double* tmp) const
+    {
+        for (int i = 0; i < m; ++i)
+            tmp[i] = x[std::size_t(i) * stride];
+        double prev = 0.0;
+        for (int i = 0; i < m; ++i) {
+            prev = (tmp[i] - lower[std::size_t(i)] * prev) * invDenom[std::size_t(i)];
+            tmp[i] = prev;
+        }
+        for (int i = m - 2; i >= 0; --i)
+            tmp[i] -= upperPrime[std::size_t(i)] * tmp[i + 1];
+        for (int i = 0; i < m; ++i)
+            x[std::size_t(i) * stride] = tmp[i];
+    }
+};
+
+/// The collocation grid coordinate of row r on an axis of n cells.
+double collocationCoord(int r, int n) { return r == 0 ? 0.0 : r == n + 1 ? double(n) : r - 0.5; }
+
+struct TileResult {
+    std::vector<std::int64_t> stored; ///< brick indices, increasing
+    std::vector<double> coeffs;       ///< slotEdge^3 per stored brick
+};
+
+class TiledBuilder {
+public:
+    TiledBuilder(const TileInput& in, const RangeOfInterest& roi, const SparseOptions& sopt, int tileCells)
+        : m_in(in), m_roi(roi), m_sopt(sopt)
+    {
+        const int B = sopt.brickCells;
+        m_d = in.grid.dims;
+        m_T = std::max(B, (tileCells + B - 1) / B * B);
+        m_tiles = (m_d + m_T - 1) / m_T;
+        m_bdims = (m_d + B - 1) / B;
+        m_vr = roi.valueRange();
+        m_nb = std::int64_t(m_bdims.x) * m_bdims.y * m_bdims.z;
+        m_bounds.assign(std::size_t(m_nb), glm::dvec2(0.0));
+        m_kinds.assign(std::size_t(m_nb), BrickKind::Empty);
+        const std::int64_t edge = B + 2;
+        m_slotBytes = edge * edge * edge * 4;
+        m_fixedBytes = m_nb * 12; // int32 indirection + float2 bounds
+    }
+
+    std::int64_t tileCount() const { return std::int64_t(m_tiles.x) * m_tiles.y * m_tiles.z; }
+
+    void run(Interrupter* intr)
+    {
+        if (m_sopt.memoryBudget > 0 && m_fixedBytes > m_sopt.memoryBudget)
+            throw InputError(budgetMessage(0));
+        m_results.assign(std::size_t(tileCount()), {});
+        parallelFor(
+            tileCount(), [&](std::int64_t t0, std::int64_t t1) {
+                for (std::int64_t t = t0; t < t1; ++t)
+                    buildTile(t);
+            },
+            intr, "sparse tiles");
+    }
+
+    SparseGrid assemble(BuiltSparse& out)
+    {
+        SparseGrid::Parts p;
+        p.grid = m_in.grid;
+        p.brickCells = m_sopt.brickCells;
+        p.valueRange = m_vr;
+        std::int64_t stored = 0;
+        for (const TileResult& r : m_results)
+            stored += std::int64_t(r.stored.size());
+        const std::int64_t edge = m_sopt.brickCells + 2;
+        p.slotBricks.reserve(std::size_t(stored));
+        p.atlas.reserve(std::size_t(stored * edge * edge * edge));
+        for (TileResult& r : m_results) {
+            p.slotBricks.insert(p.slotBricks.end(), r.stored.begin(), r.stored.end());
+            p.atlas.insert(p.atlas.end(), r.coeffs.begin(), r.coeffs.end());
+            r = {}; // free as we go: peak host memory stays near one copy of the atlas
+        }
+        p.bounds = std::move(m_bounds);
+        p.kinds = std::move(m_kinds);
+        out.tilesSampled = m_sampledTiles.load();
+        out.tilesUniform = m_uniformTiles.load();
+        out.sampleRange = glm::dvec2(m_lo, m_hi);
+        return SparseGrid::fromParts(std::move(p));
+    }
+
+    /// Histogram of the sampled tile interiors and uniform tiles over `range` (values outside
+    /// fall in the end bins). Only collected when enableHistogram() was called before run().
+    void enableHistogram(glm::dvec2 range)
+    {
+        m_histRange = range;
+        m_hist.assign(std::size_t(kHistogramBins), 0);
+    }
+    const std::vector<std::int64_t>& histogramCounts() const { return m_hist; }
+
+private:
+    std::string budgetMessage(std::int64_t stored) const
+    {
+        const glm::ivec3 d = m_d;
+        return "sparse grid of " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z)
+               + " cells keeps at least " + std::to_string(stored) + " of " + std::to_string(m_nb) + " bricks and needs at least "
+               + mib(stored * m_slotBytes + m_fixedBytes) + ", more than the memory budget of " + mib(m_sopt.memoryBudget)
+               + "; narrow the isovalue range, hide slices or use fewer cells";
+    }
+
+    void buildTile(std::int64_t t)
+    {
+        const int B = m_sopt.brickCells;
+        const glm::ivec3 ti(int(t % m_tiles.x), int((t / m_tiles.x) % m_tiles.y), int(t / (std::int64_t(m_tiles.x) * m_tiles.y)));
+        const glm::ivec3 c0 = ti * m_T, c1 = glm::min(c0 + m_T, m_d);
+        // Collocation rows of the window: the tile's coefficients are rows [c0, c1 + 2).
+        glm::ivec3 w0, w1;
+        for (int a = 0; a < 3; ++a) {
+            w0[a] = std::max(0, c0[a] - kSparseTileMargin);
+            w1[a] = std::min(m_d[a] + 2, c1[a] + 2 + kSparseTileMargin);
+        }
+        const glm::ivec3 we = w1 - w0;
+        // Cells whose centres are rows of the window.
+        const glm::ivec3 wc0 = glm::max(w0, 1) - 1, wc1 = glm::min(w1, m_d + 1) - 1;
+
+        if (m_in.blocks) {
+            if (const std::optional<float> u = m_in.blocks->uniformValue(wc0, wc1)) {
+                const double v = double(*u);
+                forBricks(c0, c1, [&](std::int64_t b, const glm::ivec3&, const glm::ivec3&) {
+                    m_bounds[std::size_t(b)] = glm::dvec2(v);
+                    m_kinds[std::size_t(b)] = BrickKind::Constant;
+                });
+                const glm::ivec3 n = c1 - c0;
+                noteRange(v, v, std::int64_t(n.x) * n.y * n.z, v);
+                ++m_uniformTiles;
+                return;
+            }
+        }
+
+        std::vector<double> ext(std::size_t(we.x) * we.y * we.z, 0.0);
+        auto at = [&](int i, int j, int k) -> double& {
+            return ext[std::size_t(i - w0.x) + std::size_t(we.x) * (std::size_t(j - w0.y) + std::size_t(we.y) * std::size_t(k - w0.z))];
+        };
+        sampleWindow(w0, w1, wc0, wc1, at);
+        // Tile interior samples: range and histogram.
+        {
+            double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+            std::vector<std::int64_t> h(m_hist.empty() ? 0 : std::size_t(kHistogramBins), 0);
+            for (int k = c0.z; k < c1.z; ++k)
+                for (int j = c0.y; j < c1.y; ++j)
+                    for (int i = c0.x; i < c1.x; ++i) {
+                        const double v = at(i + 1, j + 1, k + 1);
+                        lo = std::min(lo, v);
+                        hi = std::max(hi, v);
+                        if (!h.empty())
+                            ++h[std::size_t(bin(v))];
+                    }
+            mergeStats(lo, hi, h);
+        }
+        if (!m_in.exactFaces)
+            extrapolateFaces(w0, w1, at);
+        for (int axis = 0; axis < 3; ++axis) {
+            const WindowSolver solver(w0[axis], w1[axis], m_d[axis]);
+            const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+            const std::size_t strides[3] = {1, std::size_t(we.x), std::size_t(we.x) * std::size_t(we.y)};
+            std::vector<double> tmp(std::size_t(we[axis]));
+            for (int q2 = 0; q2 < we[a2]; ++q2)
+                for (int q1 = 0; q1 < we[a1]; ++q1)
+                    solver.solve(ext.data() + std::size_t(q1) * strides[a1] + std::size_t(q2) * strides[a2], strides[axis], we[axis],
+                                 tmp.data());
+        }
+
+        // Brick the tile.
+        const int edge = B + 2;
+        const glm::dvec3 cs = m_in.grid.cellSizeWS();
+        const glm::ivec3 cmax = m_d + 1; // last coefficient index per axis
+        TileResult res;
+        forBricks(c0, c1, [&](std::int64_t b, const glm::ivec3& bc0, const glm::ivec3& bc1) {
+            double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+            double c[27], bern[27];
+            for (int k = bc0.z; k < bc1.z; ++k)
+                for (int j = bc0.y; j < bc1.y; ++j)
+                    for (int i = bc0.x; i < bc1.x; ++i) {
+                        for (int dk = 0; dk < 3; ++dk)
+                            for (int dj = 0; dj < 3; ++dj)
+                                for (int di = 0; di < 3; ++di)
+                                    c[di + 3 * dj + 9 * dk] = at(i + di, j + dj, k + dk);
+                        cellBernstein27(c, bern);
+                        const auto mm = std::minmax_element(bern, bern + 27);
+                        lo = std::min(lo, *mm.first);
+                        hi = std::max(hi, *mm.second);
+                    }
+            m_bounds[std::size_t(b)] = glm::dvec2(lo, hi);
+            if (lo == hi) {
+                m_kinds[std::size_t(b)] = BrickKind::Constant;
+                return;
+            }
+            bool need = lo <= m_vr.y && hi >= m_vr.x;
+            const glm::dvec3 blo = m_in.grid.box.lo + glm::dvec3(bc0) * cs, bhi = m_in.grid.box.lo + glm::dvec3(bc1) * cs;
+            for (std::size_t s = 0; !need && s < m_roi.slices.size(); ++s)
+                need = sliceCrossesBox(m_roi.slices[s], blo, bhi);
+            if (!need)
+                return;
+            m_kinds[std::size_t(b)] = BrickKind::Stored;
+            res.stored.push_back(b);
+            const std::size_t base = res.coeffs.size();
+            res.coeffs.resize(base + std::size_t(edge) * edge * edge);
+            double* out = res.coeffs.data() + base;
+            for (int k = 0; k < edge; ++k)
+                for (int j = 0; j < edge; ++j)
+                    for (int i = 0; i < edge; ++i) {
+                        const glm::ivec3 q = glm::min(bc0 + glm::ivec3(i, j, k), cmax);
+                        out[i + edge * (j + edge * k)] = at(q.x, q.y, q.z);
+                    }
+        });
+        const std::int64_t total = m_storedCount.fetch_add(std::int64_t(res.stored.size())) + std::int64_t(res.stored.size());
+        if (m_sopt.memoryBudget > 0 && total * m_slotBytes + m_fixedBytes > m_sopt.memoryBudget)
+            throw InputError(budgetMessage(total));
+        m_results[std::size_t(t)] = std::move(res);
+        ++m_sampledTiles;
+    }
+
+    /// Calls fn(brick index, first cell, end cell) for the bricks of tile cells [c0, c1).
+    template <class Fn>
+    void forBricks(const glm::ivec3& c0, const glm::ivec3& c1, Fn&& fn) const
+    {
+        const int B = m_sopt.brickCells;
+        const glm::ivec3 b0 = c0 / B, b1 = (c1 + B - 1) / B;
+        for (int bz = b0.z; bz < b1.z; ++bz)
+            for (int by = b0.y; by < b1.y; ++by)
+                for (int bx = b0.x; bx < b1.x; ++bx) {
+                    const glm::ivec3 bi(bx, by, bz);
+                    fn(bx + std::int64_t(m_bdims.x) * (by + std::int64_t(m_bdims.y) * bz), bi * B, glm::min(bi * B + B, m_d));
+                }
+    }
+
+    template <class At>
+    void sampleWindow(const glm::ivec3& w0, const glm::ivec3& w1, const glm::ivec3& wc0, const glm::ivec3& wc1, At&& at) const
+    {
+        const GridSpec& g = m_in.grid;
+        if (m_in.source && m_in.exactFaces) {
+            for (int k = w0.z; k < w1.z; ++k)
+                for (int j = w0.y; j < w1.y; ++j)
+                    for (int i = w0.x; i < w1.x; ++i) {
+                        const glm::dvec3 s(collocationCoord(i, m_d.x), collocationCoord(j, m_d.y), collocationCoord(k, m_d.z));
+                        at(i, j, k) = checkFinite(m_in.source->value(g.gridToWorld(s)));
+                    }
+            return;
+        }
+        if (m_in.source) {
+            for (int k = wc0.z; k < wc1.z; ++k)
+                for (int j = wc0.y; j < wc1.y; ++j)
+                    for (int i = wc0.x; i < wc1.x; ++i)
+                        at(i + 1, j + 1, k + 1) = double(float(checkFinite(m_in.source->value(g.cellCenterWS(i, j, k)))));
+            return;
+        }
+        if (m_in.volume) {
+            for (int k = wc0.z; k < wc1.z; ++k)
+                for (int j = wc0.y; j < wc1.y; ++j)
+                    for (int i = wc0.x; i < wc1.x; ++i)
+                        at(i + 1, j + 1, k + 1) = double(m_in.volume->at(i, j, k));
+            return;
+        }
+        const glm::ivec3 n = wc1 - wc0;
+        std::vector<float> buf(std::size_t(n.x) * n.y * n.z);
+        m_in.blocks->readBlock(wc0, wc1, buf.data());
+        for (int k = 0; k < n.z; ++k)
+            for (int j = 0; j < n.y; ++j)
+                for (int i = 0; i < n.x; ++i)
+                    at(wc0.x + i + 1, wc0.y + j + 1, wc0.z + k + 1) = double(buf[std::size_t(i) + std::size_t(n.x) * (std::size_t(j) + std::size_t(n.y) * k)]);
+    }
+
+    double checkFinite(double v) const
+    {
+        if (!std::isfinite(v))
+            throw InputError(m_in.source->description() + ": the field is not finite at a sample point");
+        return v;
+    }
+
+    // Quadratic extrapolation to the faces that lie in the window, axis by axis in the order
+    // (and with the arithmetic) of extendByExtrapolation, so face tiles match the dense grid.
+    template <class At>
+    void extrapolateFaces(const glm::ivec3& w0, const glm::ivec3& w1, At&& at) const
+    {
+        for (int axis = 0; axis < 3; ++axis) {
+            const int n = m_d[axis];
+            const bool lowFace = w0[axis] == 0, highFace = w1[axis] == n + 2;
+            if (!lowFace && !highFace)
+                continue;
+            const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+            for (int q2 = w0[a2]; q2 < w1[a2]; ++q2)
+                for (int q1 = w0[a1]; q1 < w1[a1]; ++q1) {
+                    auto p = [&](int r) -> double& {
+                        glm::ivec3 q;
+                        q[axis] = r;
+                        q[a1] = q1;
+                        q[a2] = q2;
+                        return at(q.x, q.y, q.z);
+                    };
+                    if (n >= 3) {
+                        if (lowFace)
+                            p(0) = (15.0 * p(1) - 10.0 * p(2) + 3.0 * p(3)) / 8.0;
+                        if (highFace)
+                            p(n + 1) = (15.0 * p(n) - 10.0 * p(n - 1) + 3.0 * p(n - 2)) / 8.0;
+                    } else if (n == 2) {
+                        p(0) = 1.5 * p(1) - 0.5 * p(2);
+                        p(3) = 1.5 * p(2) - 0.5 * p(1);
+                    } else {
+                        p(0) = p(1);
+                        p(2) = p(1);
+                    }
+                }
+        }
+    }
+
+    int bin(double v) const
+    {
+        const double w = m_histRange.y - m_histRange.x;
+        const int b = w > 0.0 ? int(std::floor((v - m_histRange.x) / w * kHistogramBins)) : 0;
+        return std::clamp(b, 0, kHistogramBins - 1);
+    }
+
+    void noteRange(double lo, double hi, std::int64_t count, double v)
+    {
+        std::vector<std::int64_t> h;
+        if (!m_hist.empty()) {
+            h.assign(std::size_t(kHistogramBins), 0);
+            h[std::size_t(bin(v))] = count;
+        }
+        mergeStats(lo, hi, h);
+    }
+
+    void mergeStats(double lo, double hi, const std::vector<std::int64_t>& h)
+    {
+        std::lock_guard<std::mutex> lock(m_statsMutex);
+        m_lo = std::min(m_lo, lo);
+        m_hi = std::max(m_hi, hi);
+        for (std::size_t b = 0; b < h.size(); ++b)
+            m_hist[b] += h[b];
+    }
+
+    const TileInput& m_in;
+    const RangeOfInterest& m_roi;
+    SparseOptions m_sopt;
+    glm::ivec3 m_d{1}, m_tiles{1}, m_bdims{1};
+    int m_T = 64;
+    glm::dvec2 m_vr{0.0, -1.0};
+    std::int64_t m_nb = 0, m_slotBytes = 0, m_fixedBytes = 0;
+    std::vector<glm::dvec2> m_bounds;
+    std::vector<BrickKind> m_kinds;
+    std::vector<TileResult> m_results;
+    std::atomic<std::int64_t> m_storedCount{0}, m_sampledTiles{0}, m_uniformTiles{0};
+    std::mutex m_statsMutex;
+    double m_lo = std::numeric_limits<double>::infinity(), m_hi = -std::numeric_limits<double>::infinity();
+    glm::dvec2 m_histRange{0.0, 1.0};
+    std::vector<std::int64_t> m_hist;
+};
+
+/// Range of a subsample of at most 33^3 cell centres of a source: the histogram's bins.
+glm::dvec2 subsampleRange(const FieldSource& src, const GridSpec& g)
+{
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    const int n = 33;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                const glm::ivec3 c(std::min(g.dims.x - 1, i * g.dims.x / n), std::min(g.dims.y - 1, j * g.dims.y / n),
+                                   std::min(g.dims.z - 1, k * g.dims.z / n));
+                const double v = src.value(g.cellCenterWS(c.x, c.y, c.z));
+                if (std::isfinite(v)) {
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+            }
+    return lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+}
+
+BuiltSparse buildTiled(const TileInput& in, const RangeOfInterest& roi, const SparseOptions& sopt, int tileCells,
+                       Interrupter* intr, const std::vector<std::int64_t>* knownHistogram, const glm::dvec2* knownRange)
+{
+    BuiltSparse out;
+    out.tiled = true;
+    TiledBuilder tb(in, roi, sopt, tileCells > 0 ? tileCells : 64);
+    if (!knownHistogram)
+        tb.enableHistogram(subsampleRange(*in.source, in.grid));
+    tb.run(intr);
+    out.grid = std::make_shared<const SparseGrid>(tb.assemble(out));
+    if (knownHistogram) {
+        out.histogram = *knownHistogram;
+        out.sampleRange = *knownRange;
+    } else {
+        out.histogram = tb.histogramCounts();
+    }
+    return out;
+}
+
+} // namespace
 
 BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const RangeOfInterest& roi,
                         const SparseOptions& sopt, const SparseBuildOptions& bopt, Interrupter* intr)
 {
     const auto t0 = std::chrono::steady_clock::now();
+    if (sopt.brickCells < 1 || sopt.brickCells > 64)
+        throw InputError("sparse grid: brick size " + std::to_string(sopt.brickCells) + " is outside [1, 64] cells");
+    for (const SlicePlaneWS& s : roi.slices)
+        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
+            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
+            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
+    if (!input.source && !input.isVolume())
+        throw InputError("no field to build");
+
+    // The grid the spline is built on.
+    const bool native = input.isVolume()
+        && (opt.cellsLongest <= 0 || opt.cellsLongest == std::max({input.nativeGrid().dims.x, input.nativeGrid().dims.y,
+                                                                     input.nativeGrid().dims.z}));
+    if (!input.isVolume() && opt.cellsLongest <= 0)
+        throw InputError("a grid resolution is needed for " + input.source->description());
+    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest);
+    grid.validate();
+
+    bool tiled = bopt.method == SparseBuildOptions::Method::Tiled || (input.blocks && bopt.method != SparseBuildOptions::Method::Dense);
+    if (bopt.method == SparseBuildOptions::Method::Auto && !tiled)
+        tiled = estimateBuildBytes(grid.dims) > bopt.denseLimitBytes;
+
     BuiltSparse out;
-    const BuiltGrid dense = buildGrid(input, opt, intr);
-    out.grid = std::make_shared<const SparseGrid>(SparseGrid::build(*dense.grid, roi, sopt, intr));
-    out.sampleRange = dense.sampleRange;
-    out.histogram = dense.histogram;
-    (void)bopt;
-    out.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!tiled) {
+        const BuiltGrid dense = buildGrid(input, opt, intr);
+        out.grid = std::make_shared<const SparseGrid>(SparseGrid::build(*dense.grid, roi, sopt, intr));
+        out.sampleRange = dense.sampleRange;
+        out.histogram = dense.histogram;
+        out.buildMs = msSince(t0);
+        return out;
+    }
+
+    TileInput ti;
+    ti.grid = grid;
+    std::shared_ptr<const FieldSource> resampler;
+    if (native && input.volume) {
+        ti.volume = input.volume.get();
+        const glm::dvec2 r = input.volume->valueRange();
+        const std::vector<std::int64_t> h = histogram(input.volume->values, r, kHistogramBins);
+        out = buildTiled(ti, roi, sopt, bopt.tileCells, intr, &h, &r);
+    } else if (native && input.blocks) {
+        ti.blocks = input.blocks.get();
+        const glm::dvec2 r = input.blocks->valueRange();
+        const std::vector<std::int64_t> h = input.blocks->histogram(kHistogramBins);
+        out = buildTiled(ti, roi, sopt, bopt.tileCells, intr, &h, &r);
+    } else {
+        if (input.volume) {
+            // Resample through the volume's native spline (as buildGrid does).
+            resampler = std::make_shared<const SplineSource>(
+                std::make_shared<const CoefficientGrid>(CoefficientGrid::fromSamples(*input.volume, intr)));
+        } else if (input.blocks) {
+            // The native spline of a block volume, sparse but complete (every brick that is not
+            // constant), then resampled.
+            FieldInput nat;
+            nat.blocks = input.blocks;
+            RangeOfInterest all;
+            all.isoRange = glm::dvec2(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+            SparseOptions nopt;
+            nopt.brickCells = sopt.brickCells;
+            resampler = std::make_shared<const SparseSplineSource>(buildSparse(nat, {}, all, nopt, bopt, intr).grid);
+        } else {
+            resampler = input.source;
+        }
+        ti.source = resampler.get();
+        ti.exactFaces = resampler->definedOutside();
+        out = buildTiled(ti, roi, sopt, bopt.tileCells, intr, nullptr, nullptr);
+    }
+    out.buildMs = msSince(t0);
     return out;
 }
 

@@ -53,7 +53,9 @@ std::string mib(std::int64_t bytes)
     return s.str();
 }
 
-bool planeCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dvec3& hi)
+} // namespace
+
+bool sliceCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dvec3& hi)
 {
     double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
     for (int c = 0; c < 8; ++c) {
@@ -64,7 +66,44 @@ bool planeCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dve
     }
     return dmin <= 0.0 && dmax >= 0.0;
 }
-} // namespace
+
+SparseGrid SparseGrid::fromParts(Parts p)
+{
+    p.grid.validate();
+    if (p.brickCells < 1 || p.brickCells > 64)
+        throw InputError("sparse grid: brick size " + std::to_string(p.brickCells) + " is outside [1, 64] cells");
+    SparseGrid g;
+    g.m_grid = p.grid;
+    g.m_brick = p.brickCells;
+    g.m_brickDims = (p.grid.dims + p.brickCells - 1) / p.brickCells;
+    g.m_valueRange = p.valueRange;
+    const std::int64_t nb = g.brickCount();
+    const std::int64_t edge = p.brickCells + 2;
+    if (std::int64_t(p.bounds.size()) != nb || std::int64_t(p.kinds.size()) != nb
+        || std::int64_t(p.atlas.size()) != std::int64_t(p.slotBricks.size()) * edge * edge * edge)
+        throw InputError("sparse grid: the brick tables do not match the grid");
+    if (std::int64_t(p.slotBricks.size()) > std::numeric_limits<std::int32_t>::max())
+        throw InputError("sparse grid: " + std::to_string(p.slotBricks.size()) + " bricks are more than an int32 indirection can address");
+    g.m_slot.assign(std::size_t(nb), kEmptySlot);
+    for (std::int64_t b = 0; b < nb; ++b)
+        if (p.kinds[std::size_t(b)] == BrickKind::Constant) {
+            g.m_slot[std::size_t(b)] = kConstantSlot;
+            ++g.m_constantCount;
+        }
+    for (std::size_t s = 0; s < p.slotBricks.size(); ++s) {
+        const std::int64_t b = p.slotBricks[s];
+        if (b < 0 || b >= nb || p.kinds[std::size_t(b)] != BrickKind::Stored || g.m_slot[std::size_t(b)] != kEmptySlot)
+            throw InputError("sparse grid: slot " + std::to_string(s) + " does not hold a distinct stored brick");
+        g.m_slot[std::size_t(b)] = std::int32_t(s);
+    }
+    for (std::int64_t b = 0; b < nb; ++b)
+        if (p.kinds[std::size_t(b)] == BrickKind::Stored && g.m_slot[std::size_t(b)] < 0)
+            throw InputError("sparse grid: a stored brick has no slot");
+    g.m_bounds = std::move(p.bounds);
+    g.m_slotBrick = std::move(p.slotBricks);
+    g.m_atlas = std::move(p.atlas);
+    return g;
+}
 
 SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest& roi, const SparseOptions& opt,
                              Interrupter* intr)
@@ -109,7 +148,7 @@ SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest
                 bool need = r.x <= vr.y && r.y >= vr.x;
                 const glm::dvec3 lo = g.m_grid.box.lo + glm::dvec3(c0) * cs, hi = g.m_grid.box.lo + glm::dvec3(c1) * cs;
                 for (std::size_t s = 0; !need && s < roi.slices.size(); ++s)
-                    need = planeCrossesBox(roi.slices[s], lo, hi);
+                    need = sliceCrossesBox(roi.slices[s], lo, hi);
                 keep[std::size_t(idx)] = need ? 2 : 0;
             }
         },

@@ -71,6 +71,19 @@ public:
 
     SparseGrid() = default;
 
+    /// Everything a SparseGrid holds, for builders that brick without a dense grid
+    /// (buildSparse). fromParts() checks that the sizes agree and throws InputError otherwise.
+    struct Parts {
+        GridSpec grid;
+        int brickCells = 8;
+        glm::dvec2 valueRange{0.0, -1.0};
+        std::vector<glm::dvec2> bounds;      ///< per brick (x fastest)
+        std::vector<BrickKind> kinds;        ///< per brick
+        std::vector<std::int64_t> slotBricks; ///< per slot: its brick (distinct, each kinds[] == Stored)
+        std::vector<double> atlas;           ///< slotEdge()^3 per slot
+    };
+    static SparseGrid fromParts(Parts parts);
+
     /// Splits `dense` into bricks and keeps those that `roi` needs. Parallel; stage "bricks".
     /// Throws InputError when the options are invalid or the budget is exceeded.
     static SparseGrid build(const CoefficientGrid& dense, const RangeOfInterest& roi, const SparseOptions& opt = {},
@@ -145,6 +158,10 @@ private:
     std::vector<std::int64_t> m_slotBrick;
     std::vector<double> m_atlas;
 };
+
+/// True if the plane crosses (or touches) the world box [lo, hi]: the rule by which a visible
+/// slice keeps a brick.
+bool sliceCrossesBox(const SlicePlaneWS& plane, const glm::dvec3& lo, const glm::dvec3& hi);
 
 /// Exact Bernstein bounds of g over cells [c0, c1) of a dense grid (double precision).
 glm::dvec2 cellRangeBounds(const CoefficientGrid& dense, const glm::ivec3& c0, const glm::ivec3& c1);

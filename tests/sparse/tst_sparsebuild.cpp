@@ -1,0 +1,324 @@
+// buildSparse by tiles (never the dense grid) against the dense path (buildGrid, then
+// SparseGrid::build): the same bricks are stored, with the same coefficients to below float
+// precision (the tile windows' truncation error, ~3 |z|^12 max|c| with |z| = 3 - 2 sqrt 2), for
+// analytic sources (exact faces), sources without exact faces, volumes (extrapolated faces),
+// resampled volumes and block volumes; block volumes' uniform regions are not read; the memory
+// budget stops the build with a clear message.
+#include "core/analytic.h"
+#include "core/build.h"
+#include "sparse/sparsebuild.h"
+
+#include <QtTest>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+
+using namespace polyiso;
+
+namespace {
+
+std::shared_ptr<const FieldSource> analytic(const char* name)
+{
+    return std::shared_ptr<const FieldSource>(makeAnalytic(name));
+}
+
+/// A source that does not claim exact values on the faces (the prefilter extrapolates).
+class NoFacesSource : public FieldSource {
+public:
+    explicit NoFacesSource(std::shared_ptr<const FieldSource> s) : m_s(std::move(s)) {}
+    double value(const glm::dvec3& p) const override { return m_s->value(p); }
+    Box3 domain() const override { return m_s->domain(); }
+    bool definedOutside() const override { return false; }
+    std::string description() const override { return "no-faces"; }
+
+private:
+    std::shared_ptr<const FieldSource> m_s;
+};
+
+/// A volume that is 1 outside a ball and smooth inside, served block by block. uniformValue is
+/// answered by brute force over the region (exact, hence conservative); reads are counted.
+class BallBlocks : public BlockVolume {
+public:
+    explicit BallBlocks(int n)
+    {
+        m_field.grid.dims = glm::ivec3(n);
+        m_field.grid.box = Box3{glm::dvec3(-1.0), glm::dvec3(1.0)};
+        m_field.values.resize(std::size_t(n) * n * n);
+        for (int k = 0; k < n; ++k)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const double r2 = glm::dot(m_field.grid.cellCenterWS(i, j, k), m_field.grid.cellCenterWS(i, j, k)) / 0.09;
+                    const double t = r2 < 1.0 ? 1.0 - r2 : 0.0;
+                    m_field.values[std::size_t(i) + std::size_t(n) * (std::size_t(j) + std::size_t(n) * k)] = float(1.0 - t * t * t);
+                }
+    }
+    GridSpec grid() const override { return m_field.grid; }
+    void readBlock(const glm::ivec3& lo, const glm::ivec3& hi, float* out) const override
+    {
+        for (int k = lo.z; k < hi.z; ++k)
+            for (int j = lo.y; j < hi.y; ++j)
+                for (int i = lo.x; i < hi.x; ++i)
+                    *out++ = m_field.at(i, j, k);
+        const glm::ivec3 e = hi - lo;
+        read += std::int64_t(e.x) * e.y * e.z;
+    }
+    std::optional<float> uniformValue(const glm::ivec3& lo, const glm::ivec3& hi) const override
+    {
+        const float v = m_field.at(lo.x, lo.y, lo.z);
+        for (int k = lo.z; k < hi.z; ++k)
+            for (int j = lo.y; j < hi.y; ++j)
+                for (int i = lo.x; i < hi.x; ++i)
+                    if (m_field.at(i, j, k) != v)
+                        return std::nullopt;
+        return v;
+    }
+    glm::dvec2 valueRange() const override { return m_field.valueRange(); }
+    std::vector<std::int64_t> histogram(int bins) const override { return polyiso::histogram(m_field.values, valueRange(), bins); }
+
+    SampledField m_field;
+    mutable std::atomic<std::int64_t> read{0};
+};
+
+struct Diff {
+    double coeff = 0.0;  ///< largest |c_tiled - c_dense| over bricks both store
+    double bounds = 0.0; ///< largest bound difference over bricks of equal kind
+    int kindMismatches = 0;
+};
+
+/// Compares a tiled grid with the dense-path grid. Kinds may differ only where the dense bounds
+/// are within `tol` of deciding the other way (a range edge, or constant up to prefilter
+/// ringing); anything else is counted as a mismatch.
+Diff compare(const SparseGrid& t, const SparseGrid& d, double tol)
+{
+    Diff out;
+    const glm::ivec3 bd = d.brickDims();
+    const glm::dvec2 vr = d.valueRange();
+    for (int bz = 0; bz < bd.z; ++bz)
+        for (int by = 0; by < bd.y; ++by)
+            for (int bx = 0; bx < bd.x; ++bx) {
+                const glm::ivec3 b(bx, by, bz);
+                const BrickKind kt = t.kind(b), kd = d.kind(b);
+                const glm::dvec2 rd = d.brickBounds(b), rt = t.brickBounds(b);
+                if (kt != kd) {
+                    const bool nearEdge = std::abs(rd.x - vr.y) <= tol || std::abs(rd.y - vr.x) <= tol;
+                    const bool nearConstant = kt == BrickKind::Constant && rd.y - rd.x <= tol && std::abs(rd.x - rt.x) <= tol;
+                    if (!nearEdge && !nearConstant)
+                        ++out.kindMismatches;
+                    continue;
+                }
+                out.bounds = std::max({out.bounds, std::abs(rd.x - rt.x), std::abs(rd.y - rt.y)});
+                if (kt != BrickKind::Stored)
+                    continue;
+                const std::size_t slotSize = std::size_t(d.slotEdge()) * d.slotEdge() * d.slotEdge();
+                const double* ct = t.atlas().data() + std::size_t(t.indirection()[std::size_t(t.brickIndex(b))]) * slotSize;
+                const double* cd = d.atlas().data() + std::size_t(d.indirection()[std::size_t(d.brickIndex(b))]) * slotSize;
+                for (std::size_t q = 0; q < slotSize; ++q)
+                    out.coeff = std::max(out.coeff, std::abs(ct[q] - cd[q]));
+            }
+    return out;
+}
+
+double coeffScale(const SparseGrid& g)
+{
+    double m = 0.0;
+    for (double v : g.atlas())
+        m = std::max(m, std::abs(v));
+    return std::max(m, 1e-300);
+}
+
+SparseBuildOptions method(SparseBuildOptions::Method m, int tile = 16)
+{
+    SparseBuildOptions o;
+    o.method = m;
+    o.tileCells = tile;
+    return o;
+}
+
+} // namespace
+
+class TestSparseBuild : public QObject {
+    Q_OBJECT
+private slots:
+    void tiledMatchesDense_data()
+    {
+        QTest::addColumn<QString>("kind");
+        QTest::addColumn<int>("n");
+        QTest::addColumn<double>("iso");
+        QTest::newRow("hydrogen, exact faces") << "hydrogen" << 48 << 0.05;
+        QTest::newRow("tangle, exact faces") << "tangle" << 40 << 0.0;
+        QTest::newRow("torus, odd size") << "torus" << 37 << 0.0;
+        QTest::newRow("marschner-lobb, extrapolated faces") << "nofaces:marschner-lobb" << 44 << 0.5;
+        QTest::newRow("volume, native") << "volume:hydrogen" << 45 << 0.05;
+        QTest::newRow("volume, resampled") << "resample:tangle" << 50 << 0.0;
+    }
+    void tiledMatchesDense()
+    {
+        QFETCH(QString, kind);
+        QFETCH(int, n);
+        QFETCH(double, iso);
+        FieldInput in;
+        BuildOptions bo{n, 4};
+        const std::string name = kind.section(':', -1).toStdString();
+        if (kind.startsWith("nofaces:")) {
+            in.source = std::make_shared<NoFacesSource>(analytic(name.c_str()));
+        } else if (kind.startsWith("volume:") || kind.startsWith("resample:")) {
+            // A volume of samples (faces extrapolated), native or resampled to n cells.
+            auto src = analytic(name.c_str());
+            auto v = std::make_shared<SampledField>(sampleSource(NoFacesSource(src), GridSpec::fromLongestAxis(src->domain(), kind.startsWith("volume:") ? n : 31)));
+            in.volume = v;
+            bo.cellsLongest = kind.startsWith("volume:") ? 0 : n;
+        } else {
+            in.source = analytic(name.c_str());
+        }
+        RangeOfInterest roi;
+        roi.isovalues = {iso};
+        roi.slices = {SlicePlaneWS{glm::normalize(glm::dvec3(1.0, 2.0, 0.5)), 0.1}};
+        const BuiltSparse t = buildSparse(in, bo, roi, {}, method(SparseBuildOptions::Method::Tiled));
+        const BuiltSparse d = buildSparse(in, bo, roi, {}, method(SparseBuildOptions::Method::Dense));
+        QVERIFY(t.tiled && !d.tiled);
+        QCOMPARE(t.grid->dims(), d.grid->dims());
+        QVERIFY(t.tilesSampled > 1); // several tiles: artificial window ends are exercised
+        const double scale = coeffScale(*d.grid);
+        // 3 axes x |z|^12 / (1 - |z|) x max|c|, with a factor 10 for the solve's rounding.
+        const double z = 3.0 - 2.0 * std::sqrt(2.0);
+        const double tol = 10.0 * 3.0 * std::pow(z, kSparseTileMargin) / (1.0 - z) * scale + 1e-13 * scale;
+        const Diff diff = compare(*t.grid, *d.grid, tol);
+        qInfo("%s N=%d: %lld tiles, stored %lld/%lld (dense %lld), max |dc| = %.3g (%.3g of max|c|), tol %.3g",
+              qPrintable(kind), n, (long long)t.tilesSampled, (long long)t.grid->storedCount(), (long long)t.grid->brickCount(),
+              (long long)d.grid->storedCount(), diff.coeff, diff.coeff / scale, tol / scale);
+        QCOMPARE(diff.kindMismatches, 0);
+        QVERIFY2(diff.coeff <= tol, qPrintable(QString::number(diff.coeff / scale)));
+        QVERIFY2(diff.bounds <= tol, qPrintable(QString::number(diff.bounds / scale)));
+        QVERIFY(t.grid->storedCount() > 0);
+        // Sample range as the dense build reports it.
+        QVERIFY(std::abs(t.sampleRange.x - d.sampleRange.x) <= 1e-6 * scale);
+        QVERIFY(std::abs(t.sampleRange.y - d.sampleRange.y) <= 1e-6 * scale);
+        std::int64_t total = 0;
+        for (std::int64_t c : t.histogram)
+            total += c;
+        QCOMPARE(total, t.grid->grid().cellCount());
+    }
+
+    void singleTileIsBitIdentical()
+    {
+        // A tile as large as the grid: the window is the whole axis, the solve is the dense one.
+        FieldInput in;
+        in.source = analytic("hydrogen");
+        RangeOfInterest roi;
+        roi.isovalues = {0.05};
+        const BuiltSparse t = buildSparse(in, {24, 4}, roi, {}, method(SparseBuildOptions::Method::Tiled, 64));
+        const BuiltSparse d = buildSparse(in, {24, 4}, roi, {}, method(SparseBuildOptions::Method::Dense));
+        QCOMPARE(t.tilesSampled, std::int64_t(1));
+        const Diff diff = compare(*t.grid, *d.grid, 0.0);
+        QCOMPARE(diff.kindMismatches, 0);
+        QCOMPARE(diff.coeff, 0.0);
+        QCOMPARE(diff.bounds, 0.0);
+    }
+
+    void blockVolumeSkipsUniformRegions()
+    {
+        auto blocks = std::make_shared<BallBlocks>(96);
+        FieldInput in;
+        in.blocks = blocks;
+        RangeOfInterest roi;
+        roi.isovalues = {0.5};
+        const BuiltSparse t = buildSparse(in, {}, roi, {}, method(SparseBuildOptions::Method::Auto, 16));
+        QVERIFY(t.tiled); // block volumes always build by tiles
+        const std::int64_t cells = t.grid->grid().cellCount();
+        qInfo("ball 96^3: %lld tiles sampled, %lld uniform, %lld samples read (%.1f%% of the box), stored %lld/%lld", (long long)t.tilesSampled,
+              (long long)t.tilesUniform, (long long)blocks->read.load(), 100.0 * double(blocks->read.load()) / double(cells),
+              (long long)t.grid->storedCount(), (long long)t.grid->brickCount());
+        QVERIFY(t.tilesUniform > 0);
+        QCOMPARE(t.tilesSampled + t.tilesUniform, std::int64_t(6 * 6 * 6));
+        // Exactly the tiles whose window (tile + margin, in cells) is not uniform were read,
+        // found here by brute force over the samples.
+        std::int64_t nonUniform = 0, windowCells = 0;
+        for (int tz = 0; tz < 6; ++tz)
+            for (int ty = 0; ty < 6; ++ty)
+                for (int tx = 0; tx < 6; ++tx) {
+                    const glm::ivec3 c0 = glm::ivec3(tx, ty, tz) * 16;
+                    const glm::ivec3 lo = glm::max(c0 - (kSparseTileMargin + 1), 0);
+                    const glm::ivec3 hi = glm::min(c0 + 16 + kSparseTileMargin + 1, 96);
+                    if (!blocks->uniformValue(lo, hi)) {
+                        ++nonUniform;
+                        const glm::ivec3 e = hi - lo;
+                        windowCells += std::int64_t(e.x) * e.y * e.z;
+                    }
+                }
+        QCOMPARE(t.tilesSampled, nonUniform);
+        QCOMPARE(blocks->read.load(), windowCells);
+        // Against the dense path of the same samples.
+        FieldInput dv;
+        dv.volume = std::make_shared<SampledField>(blocks->m_field);
+        const BuiltSparse d = buildSparse(dv, {}, roi, {}, method(SparseBuildOptions::Method::Dense));
+        const double scale = coeffScale(*d.grid);
+        const Diff diff = compare(*t.grid, *d.grid, 1e-7 * scale);
+        QCOMPARE(diff.kindMismatches, 0);
+        QVERIFY2(diff.coeff <= 1e-7 * scale, qPrintable(QString::number(diff.coeff / scale)));
+        // The surface (r = 0.3 (1 - 0.5^(1/3))^(1/2)) is in stored bricks and evaluates to 0.5.
+        const double r = 0.3 * std::sqrt(1.0 - std::cbrt(0.5));
+        QVERIFY(std::abs(t.grid->evalWS({r, 0.0, 0.0}) - 0.5) < 0.02);
+        // Exact histogram and range from the block volume.
+        QCOMPARE(t.sampleRange, blocks->valueRange());
+        QCOMPARE(t.histogram, blocks->histogram(kHistogramBins));
+    }
+
+    void budgetStopsTheBuild()
+    {
+        FieldInput in;
+        in.source = analytic("tangle");
+        RangeOfInterest roi;
+        roi.isovalues = {0.0};
+        const BuiltSparse full = buildSparse(in, {48, 4}, roi, {}, method(SparseBuildOptions::Method::Tiled));
+        SparseOptions tight;
+        tight.memoryBudget = full.grid->gpuBytes() / 2;
+        try {
+            buildSparse(in, {48, 4}, roi, tight, method(SparseBuildOptions::Method::Tiled));
+            QFAIL("the budget was not enforced");
+        } catch (const InputError& e) {
+            const QString m = QString::fromUtf8(e.what());
+            QVERIFY2(m.contains("memory budget") && m.contains("48x48x48") && m.contains("bricks"), e.what());
+        }
+        // Budget just enough: builds.
+        SparseOptions exact;
+        exact.memoryBudget = full.grid->gpuBytes();
+        QCOMPARE(buildSparse(in, {48, 4}, roi, exact, method(SparseBuildOptions::Method::Tiled)).grid->storedCount(),
+                 full.grid->storedCount());
+        // The fixed tables alone above the budget: refused before sampling.
+        SparseOptions tiny;
+        tiny.memoryBudget = 16;
+        QVERIFY_THROWS_EXCEPTION(InputError, buildSparse(in, {48, 4}, roi, tiny, method(SparseBuildOptions::Method::Tiled)));
+    }
+
+    void autoChoosesTilesWhenDenseIsTooLarge()
+    {
+        FieldInput in;
+        in.source = analytic("thin-shell");
+        RangeOfInterest roi;
+        roi.isovalues = {0.0};
+        SparseBuildOptions o; // Auto
+        o.denseLimitBytes = estimateBuildBytes(glm::ivec3(64)) - 1;
+        const BuiltSparse t = buildSparse(in, {64, 4}, roi, {}, o);
+        QVERIFY(t.tiled);
+        o.denseLimitBytes = estimateBuildBytes(glm::ivec3(64));
+        QVERIFY(!buildSparse(in, {64, 4}, roi, {}, o).tiled);
+    }
+
+    void badInput()
+    {
+        FieldInput in;
+        in.source = analytic("sphere");
+        RangeOfInterest roi;
+        QVERIFY_THROWS_EXCEPTION(InputError, buildSparse(in, {0, 4}, roi)); // no resolution for a source
+        SparseOptions bad;
+        bad.brickCells = 0;
+        QVERIFY_THROWS_EXCEPTION(InputError, buildSparse(in, {16, 4}, roi, bad));
+        roi.slices = {SlicePlaneWS{glm::dvec3(0.0), 0.0}};
+        QVERIFY_THROWS_EXCEPTION(InputError, buildSparse(in, {16, 4}, roi));
+        QVERIFY_THROWS_EXCEPTION(InputError, buildSparse(FieldInput{}, {16, 4}, RangeOfInterest{}));
+    }
+};
+
+QTEST_APPLESS_MAIN(TestSparseBuild)
+#include "tst_sparsebuild.moc"
