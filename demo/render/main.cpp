@@ -11,6 +11,7 @@
 #include "gl/offscreencontext.h"
 #include "gl/renderer.h"
 #include "sparse/resolution.h"
+#include "sparse/sparsebuild.h"
 #include "sparse/sparsegrid.h"
 
 #include <QCommandLineParser>
@@ -70,6 +71,7 @@ struct Options {
     bool sparse = false;              // --sparse: bricked grid (issue 9); default dense
     bool compareDense = false;        // --compare-dense: also time the dense grid in this run
     std::optional<glm::dvec2> isoRange; // --iso-range LO:HI (range of interest of --sparse)
+    SparseBuildOptions::Method sparseBuild = SparseBuildOptions::Method::Auto; // --sparse-build
     std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
     double errorTarget = 0.0;         // --error-target: choose N from a relative field error (0 = off)
 };
@@ -123,11 +125,12 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption sparse(QStringLiteral("sparse"), QStringLiteral("upload a sparse bricked grid: only the 8^3-cell bricks whose bounds reach the isovalues, --iso-range or a slice (Exact mode)"));
     const QCommandLineOption dense(QStringLiteral("dense"), QStringLiteral("upload the dense (N+2)^3 coefficient grid (default)"));
     const QCommandLineOption compareDense(QStringLiteral("compare-dense"), QStringLiteral("with --sparse: also render the dense grid in the same run and report its GPU bytes and frame time"));
+    const QCommandLineOption sparseBuild(QStringLiteral("sparse-build"), QStringLiteral("with --sparse: how the bricks are made: auto (dense grid, then bricked, when it fits in 512 MiB and --memory-limit; tiles otherwise and for OpenVDB files), tiled (never the dense grid) or dense"), QStringLiteral("auto|tiled|dense"));
     const QCommandLineOption isoRange(QStringLiteral("iso-range"), QStringLiteral("with --sparse: isovalue range the kept bricks must cover, besides the isovalues"), QStringLiteral("LO:HI"));
     const QCommandLineOption errorTarget(QStringLiteral("error-target"), QStringLiteral("choose the smallest N whose estimated relative field error (N vs 2N at random points) is at most E, instead of --grid"), QStringLiteral("E"));
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
-                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget});
+                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -279,8 +282,19 @@ Options parseOptions(const QCoreApplication& app)
         if (p.isSet(grid))
             throw UsageError("--error-target chooses N; it excludes --grid");
     }
-    if ((o.isoRange || o.compareDense) && !o.sparse)
-        throw UsageError("--iso-range and --compare-dense need --sparse");
+    if (p.isSet(sparseBuild)) {
+        const QString m = p.value(sparseBuild);
+        if (m == QLatin1String("auto"))
+            o.sparseBuild = SparseBuildOptions::Method::Auto;
+        else if (m == QLatin1String("tiled"))
+            o.sparseBuild = SparseBuildOptions::Method::Tiled;
+        else if (m == QLatin1String("dense"))
+            o.sparseBuild = SparseBuildOptions::Method::Dense;
+        else
+            throw UsageError("bad --sparse-build '" + m.toStdString() + "' (expected auto, tiled or dense)");
+    }
+    if ((o.isoRange || o.compareDense || p.isSet(sparseBuild)) && !o.sparse)
+        throw UsageError("--iso-range, --compare-dense and --sparse-build need --sparse");
     if (o.sparse && (o.reference || o.mode == gl::RenderMode::PaperMarch || o.fieldError))
         throw UsageError("--sparse renders with the GL Exact mode; it excludes --reference, --mode paper and --field-error");
     return o;
@@ -301,35 +315,87 @@ int run(const Options& o)
     }
     const FieldInput input = tool::openRenderInput(o.input.toStdString(), o.sources);
     BuildOptions bopt;
-    bopt.cellsLongest = o.grid > 0 ? o.grid : (input.volume ? 0 : 64);
+    bopt.cellsLongest = o.grid > 0 ? o.grid : (input.isVolume() ? 0 : 64);
     std::optional<ResolutionChoice> chosen;
     if (o.errorTarget > 0.0) {
         chosen = chooseResolution(input, o.errorTarget, 8, 512);
         bopt.cellsLongest = chosen->cellsLongest;
     }
     const glm::ivec3 dims = bopt.cellsLongest > 0 ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest).dims
-                                                  : input.volume->grid.dims;
+                                                  : input.nativeGrid().dims;
+    // --sparse alone never builds the dense grid (tiles, see sparsebuild.h); --compare-dense
+    // builds both.
+    const bool needDense = !o.sparse || o.compareDense;
     const std::int64_t need = estimateBuildBytes(dims);
-    if (need > o.memoryLimit)
+    if (needDense && need > o.memoryLimit)
         throw InputError("a " + std::to_string(dims.x) + "x" + std::to_string(dims.y) + "x" + std::to_string(dims.z) +
                          " grid needs about " + std::to_string(need >> 20) + " MiB, over the memory limit of " +
-                         std::to_string(o.memoryLimit >> 20) + " MiB (see --memory-limit)");
+                         std::to_string(o.memoryLimit >> 20) + " MiB (see --memory-limit; --sparse builds without the dense grid)");
 
-    const auto tBuild = std::chrono::steady_clock::now();
-    const BuiltGrid built = buildGrid(input, bopt);
-    const double buildMs = msSince(tBuild);
-    const GridSpec& spec = built.grid->grid();
+    const bool anyIso = o.iso || !o.transparent.empty();
+    const bool opaque = o.iso || !anyIso; // no --iso at all: the field's default, opaque
+    const double iso = o.iso ? *o.iso : input.defaultIsovalue;
+    QJsonArray isoList;
+    if (opaque)
+        isoList.append(iso);
+    for (const IsoSpec& t : o.transparent)
+        isoList.append(t.value);
+
+    BuiltGrid built;
+    double buildMs = 0.0;
+    if (needDense) {
+        const auto tBuild = std::chrono::steady_clock::now();
+        built = buildGrid(input, bopt);
+        buildMs = msSince(tBuild);
+    }
+    BuiltSparse sparseBuilt;
+    if (o.sparse) {
+        RangeOfInterest roi;
+        for (const QJsonValue& v : isoList)
+            roi.isovalues.push_back(v.toDouble());
+        if (o.isoRange)
+            roi.isoRange = *o.isoRange;
+        for (const gl::Slice& s : o.slices)
+            roi.slices.push_back(SlicePlaneWS{s.normalWS, s.offset});
+        SparseOptions sopt;
+        sopt.memoryBudget = o.memoryBudget;
+        SparseBuildOptions sbo;
+        sbo.method = o.sparseBuild;
+        sbo.denseLimitBytes = std::min<std::int64_t>(sbo.denseLimitBytes, o.memoryLimit);
+        sparseBuilt = buildSparse(input, bopt, roi, sopt, sbo);
+    }
+    const GridSpec spec = needDense ? built.grid->grid() : sparseBuilt.grid->grid();
+    const glm::dvec2 sampleRange = needDense ? built.sampleRange : sparseBuilt.sampleRange;
 
     QJsonObject j;
     j[QStringLiteral("input")] = o.input;
     j[QStringLiteral("domain")] = QJsonObject{{QStringLiteral("lo"), toJson(spec.box.lo)}, {QStringLiteral("hi"), toJson(spec.box.hi)}};
     j[QStringLiteral("grid")] = QJsonArray{spec.dims.x, spec.dims.y, spec.dims.z};
-    j[QStringLiteral("coefficient_bytes")] = double(built.grid->floatBytes());
-    j[QStringLiteral("bounds_bytes")] = double(built.pyramid->bytes());
-    j[QStringLiteral("build_ms")] = buildMs;
-    j[QStringLiteral("sample_ms")] = built.sampleMs;
-    j[QStringLiteral("prefilter_ms")] = built.prefilterMs;
-    j[QStringLiteral("bounds_ms")] = built.boundsMs;
+    if (needDense) {
+        j[QStringLiteral("coefficient_bytes")] = double(built.grid->floatBytes());
+        j[QStringLiteral("bounds_bytes")] = double(built.pyramid->bytes());
+        j[QStringLiteral("build_ms")] = buildMs;
+        j[QStringLiteral("sample_ms")] = built.sampleMs;
+        j[QStringLiteral("prefilter_ms")] = built.prefilterMs;
+        j[QStringLiteral("bounds_ms")] = built.boundsMs;
+    }
+    if (o.sparse) {
+        const SparseGrid& sg = *sparseBuilt.grid;
+        j[QStringLiteral("sparse_build_ms")] = sparseBuilt.buildMs;
+        j[QStringLiteral("sparse_build")] = sparseBuilt.tiled ? QStringLiteral("tiled") : QStringLiteral("dense");
+        j[QStringLiteral("tiles_sampled")] = double(sparseBuilt.tilesSampled);
+        j[QStringLiteral("tiles_uniform")] = double(sparseBuilt.tilesUniform);
+        j[QStringLiteral("brick_cells")] = sg.brickCells();
+        j[QStringLiteral("bricks_stored")] = double(sg.storedCount());
+        j[QStringLiteral("bricks_constant")] = double(sg.constantCount());
+        j[QStringLiteral("bricks_total")] = double(sg.brickCount());
+        j[QStringLiteral("iso_range")] = QJsonArray{sg.valueRange().x, sg.valueRange().y};
+        j[QStringLiteral("sparse_bytes")] = double(sg.gpuBytes());
+        j[QStringLiteral("dense_coefficient_bytes")] = double(sg.denseGpuBytes());
+        // Half-float storage is estimated, not uploaded: bytes it would take and its error bound.
+        j[QStringLiteral("sparse_bytes_half_estimate")] = double(sg.gpuBytesHalf());
+        j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
+    }
     j[QStringLiteral("threads")] = workerCount();
     if (chosen) {
         j[QStringLiteral("error_target")] = o.errorTarget;
@@ -360,15 +426,7 @@ int run(const Options& o)
         return 0;
     }
 
-    const bool anyIso = o.iso || !o.transparent.empty();
-    const bool opaque = o.iso || !anyIso; // no --iso at all: the field's default, opaque
-    const double iso = o.iso ? *o.iso : input.defaultIsovalue;
     const Camera cam = o.ortho ? Camera::orthoFront(spec.box) : Camera::orbit(spec.box, o.azimuth, o.elevation, o.distance, o.fov);
-    QJsonArray isoList;
-    if (opaque)
-        isoList.append(iso);
-    for (const IsoSpec& t : o.transparent)
-        isoList.append(t.value);
     j[QStringLiteral("isovalues")] = isoList;
     j[QStringLiteral("size")] = QJsonArray{o.width, o.height};
 
@@ -393,7 +451,7 @@ int run(const Options& o)
         for (std::size_t i = 0; i < o.transparent.size(); ++i)
             fp.transparent.push_back({o.transparent[i].value, o.transparent[i].color.value_or(palette[i % 6]), o.transparent[i].opacity});
         for (gl::Slice s : o.slices) {
-            s.window = glm::dvec2(built.sampleRange);
+            s.window = sampleRange;
             fp.slices.push_back(s);
         }
         if (o.clip) {
@@ -433,27 +491,7 @@ int run(const Options& o)
             j[QStringLiteral("dense_gpu_bytes")] = double(renderer.gpuMemory().total());
         }
         if (o.sparse) {
-            RangeOfInterest roi;
-            for (const QJsonValue& v : isoList)
-                roi.isovalues.push_back(v.toDouble());
-            if (o.isoRange)
-                roi.isoRange = *o.isoRange;
-            for (const gl::Slice& s : fp.slices)
-                roi.slices.push_back(SlicePlaneWS{s.normalWS, s.offset});
-            SparseOptions sopt;
-            sopt.memoryBudget = o.memoryBudget;
-            const auto tBrick = std::chrono::steady_clock::now();
-            const SparseGrid sg = SparseGrid::build(*built.grid, roi, sopt);
-            j[QStringLiteral("brick_ms")] = msSince(tBrick);
-            j[QStringLiteral("brick_cells")] = sg.brickCells();
-            j[QStringLiteral("bricks_stored")] = double(sg.storedCount());
-            j[QStringLiteral("bricks_constant")] = double(sg.constantCount());
-            j[QStringLiteral("bricks_total")] = double(sg.brickCount());
-            j[QStringLiteral("iso_range")] = QJsonArray{sg.valueRange().x, sg.valueRange().y};
-            // Half-float storage is estimated, not uploaded: bytes it would take and its error bound.
-            j[QStringLiteral("sparse_bytes_half_estimate")] = double(sg.gpuBytesHalf());
-            j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
-            if (!renderer.setSparseGrid(sg))
+            if (!renderer.setSparseGrid(*sparseBuilt.grid))
                 throw InputError(renderer.errorString());
         } else if (!renderer.setGrid(*built.grid, *built.pyramid)) {
             throw InputError(renderer.errorString());

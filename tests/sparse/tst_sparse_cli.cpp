@@ -1,0 +1,109 @@
+// polyiso-render --sparse builds without the dense grid: a thin shell whose dense build is over
+// --memory-limit renders sparse (tiles) with the same depths as the dense grid rendered without
+// that limit, --sparse-build chooses the method, the GPU budget is enforced during the tiled
+// build with a clear message.
+#include <QtTest>
+
+#include <QDir>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include "../common/runtool.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace {
+using Result = polyiso::test::ToolResult;
+Result runTool(const QStringList& args) { return polyiso::test::runTool(QStringLiteral(POLYISO_RENDER_EXE), args); }
+std::vector<float> readPfm(const QString& path, int w, int h)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly) || f.readLine() != "Pf\n" || f.readLine() != QByteArray::number(w) + ' ' + QByteArray::number(h) + '\n')
+        return {};
+    f.readLine();
+    const QByteArray data = f.readAll();
+    if (data.size() != w * h * 4)
+        return {};
+    std::vector<float> v(std::size_t(w) * h);
+    std::memcpy(v.data(), data.constData(), std::size_t(data.size()));
+    return v;
+}
+bool noGlAllowed(const Result& r)
+{
+    return qgetenv("POLYISO_ALLOW_NO_GL") == "1" && r.code != 0 && r.err.contains("no offscreen GL 4.5 context");
+}
+QString out(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
+} // namespace
+
+class TstSparseCli : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() { QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT)); }
+
+    void overTheMemoryLimitRendersSparse()
+    {
+        // N = 160: the dense build needs about 66 MiB; the limit is 32 MiB.
+        const QStringList base{"analytic:thin-shell", "--grid", "160", "--size", "64x64", "--json", "--frames", "1"};
+        const Result d = runTool(base + QStringList{"--dense", "--depth", out("sparse-cli-dense.pfm")});
+        if (noGlAllowed(d))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
+        QVERIFY2(d.code == 0, d.err.constData());
+        const QStringList limit{"--memory-limit", QString::number(32 << 20)};
+        const Result refused = runTool(base + limit + QStringList{"--dense"});
+        QCOMPARE(refused.code, 2);
+        QVERIFY2(refused.err.contains("over the memory limit") && refused.err.contains("--sparse"), refused.err.constData());
+
+        const Result s = runTool(base + limit + QStringList{"--sparse", "--depth", out("sparse-cli-tiled.pfm")});
+        QVERIFY2(s.code == 0, s.err.constData());
+        const QJsonObject j = QJsonDocument::fromJson(s.out).object();
+        QCOMPARE(j.value("sparse_build").toString(), QString("tiled"));
+        QCOMPARE(j.value("tiles_sampled").toInt(), 27); // 64^3-cell tiles over 160^3 cells
+        QCOMPARE(j.value("bricks_total").toInt(), 20 * 20 * 20);
+        QVERIFY(!j.contains("coefficient_bytes")); // no dense grid was built
+        QVERIFY(j.value("sparse_bytes").toDouble() < 0.3 * j.value("dense_coefficient_bytes").toDouble());
+        const std::vector<float> a = readPfm(out("sparse-cli-dense.pfm"), 64, 64), b = readPfm(out("sparse-cli-tiled.pfm"), 64, 64);
+        QVERIFY(!a.empty() && a.size() == b.size());
+        int hits = 0;
+        const float diag = 2.0f * std::sqrt(3.0f); // the thin shell's domain is [-1, 1]^3
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            QCOMPARE(std::isfinite(a[i]), std::isfinite(b[i]));
+            if (std::isfinite(a[i])) {
+                ++hits;
+                QVERIFY2(std::abs(a[i] - b[i]) <= 1e-4f * diag, qPrintable(QString::number(std::abs(a[i] - b[i]))));
+            }
+        }
+        QVERIFY(hits > 500);
+    }
+
+    void methodAndBudget()
+    {
+        const QStringList base{"analytic:tangle", "--grid", "48", "--size", "32x32", "--json", "--frames", "1", "--sparse"};
+        const Result dense = runTool(base + QStringList{"--sparse-build", "dense"});
+        if (noGlAllowed(dense))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
+        QVERIFY2(dense.code == 0, dense.err.constData());
+        const Result tiled = runTool(base + QStringList{"--sparse-build", "tiled"});
+        QVERIFY2(tiled.code == 0, tiled.err.constData());
+        const QJsonObject jd = QJsonDocument::fromJson(dense.out).object(), jt = QJsonDocument::fromJson(tiled.out).object();
+        QCOMPARE(jd.value("sparse_build").toString(), QString("dense"));
+        QCOMPARE(jt.value("sparse_build").toString(), QString("tiled"));
+        QCOMPARE(jt.value("bricks_stored").toInt(), jd.value("bricks_stored").toInt());
+        QCOMPARE(jt.value("hit_pixels").toInt(), jd.value("hit_pixels").toInt());
+        // A budget below what the kept bricks need stops the tiled build.
+        const qint64 need = qint64(jt.value("sparse_bytes").toDouble());
+        const Result tight = runTool(base + QStringList{"--sparse-build", "tiled", "--memory-budget", QString::number(need / 2)});
+        QCOMPARE(tight.code, 2);
+        QVERIFY2(tight.err.contains("memory budget") && tight.err.contains("bricks"), tight.err.constData());
+        const Result bad = runTool(base + QStringList{"--sparse-build", "sometimes"});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains("--sparse-build"), bad.err.constData());
+        const Result noSparse = runTool({"analytic:tangle", "--grid", "8", "--sparse-build", "tiled"});
+        QCOMPARE(noSparse.code, 2);
+        QVERIFY2(noSparse.err.contains("need --sparse"), noSparse.err.constData());
+    }
+};
+
+QTEST_GUILESS_MAIN(TstSparseCli)
+#include "tst_sparse_cli.moc"
