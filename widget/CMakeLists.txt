@@ -27,7 +27,7 @@ target_include_directories(PolyIsoWidget
   PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(PolyIsoWidget
   PUBLIC Qt6::Widgets Qt6::OpenGL Qt6::OpenGLWidgets
-  PRIVATE polyiso_gl_present polyiso_sources)
+  PRIVATE polyiso_gl_present polyiso_sources polyiso_sparse)
 # The GL layer also carries the OSMesa context for the tools; the widget never uses it, and
 # --as-needed keeps libOSMesa (which exports every gl* symbol) out of the widget's process.
 target_link_options(PolyIsoWidget PRIVATE -Wl,--as-needed)

@@ -23,8 +23,10 @@ public:
             double lo, hi;
         };
         static const Range ranges[] = {{"sampling", 10, 60}, {"prefilter x", 60, 70}, {"prefilter y", 70, 80},
-                                       {"prefilter z", 80, 90}, {"bounds", 90, 99}};
-        double lo = 0, hi = 10; // opening the input: reading, fitting scattered data
+                                       {"prefilter z", 80, 90}, {"bounds", 90, 99}, {"bricks", 90, 99}};
+        // Opening the input (reading, fitting scattered data) is 0..10; other stages after it
+        // (reading blocks, tiles of a sparse build) share 10..90.
+        double lo = m_opened ? 10 : 0, hi = m_opened ? 90 : 10;
         for (const Range& r : ranges)
             if (std::strcmp(stage, r.stage) == 0)
                 lo = r.lo, hi = r.hi;
@@ -36,14 +38,35 @@ public:
             emit m_worker.progress(m_job.generation, pct);
     }
     bool cancelled() const override { return m_job.cancel.load(); }
+    void setOpened() { m_opened = true; }
 
 private:
     BuildJob& m_job;
     BuildWorker& m_worker;
     std::atomic<int> m_last{0};
+    std::atomic<bool> m_opened{false};
 };
 
 } // namespace
+
+double slicePositionWS(const Box3& box, int axis, double fraction) { return box.lo[axis] + fraction * box.extent()[axis]; }
+
+RangeOfInterest rangeOfInterest(const BuildJob& job)
+{
+    RangeOfInterest roi;
+    roi.isovalues = job.isovalues;
+    if (job.newSource && !roi.isovalues.empty())
+        roi.isovalues[0] = job.input.defaultIsovalue; // the widget adopts it when the build ends
+    roi.isoRange = job.isoRange;
+    if (job.sliceEnabled) {
+        SlicePlaneWS plane;
+        plane.normalWS = glm::dvec3(0.0);
+        plane.normalWS[job.sliceAxis] = 1.0;
+        plane.offset = slicePositionWS(job.input.domain(), job.sliceAxis, job.sliceFraction);
+        roi.slices.push_back(plane);
+    }
+    return roi;
+}
 
 void BuildWorker::run(std::shared_ptr<BuildJob> job)
 {
@@ -54,13 +77,20 @@ void BuildWorker::run(std::shared_ptr<BuildJob> job)
         if (job->cancel.load())
             throw BuildCancelled();
         job->input = job->open(&intr);
+        intr.setOpened();
         if (job->cancel.load())
             throw BuildCancelled();
         BuildOptions opt;
         opt.cellsLongest = job->cellsLongest;
-        if (!job->input.volume && opt.cellsLongest <= 0)
+        if (!job->input.isVolume() && opt.cellsLongest <= 0)
             opt.cellsLongest = 96;
-        job->built = buildGrid(job->input, opt, &intr);
+        if (job->sparse) {
+            SparseOptions sopt;
+            sopt.memoryBudget = job->memoryBudget;
+            job->sparseBuilt = buildSparse(job->input, opt, rangeOfInterest(*job), sopt, {}, &intr);
+        } else {
+            job->built = buildGrid(job->input, opt, &intr);
+        }
         job->ok = true;
     } catch (const BuildCancelled&) {
         job->cancelled = true;

@@ -1,17 +1,21 @@
 // Background grid builds for PolyIsoWidget: a worker object in its own QThread runs the core's
-// open -> sample -> prefilter -> bounds with progress and cancellation. Private header.
+// open -> sample -> prefilter -> bounds (dense) or open -> buildSparse (sparse bricks) with
+// progress and cancellation. Private header.
 #pragma once
 
 #include "core/build.h"
 #include "core/field.h"
+#include "sparse/sparsebuild.h"
 
 #include <QObject>
 #include <QString>
 #include <QThread>
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <vector>
 
 namespace polyiso::widget {
 
@@ -27,14 +31,31 @@ struct BuildJob {
     QString label;          ///< becomes PolyIsoWidget::source() when the build succeeds
     std::atomic<bool> cancel{false};
 
+    // Sparse builds (sparse = false: a dense grid). The range of interest is assembled on the
+    // worker: a new source's default isovalue and domain are only known once it is open.
+    bool sparse = false;
+    std::vector<double> isovalues;          ///< in use; [0] = the opaque one (a new source: its default)
+    glm::dvec2 isoRange{0.0, -1.0};         ///< empty when x > y
+    bool sliceEnabled = false;
+    int sliceAxis = 2;                      ///< 0/1/2 = x/y/z
+    double sliceFraction = 0.5;             ///< position along sliceAxis as a fraction of the domain
+    std::int64_t memoryBudget = 0;          ///< GPU bytes the sparse grid may take; 0 = none
+
     // Outcome
     bool ok = false;
     bool cancelled = false;
     QString error;
     FieldInput input;
-    BuiltGrid built;
+    BuiltGrid built;        ///< dense builds
+    BuiltSparse sparseBuilt; ///< sparse builds
     double totalMs = 0.0;
 };
+
+/// World-space position of a slice at `fraction` of `box` along `axis` (the widget draws it there).
+double slicePositionWS(const Box3& box, int axis, double fraction);
+
+/// The range of interest of a sparse job once its input is open.
+RangeOfInterest rangeOfInterest(const BuildJob& job);
 
 class BuildWorker : public QObject {
     Q_OBJECT

@@ -8,8 +8,11 @@
 #include "gridbuilder.h"
 
 #include "core/analytic.h"
+#include "core/ray.h"
+#include "core/roots.h"
 #include "core/tracer.h"
 #include "sources/sources.h"
+#include "sparse/sparsegrid.h"
 
 #include <QElapsedTimer>
 #include <QKeyEvent>
@@ -23,10 +26,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 
 using namespace polyiso;
 
 namespace {
+
+/// Default of the sparse property: flip to true once sparse frames are at least as fast as dense.
+constexpr bool kSparseByDefault = false;
+/// gl::Renderer's own default GPU budget (renderer.h), used when memoryBudget is 0.
+constexpr qint64 kRendererDefaultBudget = qint64(4) << 30;
 
 glm::dvec3 toGlm(const QColor& c) { return {c.redF(), c.greenF(), c.blueF()}; }
 glm::dvec3 toGlm(const QVector3D& v) { return {v.x(), v.y(), v.z()}; }
@@ -57,6 +67,77 @@ private:
     std::string m_name;
 };
 
+/// First crossing of g = iso along a world ray through the stored bricks of a sparse grid (the
+/// dense tracer's cell walk and root isolation, reading the sparse grid's coefficients, which
+/// equal the dense ones). Empty bricks cannot hold a covered isovalue; constant bricks have no
+/// defined normal and are skipped.
+std::optional<Hit> traceSparseFirstHit(const SparseGrid& g, const Ray& rayWS, double iso)
+{
+    const GridSpec& spec = g.grid();
+    double t0, t1;
+    if (!intersectBox(rayWS, spec.box, 0.0, std::numeric_limits<double>::infinity(), t0, t1))
+        return std::nullopt;
+    const glm::dvec3 h = spec.cellSizeWS();
+    Ray rayGS{spec.worldToGrid(rayWS.origin), rayWS.dir / h};
+    CellDDA dda(rayGS, spec.dims, t0, t1);
+    CellSpan span;
+    double c[27], bern[27], poly[7];
+    while (dda.next(span)) {
+        if (!(span.tOut > span.tIn))
+            continue;
+        const glm::dvec2 r = g.brickBounds(g.brickOfCell(span.cell));
+        if (iso < r.x || iso > r.y || !g.cellCoefficients(span.cell, c))
+            continue;
+        cellBernstein27(c, bern);
+        const auto mm = std::minmax_element(bern, bern + 27);
+        if (iso < *mm.first || iso > *mm.second)
+            continue;
+        const glm::dvec3 cell(span.cell);
+        const glm::dvec3 uIn = rayGS.at(span.tIn) - cell;
+        const glm::dvec3 uOut = rayGS.at(span.tOut) - cell;
+        rayCellBernstein(c, uIn, uOut, poly);
+        for (double& v : poly)
+            v -= iso;
+        const double tau = firstRootBernstein(poly, kRayPolyDegree, RootOptions{});
+        if (tau < 0.0)
+            continue;
+        Hit hit;
+        hit.t = span.tIn + tau * (span.tOut - span.tIn);
+        hit.positionWS = rayWS.at(hit.t);
+        const glm::dvec3 u = uIn + tau * (uOut - uIn);
+        hit.value = evalCell27(c, u);
+        hit.gradientWS = gradCell27<double>(c, u) / h;
+        const double len = glm::length(hit.gradientWS);
+        hit.normalWS = len > 0.0 ? hit.gradientWS / len : -glm::normalize(rayWS.dir);
+        return hit;
+    }
+    return std::nullopt;
+}
+
+/// The grid on screen: dense (coefficients + bounds pyramid) or sparse bricks.
+struct GridOnScreen {
+    std::shared_ptr<const CoefficientGrid> dense;
+    std::shared_ptr<const BoundsPyramid> pyramid;
+    std::shared_ptr<const SparseGrid> sparse;
+    bool valid() const { return dense || sparse; }
+    const GridSpec& spec() const { return sparse ? sparse->grid() : dense->grid(); }
+};
+
+/// The parts of the scene a sparse grid has to cover. The widget draws the last covered state
+/// while a re-brick for the current one runs.
+struct CoveredScene {
+    double isovalue = 0.0;
+    QList<PolyIsoSurface> surfaces;
+    bool sliceEnabled = false;
+    PolyIsoWidget::Axis sliceAxis = PolyIsoWidget::Axis::Z;
+    double slicePosition = 0.5;
+    bool operator==(const CoveredScene& o) const
+    {
+        return isovalue == o.isovalue && surfaces == o.surfaces && sliceEnabled == o.sliceEnabled
+            && (!sliceEnabled || (sliceAxis == o.sliceAxis && slicePosition == o.slicePosition));
+    }
+};
+
 } // namespace
 
 class PolyIsoWidgetPrivate {
@@ -82,6 +163,9 @@ public:
     PolyIsoWidget::RenderMode renderMode = PolyIsoWidget::RenderMode::Exact;
     int maxSteps = 100;
     int gridResolution = 0;
+    bool sparse = kSparseByDefault;
+    QPointF isoRange{0.0, -1.0};
+    qint64 memoryBudget = 0;
     QColor backgroundColor = QColor(20, 23, 28);
     QVector3D lightDirection = QVector3D(-0.4f, 0.5f, 1.0f).normalized();
     bool progressive = true;
@@ -91,10 +175,15 @@ public:
     QString source;
 
     // Grid
-    std::shared_ptr<const CoefficientGrid> grid;
-    std::shared_ptr<const BoundsPyramid> pyramid;
-    FieldInput input;          ///< what the grid was built from (rebuilt on a new resolution)
+    GridOnScreen shown;
+    FieldInput input;          ///< what the grid was built from (rebuilt on a new resolution, re-bricked)
     bool uploadPending = false;
+    /// What frames draw: the properties, except values the sparse grid on screen does not cover,
+    /// which keep their last covered value until a re-brick brings a grid that covers them.
+    CoveredScene drawn;
+    QPoint sparseBricks{0, 0};
+    QPointF sparseValueRange{0.0, -1.0};
+    bool rebricking = false;
     QPointF valueRange{0.0, 0.0};
     QList<qint64> histogram;
     int buildCount = 0;
@@ -104,6 +193,13 @@ public:
     widget::BuildJob::OpenFn lastOpen; ///< the latest request (re-sent when N changes mid-build)
     bool lastOpenIsNewSource = false;
     QString lastLabel;
+    /// What the running job will cover (valid while building): a dense job covers everything.
+    struct Pending {
+        bool sparse = false;
+        glm::dvec2 range{0.0, -1.0};
+        CoveredScene scene;
+    } pending;
+    bool finishing = false; ///< inside onDone: scene changes there do not start builds
     quint64 generation = 0;
     bool building = false;
     int buildProgress = 0;
@@ -126,7 +222,128 @@ public:
     Qt::MouseButton pressButton = Qt::NoButton;
     bool dragged = false;
 
-    Box3 domain() const { return grid ? grid->grid().box : Box3{glm::dvec3(-1.0), glm::dvec3(1.0)}; }
+    Box3 domain() const { return shown.valid() ? shown.spec().box : Box3{glm::dvec3(-1.0), glm::dvec3(1.0)}; }
+
+    bool hasInput() const { return input.source || input.isVolume(); }
+    /// Sparse bricks are built when asked for and the mode can draw them (PaperMarch needs dense).
+    bool wantSparse() const { return sparse && renderMode == PolyIsoWidget::RenderMode::Exact; }
+
+    CoveredScene currentScene() const
+    {
+        return CoveredScene{isovalue, surfaces, sliceEnabled, sliceAxis, slicePosition};
+    }
+
+    bool isoCovered(double v) const { return !shown.sparse || shown.sparse->covers(v); }
+    bool surfacesCovered(const QList<PolyIsoSurface>& list) const
+    {
+        return std::all_of(list.begin(), list.end(), [this](const PolyIsoSurface& s) { return isoCovered(s.value); });
+    }
+    /// True if the slice crosses only stored or constant bricks of the sparse grid on screen (the
+    /// same closed-box test that kept the bricks of a slice in the range of interest).
+    bool sliceCovered(bool enabled, PolyIsoWidget::Axis axis, double fraction) const
+    {
+        if (!enabled || !shown.sparse)
+            return true;
+        const SparseGrid& g = *shown.sparse;
+        const GridSpec& spec = g.grid();
+        const int a = int(axis), b1 = (a + 1) % 3, b2 = (a + 2) % 3;
+        const double pos = widget::slicePositionWS(spec.box, a, fraction);
+        const double h = spec.cellSizeWS()[a];
+        const int B = g.brickCells();
+        const glm::ivec3 bd = g.brickDims();
+        for (int layer = 0; layer < bd[a]; ++layer) {
+            const double lo = spec.box.lo[a] + double(layer * B) * h;
+            const double hi = spec.box.lo[a] + double(std::min(layer * B + B, spec.dims[a])) * h;
+            if (pos < lo || pos > hi)
+                continue;
+            glm::ivec3 b;
+            b[a] = layer;
+            for (b[b2] = 0; b[b2] < bd[b2]; ++b[b2])
+                for (b[b1] = 0; b[b1] < bd[b1]; ++b[b1])
+                    if (g.kind(b) == BrickKind::Empty)
+                        return false;
+        }
+        return true;
+    }
+    bool covered(const CoveredScene& s) const
+    {
+        return isoCovered(s.isovalue) && surfacesCovered(s.surfaces) && sliceCovered(s.sliceEnabled, s.sliceAxis, s.slicePosition);
+    }
+    /// True if the running job's grid will cover the current scene.
+    bool pendingCovers() const
+    {
+        if (!pending.sparse)
+            return true;
+        const CoveredScene now = currentScene();
+        auto in = [this](double v) { return pending.range.x <= v && v <= pending.range.y; };
+        if (!in(now.isovalue) || !std::all_of(now.surfaces.begin(), now.surfaces.end(), [&](const PolyIsoSurface& s) { return in(s.value); }))
+            return false;
+        return !now.sliceEnabled
+            || (pending.scene.sliceEnabled && pending.scene.sliceAxis == now.sliceAxis
+                && fuzzyEqual(pending.scene.slicePosition, now.slicePosition));
+    }
+
+    /// Brings what frames draw up to the properties wherever the grid on screen covers them.
+    void syncDrawn()
+    {
+        if (isoCovered(isovalue))
+            drawn.isovalue = isovalue;
+        if (surfacesCovered(surfaces))
+            drawn.surfaces = surfaces;
+        if (sliceCovered(sliceEnabled, sliceAxis, slicePosition)) {
+            drawn.sliceEnabled = sliceEnabled;
+            drawn.sliceAxis = sliceAxis;
+            drawn.slicePosition = slicePosition;
+        }
+    }
+
+    void updateRebricking()
+    {
+        const bool r = building && !lastOpenIsNewSource && !covered(currentScene());
+        if (r == rebricking)
+            return;
+        rebricking = r;
+        emit q->rebrickingChanged(r);
+    }
+
+    /// Rebuilds the data on screen (or the new data still loading) with the current options.
+    void rebuild()
+    {
+        if (building && lastOpenIsNewSource) {
+            startBuild(lastOpen, true, lastLabel);
+        } else if (hasInput()) {
+            const FieldInput in = input;
+            startBuild([in](Interrupter*) { return in; }, false, source);
+        }
+    }
+
+    /// An isovalue, the surfaces or the slice changed: draw what the grid covers and re-brick
+    /// (cancelling a running re-brick that would not cover it either) when it does not.
+    void sceneChanged()
+    {
+        syncDrawn();
+        if (!finishing && shown.valid() && hasInput() && wantSparse()) {
+            const bool need = building ? !lastOpenIsNewSource && !pendingCovers() : !covered(currentScene());
+            if (need)
+                rebuild();
+        }
+        updateRebricking();
+        q->update();
+    }
+
+    void updateSparseInfo()
+    {
+        const QPoint bricks = shown.sparse ? QPoint(int(shown.sparse->storedCount()), int(shown.sparse->brickCount())) : QPoint(0, 0);
+        const QPointF range = shown.sparse ? QPointF(shown.sparse->valueRange().x, shown.sparse->valueRange().y) : QPointF(0.0, -1.0);
+        if (bricks != sparseBricks) {
+            sparseBricks = bricks;
+            emit q->sparseBricksChanged(bricks);
+        }
+        if (range != sparseValueRange) {
+            sparseValueRange = range;
+            emit q->sparseValueRangeChanged(range);
+        }
+    }
 
     void setError(const QString& e)
     {
@@ -168,30 +385,28 @@ public:
         p.width = w;
         p.height = h;
         p.camera = coreCamera(w, h);
-        p.mode = renderMode == PolyIsoWidget::RenderMode::Exact ? gl::RenderMode::Exact : gl::RenderMode::PaperMarch;
+        // A sparse grid on screen draws Exact until the dense grid PaperMarch needs arrives.
+        p.mode = renderMode == PolyIsoWidget::RenderMode::Exact || shown.sparse ? gl::RenderMode::Exact : gl::RenderMode::PaperMarch;
         p.maxSteps = maxSteps;
         p.shading.surfaceColor = toGlm(surfaceColor);
         p.shading.backgroundColor = toGlm(backgroundColor);
         p.shading.lightDirView = toGlm(lightDirection);
-        if (surfaceOpacity >= 1.0) {
-            p.opaqueEnabled = true;
-            p.isovalue = isovalue;
-        } else {
-            p.opaqueEnabled = false;
-            p.isovalue = isovalue;
-            if (surfaceOpacity > 0.0)
-                p.transparent.push_back({isovalue, toGlm(surfaceColor), surfaceOpacity});
-        }
-        for (const PolyIsoSurface& s : surfaces) {
+        // Isovalues and slice as drawn (see `drawn`); colours and opacities as set.
+        p.opaqueEnabled = surfaceOpacity >= 1.0;
+        p.isovalue = drawn.isovalue;
+        if (!p.opaqueEnabled && surfaceOpacity > 0.0)
+            p.transparent.push_back({drawn.isovalue, toGlm(surfaceColor), surfaceOpacity});
+        const bool sameList = drawn.surfaces.size() == surfaces.size();
+        for (qsizetype i = 0; i < drawn.surfaces.size(); ++i) {
             if (int(p.transparent.size()) >= gl::kMaxTransparentSurfaces)
                 break;
-            p.transparent.push_back({s.value, toGlm(s.color), std::clamp(s.opacity, 0.0, 1.0)});
+            const PolyIsoSurface& s = sameList ? surfaces[i] : drawn.surfaces[i];
+            p.transparent.push_back({drawn.surfaces[i].value, toGlm(s.color), std::clamp(s.opacity, 0.0, 1.0)});
         }
         const Box3 box = domain();
-        if (sliceEnabled) {
-            const int axis = int(sliceAxis);
-            const double pos = box.lo[axis] + slicePosition * box.extent()[axis];
-            gl::Slice s = gl::Slice::axisAligned(axis, pos);
+        if (drawn.sliceEnabled) {
+            const int axis = int(drawn.sliceAxis);
+            gl::Slice s = gl::Slice::axisAligned(axis, widget::slicePositionWS(box, axis, drawn.slicePosition));
             s.colorMap = colorMap == PolyIsoWidget::ColorMap::Grayscale ? gl::ColorMap::Grayscale
                 : colorMap == PolyIsoWidget::ColorMap::Viridis          ? gl::ColorMap::Viridis
                                                                         : gl::ColorMap::CoolWarm;
@@ -210,15 +425,17 @@ public:
         return p;
     }
 
-    /// Uploads the CPU grid (context must be current). Reports failure through buildFailed.
-    bool upload()
+    /// Uploads `g` (context must be current). Reports failure through errorString and
+    /// buildFailed; the renderer then keeps its previous grid.
+    bool upload(const GridOnScreen& g)
     {
-        if (!glReady || !grid)
+        if (!glReady || !g.valid())
             return false;
-        uploadPending = false;
+        renderer->setMemoryBudget(memoryBudget > 0 ? memoryBudget : kRendererDefaultBudget);
         // The paper's 27 floats per cell only when that mode is in use: model what the scene needs.
-        renderer->setPaperMarchEnabled(renderMode == PolyIsoWidget::RenderMode::PaperMarch);
-        if (!renderer->setGrid(*grid, *pyramid)) {
+        renderer->setPaperMarchEnabled(!g.sparse && renderMode == PolyIsoWidget::RenderMode::PaperMarch);
+        const bool ok = g.sparse ? renderer->setSparseGrid(*g.sparse) : renderer->setGrid(*g.dense, *g.pyramid);
+        if (!ok) {
             const QString msg = PolyIsoWidget::tr("Cannot upload the grid to the GPU: %1").arg(QString::fromStdString(renderer->errorString()));
             setError(msg);
             emit q->buildFailed(msg);
@@ -226,6 +443,13 @@ public:
         }
         updateGpuBytes();
         return true;
+    }
+    /// Uploads the grid on screen (after a context change, or a build that arrived while the
+    /// widget had no context).
+    bool uploadShown()
+    {
+        uploadPending = false;
+        return upload(shown);
     }
 
     void updateGpuBytes()
@@ -250,11 +474,27 @@ public:
         job->generation = ++generation;
         job->open = std::move(open);
         job->cellsLongest = gridResolution;
+        job->sparse = wantSparse();
+        job->isovalues.push_back(isovalue);
+        for (const PolyIsoSurface& s : surfaces)
+            job->isovalues.push_back(s.value);
+        job->isoRange = glm::dvec2(isoRange.x(), isoRange.y());
+        job->sliceEnabled = sliceEnabled;
+        job->sliceAxis = int(sliceAxis);
+        job->sliceFraction = slicePosition;
+        job->memoryBudget = memoryBudget;
+        pending.sparse = job->sparse;
+        pending.scene = currentScene();
+        RangeOfInterest roi;
+        roi.isovalues = job->isovalues;
+        roi.isoRange = job->isoRange;
+        pending.range = roi.valueRange();
         buildProgress = 0;
         emit q->buildProgressChanged(0);
         setBuilding(true);
         emit q->buildStarted();
         builder->submit(job);
+        updateRebricking();
     }
 
     void onProgress(quint64 gen, int pct)
@@ -271,26 +511,54 @@ public:
             return; // stale: a newer request superseded it
         setBuilding(false);
         if (!job->ok) {
-            setError(job->error);
-            emit q->buildFailed(job->error);
+            const bool rebrick = rebricking;
+            const QString msg = rebrick && !job->cancelled
+                ? PolyIsoWidget::tr("Cannot re-brick the sparse grid for the new isovalue or slice (the last grid stays): %1").arg(job->error)
+                : job->error;
+            setError(msg);
+            emit q->buildFailed(msg);
+            updateRebricking();
             return;
         }
-        const bool domainChanged = !grid || grid->grid().box.lo != job->built.grid->grid().box.lo
-            || grid->grid().box.hi != job->built.grid->grid().box.hi;
-        grid = job->built.grid;
-        pyramid = job->built.pyramid;
+        GridOnScreen next;
+        if (job->sparse) {
+            next.sparse = job->sparseBuilt.grid;
+        } else {
+            next.dense = job->built.grid;
+            next.pyramid = job->built.pyramid;
+        }
+        // Upload first: when the GPU refuses the new grid, the old one stays, CPU side too.
+        if (q->context() && glReady) {
+            q->makeCurrent();
+            const bool ok = upload(next);
+            q->doneCurrent();
+            if (!ok) {
+                updateRebricking();
+                return;
+            }
+            uploadPending = false;
+        } else {
+            uploadPending = true;
+        }
+        finishing = true;
+        const bool domainChanged = !shown.valid() || shown.spec().box.lo != next.spec().box.lo || shown.spec().box.hi != next.spec().box.hi;
+        shown = next;
         if (job->label != source) {
             source = job->label;
             emit q->sourceChanged(source);
         }
         input = job->input;
         ++buildCount;
-        const QPointF range(job->built.sampleRange.x, job->built.sampleRange.y);
-        histogram = QList<qint64>(job->built.histogram.begin(), job->built.histogram.end());
+        const glm::dvec2 sampleRange = job->sparse ? job->sparseBuilt.sampleRange : job->built.sampleRange;
+        const std::vector<std::int64_t>& hist = job->sparse ? job->sparseBuilt.histogram : job->built.histogram;
+        const QPointF range(sampleRange.x, sampleRange.y);
+        histogram = QList<qint64>(hist.begin(), hist.end());
         if (range != valueRange || job->newSource) {
             valueRange = range;
             emit q->valueRangeChanged(valueRange);
         }
+        syncDrawn();
+        updateSparseInfo();
         if (job->newSource) {
             valueWindowSet = false;
             q->setIsovalue(job->input.defaultIsovalue);
@@ -303,19 +571,33 @@ public:
             emit q->domainChanged();
             q->resetView();
         }
+        finishing = false;
         setError(QString());
-        uploadPending = true;
-        if (q->context() && glReady) {
-            q->makeCurrent();
-            const bool ok = upload();
-            q->doneCurrent();
-            if (!ok)
-                return;
-        }
         buildProgress = 100;
         emit q->buildProgressChanged(100);
         emit q->buildFinished();
+        // The scene may have moved on while the job ran (or a new source's surfaces lie outside
+        // its default isovalue's bricks): re-brick, unless this grid was made for exactly this
+        // scene (nothing more to gain; avoids a loop).
+        const CoveredScene now = currentScene();
+        if (!covered(now) && wantSparse() && !(job->sparse && jobMadeFor(*job, now)))
+            rebuild();
+        updateRebricking();
         q->update();
+    }
+
+    /// True if `job` was built for the isovalues and slice of `now`.
+    static bool jobMadeFor(const widget::BuildJob& job, const CoveredScene& now)
+    {
+        if (job.isovalues.size() != std::size_t(now.surfaces.size()) + 1)
+            return false;
+        if ((job.newSource ? job.input.defaultIsovalue : job.isovalues[0]) != now.isovalue)
+            return false;
+        for (qsizetype i = 0; i < now.surfaces.size(); ++i)
+            if (job.isovalues[std::size_t(i) + 1] != now.surfaces[i].value)
+                return false;
+        return job.sliceEnabled == now.sliceEnabled
+            && (!now.sliceEnabled || (job.sliceAxis == int(now.sliceAxis) && job.sliceFraction == now.slicePosition));
     }
 
     void beginInteraction()
@@ -337,7 +619,7 @@ public:
             renderer->release();
         presenter.release();
         glReady = false;
-        uploadPending = grid != nullptr;
+        uploadPending = shown.valid();
         q->doneCurrent();
     }
 };
@@ -393,6 +675,12 @@ QVector3D PolyIsoWidget::clipMax() const { return d->clipMax; }
 PolyIsoWidget::RenderMode PolyIsoWidget::renderMode() const { return d->renderMode; }
 int PolyIsoWidget::maxSteps() const { return d->maxSteps; }
 int PolyIsoWidget::gridResolution() const { return d->gridResolution; }
+bool PolyIsoWidget::sparse() const { return d->sparse; }
+QPointF PolyIsoWidget::isoRange() const { return d->isoRange; }
+qint64 PolyIsoWidget::memoryBudget() const { return d->memoryBudget; }
+QPoint PolyIsoWidget::sparseBricks() const { return d->sparseBricks; }
+QPointF PolyIsoWidget::sparseValueRange() const { return d->sparseValueRange; }
+bool PolyIsoWidget::isRebricking() const { return d->rebricking; }
 QColor PolyIsoWidget::backgroundColor() const { return d->backgroundColor; }
 QVector3D PolyIsoWidget::lightDirection() const { return d->lightDirection; }
 bool PolyIsoWidget::progressive() const { return d->progressive; }
@@ -410,16 +698,19 @@ QVector3D PolyIsoWidget::domainMin() const { return toQt(d->domain().lo); }
 QVector3D PolyIsoWidget::domainMax() const { return toQt(d->domain().hi); }
 QVector3D PolyIsoWidget::gridDimensions() const
 {
-    return d->grid ? QVector3D(float(d->grid->dims().x), float(d->grid->dims().y), float(d->grid->dims().z)) : QVector3D();
+    if (!d->shown.valid())
+        return QVector3D();
+    const glm::ivec3 n = d->shown.spec().dims;
+    return QVector3D(float(n.x), float(n.y), float(n.z));
 }
 int PolyIsoWidget::buildCount() const { return d->buildCount; }
 QList<qint64> PolyIsoWidget::valueHistogram() const { return d->histogram; }
 
 qint64 PolyIsoWidget::estimatedGpuBytes(int cellsLongest, bool withPaperMarch) const
 {
-    if (!d->grid || cellsLongest < 1)
+    if (!d->shown.valid() || cellsLongest < 1)
         return 0;
-    const glm::ivec3 dims = GridSpec::fromLongestAxis(d->grid->grid().box, std::min(cellsLongest, kMaxCellsPerAxis)).dims;
+    const glm::ivec3 dims = GridSpec::fromLongestAxis(d->shown.spec().box, std::min(cellsLongest, kMaxCellsPerAxis)).dims;
     const qint64 coeffs = qint64(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4;
     const glm::ivec3 bricks = (dims + 3) / 4;
     const qint64 bounds = qint64(bricks.x) * bricks.y * bricks.z * 8 * 8 / 7; // pyramid levels
@@ -432,7 +723,7 @@ void PolyIsoWidget::setIsovalue(double v)
     if (!std::isfinite(v) || fuzzyEqual(v, d->isovalue))
         return;
     d->isovalue = v;
-    update();
+    d->sceneChanged();
     emit isovalueChanged(v);
 }
 
@@ -450,7 +741,7 @@ void PolyIsoWidget::setSurfaces(const QList<PolyIsoSurface>& list)
     if (clamped == d->surfaces)
         return;
     d->surfaces = clamped;
-    update();
+    d->sceneChanged();
     emit surfacesChanged();
 }
 
@@ -480,7 +771,7 @@ void PolyIsoWidget::setSliceEnabled(bool e)
     if (e == d->sliceEnabled)
         return;
     d->sliceEnabled = e;
-    update();
+    d->sceneChanged();
     emit sliceEnabledChanged(e);
 }
 
@@ -489,7 +780,7 @@ void PolyIsoWidget::setSliceAxis(Axis a)
     if (a == d->sliceAxis)
         return;
     d->sliceAxis = a;
-    update();
+    d->sceneChanged();
     emit sliceAxisChanged(a);
 }
 
@@ -501,7 +792,7 @@ void PolyIsoWidget::setSlicePosition(double f)
     if (fuzzyEqual(f, d->slicePosition))
         return;
     d->slicePosition = f;
-    update();
+    d->sceneChanged();
     emit slicePositionChanged(f);
 }
 
@@ -572,12 +863,16 @@ void PolyIsoWidget::setRenderMode(RenderMode m)
 {
     if (m == d->renderMode)
         return;
+    const bool wasSparse = d->wantSparse();
     d->renderMode = m;
     // Switching to PaperMarch needs its per-cell monomials on the GPU; switching back frees them.
-    if (d->grid)
+    if (d->shown.dense)
         d->uploadPending = true;
     update();
     emit renderModeChanged(m);
+    // PaperMarch draws the dense grid: with sparse on, a mode switch changes the grid.
+    if (d->wantSparse() != wasSparse)
+        d->rebuild();
 }
 
 void PolyIsoWidget::setMaxSteps(int s)
@@ -597,13 +892,39 @@ void PolyIsoWidget::setGridResolution(int n)
         return;
     d->gridResolution = n;
     emit gridResolutionChanged(n);
-    if (d->building && d->lastOpenIsNewSource) {
-        // New data is still loading: build that at the new resolution, not the old grid.
-        d->startBuild(d->lastOpen, true, d->lastLabel);
-    } else if (d->input.source || d->input.volume) {
-        const FieldInput in = d->input;
-        d->startBuild([in](Interrupter*) { return in; }, false, d->source);
-    }
+    // New data still loading is built at the new resolution, not the old grid.
+    d->rebuild();
+}
+
+void PolyIsoWidget::setSparse(bool enabled)
+{
+    if (enabled == d->sparse)
+        return;
+    const bool wasSparse = d->wantSparse();
+    d->sparse = enabled;
+    emit sparseChanged(enabled);
+    if (d->wantSparse() != wasSparse)
+        d->rebuild();
+}
+
+void PolyIsoWidget::setIsoRange(const QPointF& range)
+{
+    if (!std::isfinite(range.x()) || !std::isfinite(range.y()) || range == d->isoRange)
+        return;
+    d->isoRange = range;
+    emit isoRangeChanged(range);
+    // The range of interest of a sparse grid: re-brick for it (memory follows the range).
+    if (d->wantSparse())
+        d->rebuild();
+}
+
+void PolyIsoWidget::setMemoryBudget(qint64 bytes)
+{
+    bytes = std::max<qint64>(0, bytes);
+    if (bytes == d->memoryBudget)
+        return;
+    d->memoryBudget = bytes;
+    emit memoryBudgetChanged(bytes);
 }
 
 void PolyIsoWidget::setBackgroundColor(const QColor& c)
@@ -741,13 +1062,15 @@ void PolyIsoWidget::viewAlongAxis(Axis axis, bool fromPositive)
 PolyIsoPick PolyIsoWidget::pickAt(const QPoint& pos) const
 {
     PolyIsoPick pick;
-    if (!d->grid)
+    if (!d->shown.valid())
         return pick;
     const qreal dpr = devicePixelRatioF();
     const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
     const Camera cam = d->coreCamera(w, h);
     const Ray ray = cam.rayForPixel(pos.x() * dpr, pos.y() * dpr, w, h);
-    const auto hit = traceFirstHit(*d->grid, d->pyramid.get(), ray, d->isovalue);
+    // The surface on screen: the drawn isovalue (it lags the property while a re-brick runs).
+    const auto hit = d->shown.sparse ? traceSparseFirstHit(*d->shown.sparse, ray, d->drawn.isovalue)
+                                     : traceFirstHit(*d->shown.dense, d->shown.pyramid.get(), ray, d->drawn.isovalue);
     if (!hit)
         return pick;
     pick.hit = true;
@@ -768,13 +1091,13 @@ QImage PolyIsoWidget::renderToImage(const QSize& size)
         d->setError(tr("Cannot render an image: the OpenGL context is not available (show the widget first)"));
         return {};
     }
-    if (!d->grid) {
+    if (!d->shown.valid()) {
         d->setError(tr("Cannot render an image: no field is loaded"));
         return {};
     }
     makeCurrent();
     if (d->uploadPending)
-        d->upload();
+        d->uploadShown();
     gl::FrameParams p = d->frameParams(size.width(), size.height());
     p.outputHitDepth = true;
     RenderImage img;
@@ -809,8 +1132,8 @@ void PolyIsoWidget::initializeGL()
     }
     d->glError.clear();
     d->glReady = true;
-    if (d->grid)
-        d->upload();
+    if (d->shown.valid())
+        d->uploadShown();
 }
 
 void PolyIsoWidget::resizeGL(int, int) {}
@@ -825,11 +1148,11 @@ void PolyIsoWidget::paintGL()
         return;
     }
     if (d->uploadPending)
-        d->upload();
+        d->uploadShown();
     const qreal dpr = devicePixelRatioF();
     const int w = std::max(1, int(std::lround(width() * dpr))), h = std::max(1, int(std::lround(height() * dpr)));
     const GLuint target = defaultFramebufferObject();
-    if (!d->grid || !d->renderer->hasGrid()) {
+    if (!d->shown.valid() || !d->renderer->hasGrid()) {
         d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
         return;
     }

@@ -16,6 +16,7 @@
 #include <QVBoxLayout>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 using namespace polyiso;
@@ -110,10 +111,74 @@ RenderImage referenceFor(const PolyIsoWidget& w, const char* analytic, int n, in
     return renderReference(*b.grid, b.pyramid.get(), expectedCamera(w), width, height, w.isovalue(), s);
 }
 
-std::unique_ptr<PolyIsoWidget> shownWidget(const QString& source, int n)
+/// Pixel differences between two frames of the widget (a sparse and a dense one): a pixel is a
+/// hit where it differs from the background.
+struct FrameDiff {
+    double maskMismatch = 0; ///< fraction of pixels that are a hit in one frame only
+    double meanAbs = 0;      ///< mean max-channel |difference| (0..255) where both hit
+    int maxAbs = 0;
+    double hitFraction = 0;  ///< hits of `b`
+};
+
+FrameDiff compareFrames(const QImage& aIn, const QImage& bIn, const QColor& bg, const QString& name)
+{
+    const QImage a = aIn.convertToFormat(QImage::Format_RGBA8888), b = bIn.convertToFormat(QImage::Format_RGBA8888);
+    FrameDiff d;
+    if (a.size() != b.size())
+        return FrameDiff{1.0, 255.0, 255, 0.0};
+    auto isHit = [&bg](const QColor& c) {
+        return std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) + std::abs(c.blue() - bg.blue()) > 6;
+    };
+    QImage diff(a.size(), QImage::Format_RGBA8888);
+    std::int64_t mismatch = 0, both = 0, hits = 0;
+    double sum = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) {
+            const QColor ca = a.pixelColor(x, y), cb = b.pixelColor(x, y);
+            const bool ha = isHit(ca), hb = isHit(cb);
+            hits += hb;
+            const int m = std::max({std::abs(ca.red() - cb.red()), std::abs(ca.green() - cb.green()), std::abs(ca.blue() - cb.blue())});
+            if (ha != hb)
+                ++mismatch;
+            else if (hb) {
+                ++both;
+                sum += m;
+                d.maxAbs = std::max(d.maxAbs, m);
+            }
+            diff.setPixelColor(x, y, QColor(std::min(255, m * 4), ha != hb ? 255 : 0, 0));
+        }
+    const double n = double(a.width()) * a.height();
+    d.maskMismatch = double(mismatch) / n;
+    d.meanAbs = both ? sum / double(both) : 0;
+    d.hitFraction = double(hits) / n;
+    QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT));
+    a.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_sparse.png").arg(name));
+    b.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_dense.png").arg(name));
+    diff.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_sparse_diff.png").arg(name));
+    return d;
+}
+
+/// The frame of the same scene from the dense grid: sparse off (a rebuild), grab, sparse on
+/// again (a rebuild). Null image when a build fails.
+QImage denseFrameOf(PolyIsoWidget& w)
+{
+    w.setSparse(false);
+    if (!waitForBuild(w) || w.sparseBricks() != QPoint(0, 0) || !w.errorString().isEmpty())
+        return {};
+    const QImage dense = w.grabFramebuffer();
+    w.setSparse(true);
+    if (!waitForBuild(w) || w.sparseBricks().x() == 0)
+        return {};
+    return dense;
+}
+
+std::unique_ptr<PolyIsoWidget> shownWidget(const QString& source, int n, bool sparse = false,
+                                           const QPointF& isoRange = QPointF(0.0, -1.0))
 {
     auto w = std::make_unique<PolyIsoWidget>();
     w->setGridResolution(n);
+    w->setSparse(sparse);
+    w->setIsoRange(isoRange);
     w->setProgressive(false);
     w->resize(kSize, kSize);
     w->show();
@@ -419,6 +484,329 @@ private slots:
         w->setInteractive(false);
         QTest::qWait(50);
         QCOMPARE(w->grabFramebuffer(), full);
+    }
+
+    // ---- sparse bricked grids (issue 9) ------------------------------------------------------
+
+    void sparsePropertyContracts()
+    {
+        PolyIsoWidget w;
+        QCOMPARE(w.sparse(), false);
+        QVERIFY(w.isoRange().x() > w.isoRange().y()); // empty by default
+        QCOMPARE(w.memoryBudget(), qint64(0));
+        QCOMPARE(w.sparseBricks(), QPoint(0, 0));
+        QVERIFY(!w.isRebricking());
+
+        QSignalSpy sparse(&w, &PolyIsoWidget::sparseChanged);
+        QSignalSpy started(&w, &PolyIsoWidget::buildStarted);
+        w.setSparse(true);
+        w.setSparse(true);
+        QCOMPARE(sparse.count(), 1);
+        QCOMPARE(started.count(), 0); // nothing loaded: nothing to rebuild
+
+        QSignalSpy range(&w, &PolyIsoWidget::isoRangeChanged);
+        w.setIsoRange(QPointF(0.2, 0.4));
+        w.setIsoRange(QPointF(0.2, 0.4));
+        w.setIsoRange(QPointF(std::nan(""), 0.4));
+        w.setIsoRange(QPointF(0.1, std::numeric_limits<double>::infinity()));
+        QCOMPARE(range.count(), 1);
+        QCOMPARE(w.isoRange(), QPointF(0.2, 0.4));
+        w.setIsoRange(QPointF(1.0, 0.0)); // lo > hi: stored as given, empty
+        QCOMPARE(w.isoRange(), QPointF(1.0, 0.0));
+
+        QSignalSpy budget(&w, &PolyIsoWidget::memoryBudgetChanged);
+        w.setMemoryBudget(-5);
+        QCOMPARE(w.memoryBudget(), qint64(0));
+        QCOMPARE(budget.count(), 0);
+        w.setMemoryBudget(qint64(3) << 32);
+        w.setMemoryBudget(qint64(3) << 32);
+        QCOMPARE(w.memoryBudget(), qint64(3) << 32);
+        QCOMPARE(budget.count(), 1);
+        QVERIFY(w.setProperty("memoryBudget", QVariant::fromValue(qint64(1000))));
+        QCOMPARE(w.memoryBudget(), qint64(1000));
+    }
+
+    void sparseFrameEqualsDense_data()
+    {
+        QTest::addColumn<QString>("field");
+        QTest::addColumn<int>("n");
+        QTest::addColumn<double>("iso");
+        QTest::addColumn<bool>("withSurfaceAndSlice");
+        QTest::newRow("sphere") << "sphere" << 32 << 0.36 << false;
+        QTest::newRow("torus, transparent surface, slice") << "torus" << 40 << 0.0625 << true;
+        QTest::newRow("tangle") << "tangle" << 48 << 0.0 << false;
+    }
+    void sparseFrameEqualsDense()
+    {
+        QFETCH(QString, field);
+        QFETCH(int, n);
+        QFETCH(double, iso);
+        QFETCH(bool, withSurfaceAndSlice);
+        auto w = std::make_unique<PolyIsoWidget>();
+        w->setGridResolution(n);
+        w->setSparse(true);
+        w->setProgressive(false);
+        w->resize(kSize, kSize);
+        if (withSurfaceAndSlice) {
+            PolyIsoSurface outer;
+            outer.value = 2.0 * iso;
+            outer.color = QColor(80, 150, 255);
+            outer.opacity = 0.35;
+            w->setSurfaces({outer});
+            w->setSliceEnabled(true);
+            w->setSliceAxis(PolyIsoWidget::Axis::X);
+            w->setSlicePosition(0.55);
+            w->setSliceOpacity(0.7);
+        }
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        w->setSource("analytic:" + field);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QCOMPARE(w->isovalue(), iso); // the source's default, which the bricks were kept for
+        const QPoint bricks = w->sparseBricks();
+        const int b = (n + 7) / 8;
+        QCOMPARE(bricks.y(), b * b * b);
+        QVERIFY2(bricks.x() > 0 && bricks.x() < bricks.y(), "the grid should keep some bricks and drop others");
+        const QImage sparseFrame = w->grabFramebuffer();
+        const QImage dense = denseFrameOf(*w);
+        QVERIFY2(!dense.isNull(), qPrintable(w->errorString()));
+        const FrameDiff d = compareFrames(sparseFrame, dense, w->backgroundColor(), field);
+        qInfo("%s: bricks %d/%d, mask mismatch %.4f, colour mean %.3f max %d, hits %.3f", qPrintable(field), bricks.x(),
+              bricks.y(), d.maskMismatch, d.meanAbs, d.maxAbs, d.hitFraction);
+        QVERIFY(d.hitFraction > 0.05);
+        QVERIFY2(d.maskMismatch <= 0.002, "sparse and dense hit masks differ");
+        QVERIFY2(d.meanAbs <= 0.5, "sparse and dense colours differ");
+        QVERIFY2(d.maxAbs <= 24, "a sparse pixel differs from the dense one beyond float tolerance");
+        // Back on the sparse grid, the same picture again.
+        QCOMPARE(w->grabFramebuffer(), sparseFrame);
+    }
+
+    void isovalueOutsideTheRangeRebricks()
+    {
+        // Sphere x^2+y^2+z^2 at N = 32 (4^3 bricks), kept for iso in [0.3, 0.4].
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 32, true, QPointF(0.3, 0.4));
+        QVERIFY(w);
+        QCOMPARE(w->sparseValueRange(), QPointF(0.3, 0.4));
+        const QPoint bricksBefore = w->sparseBricks();
+        QSignalSpy started(w.get(), &PolyIsoWidget::buildStarted);
+        QSignalSpy rebricking(w.get(), &PolyIsoWidget::rebrickingChanged);
+        const QImage at036 = w->grabFramebuffer();
+
+        // Inside the range: no build, the picture follows at once.
+        w->setIsovalue(0.38);
+        QVERIFY(!w->isBuilding());
+        QCOMPARE(started.count(), 0);
+        const QImage at038 = w->grabFramebuffer();
+        QVERIFY(at038 != at036);
+
+        // Outside: the property moves, a re-brick runs, the picture stays the last covered one.
+        w->setIsovalue(0.16);
+        QCOMPARE(w->isovalue(), 0.16);
+        QVERIFY(w->isRebricking());
+        QVERIFY(w->isBuilding());
+        QCOMPARE(started.count(), 1);
+        QCOMPARE(rebricking.count(), 1);
+        QCOMPARE(w->grabFramebuffer(), at038);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QVERIFY(!w->isRebricking());
+        QCOMPARE(rebricking.count(), 2);
+        QCOMPARE(rebricking.at(1).at(0).toBool(), false);
+        // The range of interest is now the new isovalue and the user range: [0.16, 0.4].
+        QCOMPARE(w->sparseValueRange(), QPointF(0.16, 0.4));
+        QVERIFY(w->sparseBricks().x() >= bricksBefore.x()); // a wider range keeps a superset
+        QCOMPARE(w->gridDimensions(), QVector3D(32, 32, 32));
+        const QImage after = w->grabFramebuffer();
+        QVERIFY(after != at038);
+        const QImage dense = denseFrameOf(*w);
+        QVERIFY2(!dense.isNull(), qPrintable(w->errorString()));
+        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("rebricked"));
+        QVERIFY(d.hitFraction > 0.05);
+        QVERIFY(d.maskMismatch <= 0.002);
+        QVERIFY(d.meanAbs <= 0.5);
+    }
+
+    void transparentSurfaceOutsideTheRangeRebricks()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 32, true);
+        QVERIFY(w);
+        QCOMPARE(w->sparseValueRange(), QPointF(0.36, 0.36)); // the default isovalue alone
+        const QImage before = w->grabFramebuffer();
+        PolyIsoSurface outer;
+        outer.value = 0.64;
+        outer.color = QColor(80, 150, 255);
+        outer.opacity = 0.4;
+        w->setSurfaces({outer});
+        QVERIFY(w->isRebricking());
+        QCOMPARE(w->grabFramebuffer(), before); // not drawn before its bricks are there
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->sparseValueRange(), QPointF(0.36, 0.64));
+        const QImage after = w->grabFramebuffer();
+        QVERIFY(after != before);
+        const QImage dense = denseFrameOf(*w);
+        QVERIFY(!dense.isNull());
+        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("surface"));
+        QVERIFY(d.maskMismatch <= 0.002);
+        QVERIFY(d.meanAbs <= 0.5);
+    }
+
+    void budgetTooSmallKeepsTheLastGrid()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 32, true);
+        QVERIFY(w);
+        const QImage before = w->grabFramebuffer();
+        const QPoint bricks = w->sparseBricks();
+        const qint64 gpu = w->gpuBytes();
+        QSignalSpy failed(w.get(), &PolyIsoWidget::buildFailed);
+        QSignalSpy finished(w.get(), &PolyIsoWidget::buildFinished);
+        w->setMemoryBudget(4096); // less than one brick table: no re-brick can fit
+        QVERIFY(!w->isBuilding()); // a budget applies from the next build
+        w->setIsovalue(0.16);
+        QVERIFY(w->isRebricking());
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(failed.count(), 1);
+        QCOMPARE(finished.count(), 0);
+        const QString why = w->errorString();
+        QVERIFY2(why.contains(QStringLiteral("budget")) && why.contains(QStringLiteral("re-brick")), qPrintable(why));
+        QCOMPARE(failed.at(0).at(0).toString(), why);
+        QVERIFY(!w->isRebricking());
+        QCOMPARE(w->isovalue(), 0.16); // the property keeps the request ...
+        QCOMPARE(w->grabFramebuffer(), before); // ... the picture the last good grid
+        QCOMPARE(w->sparseBricks(), bricks);
+        QCOMPARE(w->gpuBytes(), gpu);
+        QCOMPARE(w->sparseValueRange(), QPointF(0.36, 0.36));
+
+        // With the budget lifted the next change re-bricks and draws.
+        w->setMemoryBudget(0);
+        w->setIsovalue(0.17);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QCOMPARE(w->sparseValueRange(), QPointF(0.17, 0.17));
+        QVERIFY(w->grabFramebuffer() != before);
+    }
+
+    void sliceOutsideTheKeptBricksRebricks()
+    {
+        auto w = std::make_unique<PolyIsoWidget>();
+        w->setGridResolution(32);
+        w->setSparse(true);
+        w->setProgressive(false);
+        w->setSliceEnabled(true); // z = 0: the middle brick layers are kept whole
+        w->resize(kSize, kSize);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        w->setSource(QStringLiteral("analytic:sphere"));
+        QVERIFY(waitForBuild(*w));
+        const QPoint bricks = w->sparseBricks();
+        QSignalSpy started(w.get(), &PolyIsoWidget::buildStarted);
+
+        // z = -0.1 stays in the kept layer [-0.5, 0]: drawn at once.
+        w->setSlicePosition(0.45);
+        QVERIFY(!w->isBuilding());
+        const QImage inside = w->grabFramebuffer();
+
+        // z = 0.8 crosses the corner bricks of [0.5, 1], far outside iso 0.36: not kept.
+        w->setSlicePosition(0.9);
+        QVERIFY(w->isRebricking());
+        QCOMPARE(started.count(), 1);
+        QCOMPARE(w->slicePosition(), 0.9);
+        QCOMPARE(w->grabFramebuffer(), inside);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QVERIFY(!w->isRebricking());
+        QVERIFY(w->sparseBricks() != bricks);
+        const QImage after = w->grabFramebuffer();
+        QVERIFY(after != inside);
+        const QImage dense = denseFrameOf(*w);
+        QVERIFY(!dense.isNull());
+        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("slice"));
+        QVERIFY(d.maskMismatch <= 0.002);
+        QVERIFY(d.meanAbs <= 0.5);
+
+        // Turning the slice off never needs bricks.
+        started.clear();
+        w->setSliceEnabled(false);
+        QVERIFY(!w->isBuilding());
+        QCOMPARE(started.count(), 0);
+    }
+
+    void newerRequestsCancelTheRebrick()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 48, true);
+        QVERIFY(w);
+        const int builds = w->buildCount();
+        QSignalSpy started(w.get(), &PolyIsoWidget::buildStarted);
+        QSignalSpy finished(w.get(), &PolyIsoWidget::buildFinished);
+        QSignalSpy failed(w.get(), &PolyIsoWidget::buildFailed);
+        // Each value lies outside the running re-brick's range: each cancels and restarts it.
+        for (const double v : {0.30, 0.25, 0.20, 0.15, 0.10})
+            w->setIsovalue(v);
+        QCOMPARE(started.count(), 5);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(finished.count(), 1);
+        QCOMPARE(failed.count(), 0);
+        QCOMPARE(w->buildCount(), builds + 1);
+        QCOMPARE(w->sparseValueRange(), QPointF(0.10, 0.10));
+        QVERIFY(!w->isRebricking());
+
+        // A value that the running re-brick covers does not restart it (coalescing).
+        started.clear();
+        w->setIsoRange(QPointF(0.3, 0.4)); // re-bricks for [0.1, 0.4]
+        QCOMPARE(started.count(), 1);
+        w->setIsovalue(0.35);
+        w->setIsovalue(0.05); // outside [0.1, 0.4]: restart for [0.05, 0.4]
+        w->setIsovalue(0.2);  // inside that: no restart
+        QCOMPARE(started.count(), 2);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->sparseValueRange(), QPointF(0.05, 0.4));
+        const QImage frame = w->grabFramebuffer();
+        const QImage dense = denseFrameOf(*w);
+        QVERIFY(!dense.isNull());
+        const FrameDiff d = compareFrames(frame, dense, w->backgroundColor(), QStringLiteral("coalesced"));
+        QVERIFY(d.hitFraction > 0.05);
+        QVERIFY(d.maskMismatch <= 0.002);
+        QVERIFY(d.meanAbs <= 0.5);
+    }
+
+    void paperMarchDrawsTheDenseGrid()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 24, true);
+        QVERIFY(w);
+        QVERIFY(w->sparseBricks().x() > 0);
+        w->setRenderMode(PolyIsoWidget::RenderMode::PaperMarch);
+        QVERIFY(w->isBuilding()); // the paper's method needs the dense grid
+        QVERIFY(waitForBuild(*w));
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QCOMPARE(w->sparseBricks(), QPoint(0, 0));
+        QCOMPARE(w->sparse(), true); // the request stays
+        const QImage paper = w->grabFramebuffer();
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        const RenderImage ref = referenceFor(*w, "sphere", 24, kSize, kSize);
+        const Diff d = compare(paper, ref, w->backgroundColor(), QStringLiteral("paper_sparse_on"));
+        QVERIFY(d.hitFraction > 0.05);
+        QVERIFY(d.maskMismatch <= 0.01);
+        // An isovalue change in PaperMarch never re-bricks.
+        w->setIsovalue(0.16);
+        QVERIFY(!w->isBuilding());
+        // Back to Exact: sparse again.
+        w->setRenderMode(PolyIsoWidget::RenderMode::Exact);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY(w->sparseBricks().x() > 0);
+        QCOMPARE(w->sparseValueRange(), QPointF(0.16, 0.16));
+    }
+
+    void pickingOnASparseGrid()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 16, true);
+        QVERIFY(w);
+        QVERIFY(w->sparseBricks().x() > 0);
+        const PolyIsoPick pick = w->pickAt(QPoint(48, 48));
+        QVERIFY(pick.hit);
+        QVERIFY(std::abs(pick.position.length() - 0.6f) < 1e-4f);
+        QVERIFY((pick.normal - pick.position.normalized()).length() < 1e-4f);
+        QVERIFY(std::abs(pick.value - 0.36) < 1e-6);
+        QVERIFY(!w->pickAt(QPoint(1, 1)).hit);
     }
 };
 

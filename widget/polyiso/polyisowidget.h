@@ -9,6 +9,7 @@
 #include <QImage>
 #include <QList>
 #include <QOpenGLWidget>
+#include <QPoint>
 #include <QPointF>
 #include <QSize>
 #include <QString>
@@ -27,7 +28,9 @@ class PolyIsoWidgetPrivate;
 /// (reading, sampling, prefiltering) always runs on a background thread: the GUI never
 /// blocks, progress arrives through buildProgressChanged(), a new request cancels the running
 /// one, and on failure buildFailed() reports the reason and the last good grid stays on screen.
-/// Changing the isovalue, colours, slices or the camera never rebuilds the grid.
+/// Changing the isovalue, colours, slices or the camera never rebuilds a dense grid. A sparse
+/// grid (setSparse()) is re-bricked in the background from the same loaded data when an isovalue
+/// or the slice leaves what it covers; until then the last covered picture stays.
 ///
 /// Context lifecycle: all GL resources are created in initializeGL() from CPU-side state and
 /// released when the context announces aboutToBeDestroyed (reparenting to another top-level
@@ -85,6 +88,24 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// native resolution (96 for analytic, expression and function sources). GPU memory grows with
     /// its cube. Changing it rebuilds the grid in the background. Default 0.
     Q_PROPERTY(int gridResolution READ gridResolution WRITE setGridResolution NOTIFY gridResolutionChanged)
+    /// Sparse bricked grid: only the bricks of 8^3 cells whose bounds reach the isovalues in use
+    /// (opaque and transparent), isoRange or the visible slice are kept on the GPU; constant bricks
+    /// keep one value. Frames equal the dense grid's. Moving an isovalue or the slice outside what
+    /// the grid covers re-bricks in the background (see rebricking). Exact mode only: while
+    /// renderMode is PaperMarch the widget builds and draws the dense grid (the paper's method
+    /// needs it), so switching the mode with sparse on rebuilds. Changing it rebuilds in the
+    /// background. Default false.
+    Q_PROPERTY(bool sparse READ sparse WRITE setSparse NOTIFY sparseChanged)
+    /// Range of interest of the sparse grid in field units (x = lo, y = hi): the isovalues may move
+    /// anywhere inside it without re-bricking. Empty when x > y (then only the isovalues in use
+    /// are covered); non-finite values are ignored. Changing it re-bricks a sparse grid in the
+    /// background. Default (0, -1), empty.
+    Q_PROPERTY(QPointF isoRange READ isoRange WRITE setIsoRange NOTIFY isoRangeChanged)
+    /// GPU bytes a grid may take (coefficients, bounds, brick tables), clamped to >= 0; 0 = no
+    /// budget of the widget's own (the renderer's default limit of 4 GiB applies). A build or
+    /// re-brick over the budget fails with errorString() naming the numbers and the grid on screen
+    /// stays. Applies from the next build or re-brick: changing it rebuilds nothing. Default 0.
+    Q_PROPERTY(qint64 memoryBudget READ memoryBudget WRITE setMemoryBudget NOTIFY memoryBudgetChanged)
     /// Colour behind the field (RGB; an invalid colour is ignored). Default (20, 23, 28).
     Q_PROPERTY(QColor backgroundColor READ backgroundColor WRITE setBackgroundColor NOTIFY backgroundColorChanged)
     /// Direction towards the light in view space (x right, y up, z towards the viewer), stored
@@ -114,6 +135,16 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     Q_PROPERTY(QPointF valueRange READ valueRange NOTIFY valueRangeChanged)
     /// Read-only: GPU memory held by the renderer, in bytes.
     Q_PROPERTY(qint64 gpuBytes READ gpuBytes NOTIFY gpuBytesChanged)
+    /// Read-only: bricks of the sparse grid on screen, x = stored in the GPU atlas, y = all bricks
+    /// of the grid; (0, 0) while the grid on screen is dense.
+    Q_PROPERTY(QPoint sparseBricks READ sparseBricks NOTIFY sparseBricksChanged)
+    /// Read-only: the value interval the sparse grid on screen covers (isovalues inside it draw
+    /// without re-bricking); empty (x > y) while the grid on screen is dense, which covers all.
+    Q_PROPERTY(QPointF sparseValueRange READ sparseValueRange NOTIFY sparseValueRangeChanged)
+    /// Read-only: true while a background build runs because an isovalue or the slice left what
+    /// the sparse grid on screen covers. Meanwhile the properties already hold the new values and
+    /// the picture keeps the last covered isovalues and slice; it follows when the grid arrives.
+    Q_PROPERTY(bool rebricking READ isRebricking NOTIFY rebrickingChanged)
     /// Read-only: world-space lower corner of the field's domain box ((-1,-1,-1) without data).
     Q_PROPERTY(QVector3D domainMin READ domainMin NOTIFY domainChanged)
     /// Read-only: world-space upper corner of the field's domain box ((1,1,1) without data).
@@ -182,6 +213,12 @@ public:
     /// Cells along the longest axis of the grid, clamped to [0, 1024]; 0 = a volume's native
     /// resolution (analytic and expression sources then use 96). Default 0. Changing it rebuilds.
     int gridResolution() const;
+    /// Whether the grid is built sparse (bricks the scene needs only; Exact mode). Default false.
+    bool sparse() const;
+    /// Range of interest of the sparse grid (x = lo, y = hi); empty when x > y. Default (0, -1).
+    QPointF isoRange() const;
+    /// GPU bytes a grid may take; 0 = no budget of the widget's own. Default 0.
+    qint64 memoryBudget() const;
     /// Colour behind the field. Default (20, 23, 28).
     QColor backgroundColor() const;
     /// Direction towards the light in view space (x right, y up, z towards the viewer),
@@ -214,6 +251,12 @@ public:
     QList<qint64> valueHistogram() const;
     /// GPU memory held by the renderer in bytes.
     qint64 gpuBytes() const;
+    /// Bricks of the sparse grid on screen: x = stored, y = total; (0, 0) for a dense grid.
+    QPoint sparseBricks() const;
+    /// Value interval the sparse grid on screen covers; empty (x > y) for a dense grid.
+    QPointF sparseValueRange() const;
+    /// True while a re-brick for an isovalue or slice outside the sparse grid's cover runs.
+    bool isRebricking() const;
     /// World-space lower corner of the domain box ((-1,-1,-1) without data).
     QVector3D domainMin() const;
     /// World-space upper corner of the domain box ((1,1,1) without data).
@@ -269,6 +312,9 @@ public slots:
     void setRenderMode(RenderMode mode);
     void setMaxSteps(int steps);
     void setGridResolution(int cells);
+    void setSparse(bool enabled);
+    void setIsoRange(const QPointF& range);
+    void setMemoryBudget(qint64 bytes);
     void setBackgroundColor(const QColor& color);
     void setLightDirection(const QVector3D& dir);
     void setProgressive(bool enabled);
@@ -305,6 +351,9 @@ signals:
     void renderModeChanged(PolyIsoWidget::RenderMode mode);
     void maxStepsChanged(int steps);
     void gridResolutionChanged(int cells);
+    void sparseChanged(bool enabled);
+    void isoRangeChanged(const QPointF& range);
+    void memoryBudgetChanged(qint64 bytes);
     void backgroundColorChanged(const QColor& color);
     void lightDirectionChanged(const QVector3D& dir);
     void progressiveChanged(bool enabled);
@@ -321,7 +370,8 @@ signals:
     /// The new grid is on the GPU (or uploads at the next paint); isovalue and valueWindow are set for new data.
     void buildFinished();
     /// The build failed or was cancelled: `message` names the file and the problem (or
-    /// "cancelled"); the previous grid stays on screen.
+    /// "cancelled"); the previous grid stays on screen. For a failed re-brick it is emitted while
+    /// isRebricking() is still true (it turns false right after).
     void buildFailed(const QString& message);
     /// @name Status change notifications
 
@@ -332,6 +382,9 @@ signals:
     void frameTimeMsChanged(double ms);
     void valueRangeChanged(const QPointF& range);
     void gpuBytesChanged(qint64 bytes);
+    void sparseBricksChanged(const QPoint& bricks);
+    void sparseValueRangeChanged(const QPointF& range);
+    void rebrickingChanged(bool rebricking);
     void domainChanged();
     /// @}
     /// The user clicked (without dragging) on a point of the opaque isosurface.
