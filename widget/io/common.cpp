@@ -213,8 +213,7 @@ void fail(const std::string& path, const std::string& problem)
     throw InputError(displayPath(path) + ": " + problem);
 }
 
-std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
-                             const OpenOptions& opt, const char* claimant)
+std::int64_t checkVolumeAxes(const std::string& path, const std::int64_t dims[3], const char* claimant)
 {
     std::ostringstream claim;
     claim << dims[0] << "x" << dims[1] << "x" << dims[2];
@@ -225,7 +224,15 @@ std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3]
             fail(path, std::string(claimant) + " claims " + claim.str() + " voxels; PolyIso accepts at most " +
                            std::to_string(kMaxCellsPerAxis) + " voxels per axis");
     }
-    const std::int64_t count = dims[0] * dims[1] * dims[2]; // <= 4096^3: no overflow
+    return dims[0] * dims[1] * dims[2]; // <= 4096^3: no overflow
+}
+
+std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
+                             const OpenOptions& opt, const char* claimant)
+{
+    std::ostringstream claim;
+    claim << dims[0] << "x" << dims[1] << "x" << dims[2];
+    const std::int64_t count = checkVolumeAxes(path, dims, claimant);
     if (count > kMaxTotalCells)
         fail(path, std::string(claimant) + " claims " + claim.str() + " = " + std::to_string(count) +
                        " voxels, more than PolyIso's limit of " + std::to_string(kMaxTotalCells));

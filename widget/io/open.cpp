@@ -142,77 +142,33 @@ double otsu(const std::vector<std::int64_t>& h, glm::dvec2 range)
     return range.x + (range.y - range.x) * double(bestT) / double(n);
 }
 
+/// Fills the geometry part of `info` from the axis map (orientation, dims, spacing, box, warnings).
+void describeGeometry(const io::AxisMap& m, const GridSpec& grid, VolumeInfo& info)
+{
+    info.orientation = m.orientation;
+    for (const auto& w : m.warnings)
+        info.warnings.push_back(w);
+    info.dims = m.dims;
+    info.fileDims = m.fileDims;
+    info.spacing = m.spacing;
+    info.origin = m.origin;
+    info.box = grid.box;
+}
+
 /// Reorients `fv` to positive world axes (see open.h) and fills `out` and the geometry in `info`.
 void reorient(const std::string& path, FileVolume& fv, SampledField& out, VolumeInfo& info)
 {
-    int world[3] = {0, 1, 2};
-    bool flip[3] = {false, false, false};
-    double len[3] = {1, 1, 1};
-    glm::dmat3 cols = fv.axes;
-    for (int a = 0; a < 3; ++a) {
-        glm::dvec3 c = cols[a];
-        const double l = glm::length(c);
-        if (!(l > 0) || !std::isfinite(l)) {
-            info.warnings.push_back(std::string("File axis ") + "ijk"[a] + " has no usable voxel step; spacing 1 along world " +
-                                    "xyz"[a] + " assumed.");
-            c = glm::dvec3(0.0);
-            c[a] = 1.0;
-            cols[a] = c;
-        }
-        len[a] = glm::length(cols[a]);
-        int r = 0;
-        for (int q = 1; q < 3; ++q)
-            if (std::fabs(cols[a][q]) > std::fabs(cols[a][r]))
-                r = q;
-        world[a] = r;
-        flip[a] = cols[a][r] < 0;
-    }
-    if (world[0] == world[1] || world[0] == world[2] || world[1] == world[2]) {
-        info.warnings.push_back("The direction matrix does not map the file axes to distinct world axes; file axes i, j, k are used "
-                                "as x, y, z with their step lengths.");
-        for (int a = 0; a < 3; ++a) {
-            world[a] = a;
-            flip[a] = false;
-        }
-    } else {
-        double worst = 0;
-        for (int a = 0; a < 3; ++a)
-            worst = std::max(worst, std::acos(std::min(1.0, std::fabs(cols[a][world[a]]) / len[a])) * 180.0 / M_PI);
-        if (worst > 0.01) {
-            std::ostringstream os;
-            os << std::setprecision(3) << "The direction matrix is oblique (axes up to " << worst
-               << " degrees off the world axes); the rotation is ignored, only axis order, flips and spacing are kept.";
-            info.warnings.push_back(os.str());
-        }
-    }
-    glm::dvec3 corner = fv.origin; // world position of the voxel that becomes (0,0,0)
-    for (int a = 0; a < 3; ++a)
-        if (flip[a])
-            corner += double(fv.dims[a] - 1) * cols[a];
-    glm::ivec3 dims;
-    glm::dvec3 spacing, origin;
-    int fileAxisOf[3];
-    for (int a = 0; a < 3; ++a) {
-        dims[world[a]] = fv.dims[a];
-        spacing[world[a]] = len[a];
-        origin[world[a]] = corner[world[a]];
-        fileAxisOf[world[a]] = a;
-    }
-    std::ostringstream orient;
-    for (int r = 0; r < 3; ++r)
-        orient << (r ? " " : "") << "xyz"[r] << "=" << (flip[fileAxisOf[r]] ? "-" : "+") << "ijk"[fileAxisOf[r]];
-    info.orientation = orient.str();
-
-    const bool identity = world[0] == 0 && world[1] == 1 && world[2] == 2 && !flip[0] && !flip[1] && !flip[2];
-    if (identity) {
+    const io::AxisMap m = io::mapAxes(fv.dims, fv.axes, fv.origin);
+    const glm::ivec3 dims = m.dims;
+    if (m.identity()) {
         out.values = std::move(fv.values);
     } else {
         const std::int64_t fileStride[3] = {1, fv.dims.x, std::int64_t(fv.dims.x) * fv.dims.y};
         std::int64_t base = 0, step[3];
         for (int r = 0; r < 3; ++r) {
-            const int a = fileAxisOf[r];
-            step[r] = flip[a] ? -fileStride[a] : fileStride[a];
-            if (flip[a])
+            const int a = m.fileAxisOf[r];
+            step[r] = m.flip[r] ? -fileStride[a] : fileStride[a];
+            if (m.flip[r])
                 base += std::int64_t(fv.dims[a] - 1) * fileStride[a];
         }
         out.values.resize(fv.values.size());
@@ -231,14 +187,8 @@ void reorient(const std::string& path, FileVolume& fv, SampledField& out, Volume
             nullptr, "", 16);
         fv.values = {};
     }
-    out.grid.dims = dims;
-    out.grid.box.lo = origin - 0.5 * spacing;
-    out.grid.box.hi = origin + (glm::dvec3(dims) - 0.5) * spacing;
-    info.dims = dims;
-    info.fileDims = fv.dims;
-    info.spacing = spacing;
-    info.origin = origin;
-    info.box = out.grid.box;
+    out.grid = m.grid();
+    describeGeometry(m, out.grid, info);
     try {
         out.grid.validate();
     } catch (const InputError& e) {
@@ -246,12 +196,34 @@ void reorient(const std::string& path, FileVolume& fv, SampledField& out, Volume
     }
 }
 
+/// The volume stays in the file's sparse form: a BlockVolume over it, statistics from its own
+/// exact valueRange()/histogram(). The box may exceed kMaxTotalCells (a dense build of it then
+/// fails in readAllBlocks); the reader has checked the per-axis limit and the memory it holds.
+FieldInput openBlocks(const std::string& path, FileVolume& fv, VolumeInfo& info)
+{
+    const io::AxisMap m = io::mapAxes(fv.dims, fv.axes, fv.origin);
+    const GridSpec grid = m.grid();
+    describeGeometry(m, grid, info);
+    if (!grid.box.valid())
+        fail(path, "domain box is empty or not finite");
+    std::shared_ptr<const BlockVolume> blocks = fv.blocks(m, info.description);
+    fv.blocks = nullptr;
+    info.valueRange = blocks->valueRange();
+    info.histogram = blocks->histogram(kInfoHistogramBins);
+    info.defaultIsovalue = fv.isoHint ? *fv.isoHint : otsu(info.histogram, info.valueRange);
+    FieldInput in;
+    in.blocks = std::move(blocks);
+    in.defaultIsovalue = info.defaultIsovalue;
+    in.description = info.description;
+    return in;
+}
+
 FieldInput openFile(const std::string& path, const OpenOptions& opt, VolumeInfo& info)
 {
     if (path.empty())
         throw InputError("no input given (empty file name)");
     FileVolume fv = readFile(path, opt);
-    if (fv.values.size() != std::size_t(std::int64_t(fv.dims.x) * fv.dims.y * fv.dims.z))
+    if (!fv.blocks && fv.values.size() != std::size_t(std::int64_t(fv.dims.x) * fv.dims.y * fv.dims.z))
         fail(path, "internal error: the reader returned " + std::to_string(fv.values.size()) + " values");
     info.format = fv.format;
     info.valueType = valueTypeName(fv.type);
@@ -261,6 +233,8 @@ FieldInput openFile(const std::string& path, const OpenOptions& opt, VolumeInfo&
     for (auto& w : fv.warnings)
         info.warnings.push_back(std::move(w));
 
+    if (fv.blocks)
+        return openBlocks(path, fv, info);
     auto field = std::make_shared<SampledField>();
     reorient(path, fv, *field, info);
     info.nonFiniteReplaced = replaceNonFinite(*field);
@@ -326,6 +300,81 @@ void probeSource(const FieldSource& src, VolumeInfo& info)
 }
 
 } // namespace
+
+namespace io {
+
+GridSpec AxisMap::grid() const
+{
+    GridSpec g;
+    g.dims = dims;
+    g.box.lo = origin - 0.5 * spacing;
+    g.box.hi = origin + (glm::dvec3(dims) - 0.5) * spacing;
+    return g;
+}
+
+AxisMap mapAxes(const glm::ivec3& fileDims, const glm::dmat3& axes, const glm::dvec3& fileOrigin)
+{
+    AxisMap m;
+    m.fileDims = fileDims;
+    int world[3] = {0, 1, 2};
+    bool flip[3] = {false, false, false};
+    double len[3] = {1, 1, 1};
+    glm::dmat3 cols = axes;
+    for (int a = 0; a < 3; ++a) {
+        glm::dvec3 c = cols[a];
+        const double l = glm::length(c);
+        if (!(l > 0) || !std::isfinite(l)) {
+            m.warnings.push_back(std::string("File axis ") + "ijk"[a] + " has no usable voxel step; spacing 1 along world " +
+                                 "xyz"[a] + " assumed.");
+            c = glm::dvec3(0.0);
+            c[a] = 1.0;
+            cols[a] = c;
+        }
+        len[a] = glm::length(cols[a]);
+        int r = 0;
+        for (int q = 1; q < 3; ++q)
+            if (std::fabs(cols[a][q]) > std::fabs(cols[a][r]))
+                r = q;
+        world[a] = r;
+        flip[a] = cols[a][r] < 0;
+    }
+    if (world[0] == world[1] || world[0] == world[2] || world[1] == world[2]) {
+        m.warnings.push_back("The direction matrix does not map the file axes to distinct world axes; file axes i, j, k are used "
+                             "as x, y, z with their step lengths.");
+        for (int a = 0; a < 3; ++a) {
+            world[a] = a;
+            flip[a] = false;
+        }
+    } else {
+        double worst = 0;
+        for (int a = 0; a < 3; ++a)
+            worst = std::max(worst, std::acos(std::min(1.0, std::fabs(cols[a][world[a]]) / len[a])) * 180.0 / M_PI);
+        if (worst > 0.01) {
+            std::ostringstream os;
+            os << std::setprecision(3) << "The direction matrix is oblique (axes up to " << worst
+               << " degrees off the world axes); the rotation is ignored, only axis order, flips and spacing are kept.";
+            m.warnings.push_back(os.str());
+        }
+    }
+    glm::dvec3 corner = fileOrigin; // world position of the voxel that becomes (0,0,0)
+    for (int a = 0; a < 3; ++a)
+        if (flip[a])
+            corner += double(fileDims[a] - 1) * cols[a];
+    for (int a = 0; a < 3; ++a) {
+        m.dims[world[a]] = fileDims[a];
+        m.spacing[world[a]] = len[a];
+        m.origin[world[a]] = corner[world[a]];
+        m.fileAxisOf[world[a]] = a;
+        m.flip[world[a]] = flip[a];
+    }
+    std::ostringstream orient;
+    for (int r = 0; r < 3; ++r)
+        orient << (r ? " " : "") << "xyz"[r] << "=" << (m.flip[r] ? "-" : "+") << "ijk"[m.fileAxisOf[r]];
+    m.orientation = orient.str();
+    return m;
+}
+
+} // namespace io
 
 FieldInput openInput(const std::string& spec, const OpenOptions& opt, VolumeInfo* infoOut)
 {

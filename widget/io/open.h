@@ -66,7 +66,10 @@ struct OpenOptions {
     std::optional<RawLayout> raw;            ///< set: the file is read as raw with this layout
     int cubeOrbital = 0;                     ///< .cube: 0-based position among the values stored per point
     Box3 exprBox{{-1, -1, -1}, {1, 1, 1}};   ///< domain for expr: fields without a box in the spec
-    std::int64_t memoryLimitBytes = 4LL << 30; ///< readers refuse volumes whose float copy plus file data exceed it
+    /// Readers refuse volumes whose float copy plus file data exceed it; for OpenVDB, whose tree
+    /// stays sparse, what the block volume holds (the tree and a coarse table of 4 bytes per 8^3
+    /// voxels of the active box).
+    std::int64_t memoryLimitBytes = 4LL << 30;
 };
 
 /// One grid of an OpenVDB file.
@@ -111,7 +114,10 @@ inline constexpr int kInfoHistogramBins = 256;
 /// MRC mode 0 is signed int8 (MRC2014). Muparser syntax: + - * / ^, comparisons, "c ? a : b",
 /// sin cos tan asin acos atan sinh cosh tanh exp ln log log2 log10 sqrt abs sign rint min max
 /// sum avg, constants pi, _pi, _e; r is the distance from the origin.
-/// Returns a FieldInput with `source` set for analytic/expr and `volume` set for files.
+/// Returns a FieldInput with `source` set for analytic/expr, `blocks` set for OpenVDB files (the
+/// tree stays sparse: a BlockVolume over the active voxel box, whose box may be larger than a
+/// dense build accepts; a tree with a non-finite voxel in the box is densified instead, so that
+/// the NaN policy above applies) and `volume` set for the other files.
 /// If `info` is given it is filled as inspectInput would (the file is read once).
 /// Throws polyiso::InputError naming the file and the problem. Thread-safe (readers whose
 /// libraries keep global state are serialised internally).

@@ -8,6 +8,8 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,6 +21,41 @@ std::string displayPath(const std::string& path);
 
 /// Throws InputError("<path>: <problem>").
 [[noreturn]] void fail(const std::string& path, const std::string& problem);
+
+/// How the axes of a file map to positive world axes (open.h's orientation rule), shared by the
+/// dense reorientation and the block volumes that read a file in place. World cell c maps to file
+/// voxel f with f[fileAxisOf[r]] = flip[r] ? fileDims[fileAxisOf[r]] - 1 - c[r] : c[r].
+struct AxisMap {
+    int fileAxisOf[3] = {0, 1, 2};     ///< per world axis r: the file axis that becomes it
+    bool flip[3] = {false, false, false}; ///< per world axis r: the file axis runs the negative way
+    glm::ivec3 fileDims{1};            ///< voxels along the file axes
+    glm::ivec3 dims{1};                ///< voxels along the world axes
+    glm::dvec3 spacing{1.0};           ///< world step per world axis
+    glm::dvec3 origin{0.0};            ///< world position of the centre of world voxel (0,0,0)
+    std::string orientation;           ///< e.g. "x=-i y=+k z=+j"
+    std::vector<std::string> warnings; ///< unusable steps, non-distinct axes, oblique matrix
+
+    bool identity() const
+    {
+        return fileAxisOf[0] == 0 && fileAxisOf[1] == 1 && fileAxisOf[2] == 2 && !flip[0] && !flip[1] && !flip[2];
+    }
+    /// The sample grid: box [origin - spacing/2, origin + (dims - 1/2) spacing].
+    GridSpec grid() const;
+    /// File voxel of world cell c.
+    glm::ivec3 fileVoxel(const glm::ivec3& c) const
+    {
+        glm::ivec3 f;
+        for (int r = 0; r < 3; ++r) {
+            const int a = fileAxisOf[r];
+            f[a] = flip[r] ? fileDims[a] - 1 - c[r] : c[r];
+        }
+        return f;
+    }
+};
+
+/// Matches each file axis (column a of `axes`, the world step along it) to a world axis, see
+/// open.h. `origin` is the world position of file voxel (0,0,0).
+AxisMap mapAxes(const glm::ivec3& fileDims, const glm::dmat3& axes, const glm::dvec3& origin);
 
 /// A volume as stored in a file.
 struct FileVolume {
@@ -32,6 +69,10 @@ struct FileVolume {
     std::vector<VdbGridEntry> vdbGrids;
     std::string vdbGrid;
     std::optional<double> isoHint; ///< e.g. 0 for a level set
+    /// Set by readers that keep the file's sparse form (OpenVDB): `values` is then empty and
+    /// this makes the BlockVolume once the orientation is known (grid = map.grid()).
+    /// The reader has checked what it holds against OpenOptions::memoryLimitBytes.
+    std::function<std::shared_ptr<const BlockVolume>(const AxisMap& map, const std::string& description)> blocks;
 };
 
 /// Validates a header's dimension claim before anything is allocated: each dimension in
@@ -40,6 +81,10 @@ struct FileVolume {
 /// claims without overflow. Returns the voxel count.
 std::int64_t checkVolumeSize(const std::string& path, const std::int64_t dims[3], int bytesPerVoxel,
                              const OpenOptions& opt, const char* claimant = "the header");
+
+/// The per-axis part of checkVolumeSize (each dimension in [1, kMaxCellsPerAxis]), for volumes
+/// read in place whose box is never held whole. Returns the voxel count.
+std::int64_t checkVolumeAxes(const std::string& path, const std::int64_t dims[3], const char* claimant = "the header");
 
 /// Size of a regular file in bytes; fails clearly for missing files and directories.
 std::int64_t fileSize(const std::string& path);

@@ -3,6 +3,12 @@
 // tree's value there (the background, or the signed outside/inside value of a level set). The
 // grid's linear transform gives the world step of each index axis. This is the only
 // translation unit of PolyIso's io library that includes OpenVDB (slow to compile).
+//
+// The grid stays sparse: openInput returns a BlockVolume over the tree as read (float or
+// double), which reads voxels through an accessor and knows, from a coarse table of 8^3 blocks
+// of index space built at open, where no leaf node is (there one tile value covers the block).
+// Only a tree with a non-finite value inside the box is densified, so that the NaN policy of
+// every reader (replaceNonFinite) applies to it unchanged.
 #include "io/readers.h"
 
 #include "core/parallel.h"
@@ -10,7 +16,10 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <sstream>
 
@@ -50,6 +59,243 @@ void densify(const GridT& grid, const openvdb::CoordBBox& bbox, FileVolume& v)
             }
         },
         nullptr, "", 16);
+}
+
+/// Floor of c / 8 (leaf blocks of index space), also for negative coordinates.
+inline int blockOf(int c) { return c >= 0 ? c / 8 : -((-c + 7) / 8); }
+
+/// The tree of the chosen grid as read, with what the block volume precomputes at open over the
+/// active box: the coarse table, the leaves that touch the box, the tile values (and the
+/// background) with their voxel counts inside the box, and the exact value range.
+template <class GridT>
+struct VdbData {
+    using TreeT = typename GridT::TreeType;
+    using LeafT = typename TreeT::LeafNodeType;
+    static_assert(LeafT::DIM == 8, "the coarse table assumes 8^3 leaf nodes");
+
+    typename GridT::ConstPtr grid;
+    openvdb::CoordBBox box;             ///< active voxel box (the domain)
+    openvdb::Coord blockLo;             ///< first 8^3 block of the table (index space / 8)
+    glm::ivec3 blockDims{0};            ///< table size in blocks
+    std::vector<float> table;           ///< per block: its one value, or NaN where a leaf is
+    std::vector<const LeafT*> leaves;   ///< leaves touching the box
+    std::vector<std::pair<float, std::int64_t>> constants; ///< tile values and background: voxels in the box
+    glm::dvec2 range{0.0};
+    bool finite = true;                 ///< every voxel of the box is finite as a float
+
+    std::size_t tableIndex(const openvdb::Coord& block) const
+    {
+        return std::size_t(block.x() - blockLo.x()) +
+               std::size_t(blockDims.x) * (std::size_t(block.y() - blockLo.y()) + std::size_t(blockDims.y) * std::size_t(block.z() - blockLo.z()));
+    }
+
+    static std::int64_t tableBlocks(const openvdb::CoordBBox& b)
+    {
+        std::int64_t n = 1;
+        for (int a = 0; a < 3; ++a)
+            n *= std::int64_t(blockOf(b.max()[a])) - blockOf(b.min()[a]) + 1;
+        return n;
+    }
+
+    /// Calls f(offset) for the voxels of `leaf` inside `clip` (a part of the leaf's box).
+    template <class F>
+    static void forVoxels(const openvdb::CoordBBox& clip, F&& f)
+    {
+        for (int x = clip.min().x(); x <= clip.max().x(); ++x)
+            for (int y = clip.min().y(); y <= clip.max().y(); ++y)
+                for (int z = clip.min().z(); z <= clip.max().z(); ++z)
+                    f(LeafT::coordToOffset(openvdb::Coord(x, y, z)));
+    }
+
+    /// Builds the table and the statistics (one pass over the tiles, one over the leaves).
+    void precompute()
+    {
+        const TreeT& tree = grid->tree();
+        blockLo = openvdb::Coord(blockOf(box.min().x()), blockOf(box.min().y()), blockOf(box.min().z()));
+        for (int a = 0; a < 3; ++a)
+            blockDims[a] = blockOf(box.max()[a]) - blockLo[a] + 1;
+        const float background = float(tree.background());
+        table.assign(std::size_t(tableBlocks(box)), background);
+        std::int64_t covered = 0;
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        auto note = [&](float v) {
+            if (!std::isfinite(v))
+                finite = false;
+            lo = std::min(lo, double(v));
+            hi = std::max(hi, double(v));
+        };
+        // Tiles of the internal nodes and the root (inactive ones too): whole 8^3-aligned blocks.
+        auto it = tree.cbeginValueAll();
+        it.setMaxDepth(it.getLeafDepth() - 1);
+        for (; it; ++it) {
+            openvdb::CoordBBox clip = it.getBoundingBox();
+            clip.intersect(box);
+            if (clip.empty())
+                continue;
+            const float v = float(*it);
+            const std::int64_t n = std::int64_t(clip.volume());
+            constants.emplace_back(v, n);
+            covered += n;
+            note(v);
+            for (int z = blockOf(clip.min().z()); z <= blockOf(clip.max().z()); ++z)
+                for (int y = blockOf(clip.min().y()); y <= blockOf(clip.max().y()); ++y) {
+                    float* row = table.data() + tableIndex(openvdb::Coord(blockOf(clip.min().x()), y, z));
+                    std::fill(row, row + (blockOf(clip.max().x()) - blockOf(clip.min().x()) + 1), v);
+                }
+        }
+        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+            openvdb::CoordBBox clip = leaf->getNodeBoundingBox();
+            clip.intersect(box);
+            if (clip.empty())
+                continue;
+            const LeafT* l = leaf.getLeaf();
+            leaves.push_back(l);
+            table[tableIndex(openvdb::Coord(blockOf(l->origin().x()), blockOf(l->origin().y()), blockOf(l->origin().z())))] =
+                std::numeric_limits<float>::quiet_NaN();
+            covered += std::int64_t(clip.volume());
+            forVoxels(clip, [&](openvdb::Index o) { note(float(l->getValue(o))); });
+        }
+        const std::int64_t rest = std::int64_t(box.volume()) - covered;
+        if (rest > 0) {
+            constants.emplace_back(background, rest);
+            note(background);
+        }
+        range = lo <= hi ? glm::dvec2(lo, hi) : glm::dvec2(0.0);
+    }
+};
+
+/// A BlockVolume over a VDB tree: world cell c is the voxel box.min() + map.fileVoxel(c).
+template <class GridT>
+class VdbBlockVolume final : public BlockVolume {
+public:
+    using Data = VdbData<GridT>;
+    using LeafT = typename Data::LeafT;
+
+    VdbBlockVolume(std::shared_ptr<const Data> data, const AxisMap& map, std::string description)
+        : m_data(std::move(data)), m_map(map), m_grid(map.grid()), m_description(std::move(description))
+    {
+    }
+
+    GridSpec grid() const override { return m_grid; }
+    std::string description() const override { return m_description; }
+
+    void readBlock(const glm::ivec3& lo, const glm::ivec3& hi, float* out) const override
+    {
+        auto acc = m_data->grid->getConstUnsafeAccessor(); // one per call: accessors cache, they are not thread-safe
+        const int a0 = m_map.fileAxisOf[0];
+        const int dir = m_map.flip[0] ? -1 : 1;
+        const openvdb::Index stride = openvdb::Index(1) << (3 * (2 - a0)); // leaf offset step along index axis a0
+        const int nx = hi.x - lo.x;
+        for (int k = lo.z; k < hi.z; ++k)
+            for (int j = lo.y; j < hi.y; ++j) {
+                openvdb::Coord c = indexCoord(glm::ivec3(lo.x, j, k));
+                for (int i = 0; i < nx;) {
+                    // Voxels left in this 8^3 block along the run: one leaf, or one tile value.
+                    const int pos = c[a0] & 7;
+                    const int n = std::min(dir > 0 ? 8 - pos : pos + 1, nx - i);
+                    if (const LeafT* leaf = acc.probeConstLeaf(c)) {
+                        openvdb::Index o = LeafT::coordToOffset(c);
+                        for (int t = 0; t < n; ++t, o = dir > 0 ? o + stride : o - stride)
+                            out[i + t] = float(leaf->getValue(o));
+                    } else {
+                        std::fill(out + i, out + i + n, float(acc.getValue(c)));
+                    }
+                    i += n;
+                    c[a0] += dir * n;
+                }
+                out += nx;
+            }
+    }
+
+    std::optional<float> uniformValue(const glm::ivec3& lo, const glm::ivec3& hi) const override
+    {
+        const openvdb::Coord c0 = indexCoord(lo), c1 = indexCoord(hi - 1);
+        openvdb::Coord b0, b1;
+        for (int a = 0; a < 3; ++a) {
+            b0[a] = blockOf(std::min(c0[a], c1[a]));
+            b1[a] = blockOf(std::max(c0[a], c1[a]));
+        }
+        const Data& d = *m_data;
+        const float v = d.table[d.tableIndex(b0)];
+        if (std::isnan(v))
+            return std::nullopt;
+        for (int z = b0.z(); z <= b1.z(); ++z)
+            for (int y = b0.y(); y <= b1.y(); ++y) {
+                const float* row = d.table.data() + d.tableIndex(openvdb::Coord(b0.x(), y, z));
+                for (int x = 0; x <= b1.x() - b0.x(); ++x)
+                    if (!(row[x] == v)) // NaN (a leaf) compares unequal
+                        return std::nullopt;
+            }
+        return v;
+    }
+
+    glm::dvec2 valueRange() const override { return m_data->range; }
+
+    std::vector<std::int64_t> histogram(int bins) const override
+    {
+        // The same binning as core's histogram() over the float samples.
+        std::vector<std::int64_t> h(std::size_t(std::max(bins, 1)), 0);
+        const glm::dvec2 r = m_data->range;
+        const double w = r.y - r.x;
+        const int last = int(h.size()) - 1;
+        auto bin = [&](float v) { return std::clamp(w > 0 ? int((double(v) - r.x) / w * double(h.size())) : 0, 0, last); };
+        for (const auto& [v, n] : m_data->constants)
+            h[std::size_t(bin(v))] += n;
+        for (const LeafT* l : m_data->leaves) {
+            openvdb::CoordBBox clip = l->getNodeBoundingBox();
+            clip.intersect(m_data->box);
+            Data::forVoxels(clip, [&](openvdb::Index o) { ++h[std::size_t(bin(float(l->getValue(o))))]; });
+        }
+        return h;
+    }
+
+private:
+    /// Index-space coordinate of world cell c.
+    openvdb::Coord indexCoord(const glm::ivec3& c) const
+    {
+        const glm::ivec3 f = m_map.fileVoxel(c);
+        return m_data->box.min() + openvdb::Coord(f.x, f.y, f.z);
+    }
+
+    std::shared_ptr<const Data> m_data;
+    AxisMap m_map;
+    GridSpec m_grid;
+    std::string m_description;
+};
+
+/// Keeps `base` sparse (FileVolume::blocks) unless a voxel of the box is not finite as a float;
+/// then densifies it (the dense path replaces non-finite voxels). Checks the memory it holds.
+template <class GridT>
+void keepSparse(const std::string& path, const std::string& gridName, const typename GridT::ConstPtr& grid,
+                const openvdb::CoordBBox& bbox, const OpenOptions& opt, FileVolume& v)
+{
+    const std::int64_t treeBytes = std::int64_t(grid->tree().memUsage());
+    const std::int64_t tableBytes = VdbData<GridT>::tableBlocks(bbox) * std::int64_t(sizeof(float));
+    const std::int64_t listBytes = std::int64_t(grid->tree().leafCount()) * std::int64_t(sizeof(void*));
+    const std::int64_t held = treeBytes + tableBytes + listBytes;
+    if (held > opt.memoryLimitBytes) {
+        std::ostringstream os;
+        os << "grid \"" << gridName << "\" needs " << held / (1024 * 1024) << " MiB in memory (tree " << treeBytes / (1024 * 1024)
+           << " MiB, coarse table of its " << bbox.dim().x() << "x" << bbox.dim().y() << "x" << bbox.dim().z() << " active box "
+           << tableBytes / (1024 * 1024) << " MiB), more than the memory limit of " << opt.memoryLimitBytes / (1024 * 1024) << " MiB";
+        fail(path, os.str());
+    }
+    auto data = std::make_shared<VdbData<GridT>>();
+    data->grid = grid;
+    data->box = bbox;
+    data->precompute();
+    if (data->finite) {
+        v.blocks = [data](const AxisMap& map, const std::string& description) -> std::shared_ptr<const BlockVolume> {
+            return std::make_shared<const VdbBlockVolume<GridT>>(data, map, description);
+        };
+        return;
+    }
+    data.reset();
+    const openvdb::Coord dim = bbox.dim();
+    const std::int64_t dims[3] = {dim.x(), dim.y(), dim.z()};
+    const std::int64_t count = checkVolumeSize(path, dims, 0, opt, ("the active box of grid \"" + gridName + "\"").c_str());
+    v.values.resize(std::size_t(count));
+    densify(*grid, bbox, v);
 }
 
 /// OpenVDB trusts the length fields of a file: a corrupt string or metadata length makes it
@@ -234,9 +480,11 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
         v.vdbGrid = chosen->getName();
         v.type = chosen->isType<openvdb::FloatGrid>() ? ValueType::Float32 : ValueType::Float64;
 
-        // Check the stored statistics before the tree is read.
+        // Check the stored statistics before the tree is read: the box's axes, and the tree's
+        // memory plus the coarse table over the box (the box itself is never held).
         const auto bmin = chosen->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
         const auto bmax = chosen->getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
+        std::int64_t tableBytes = 0;
         if (bmin && bmax) {
             std::int64_t dims[3];
             bool empty = false;
@@ -244,13 +492,18 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
                 dims[a] = std::int64_t(bmax->value()[a]) - std::int64_t(bmin->value()[a]) + 1;
                 empty = empty || dims[a] < 1; // an empty grid stores an inverted box
             }
-            if (!empty)
-                checkVolumeSize(path, dims, 0, opt, ("the metadata of grid \"" + v.vdbGrid + "\"").c_str());
+            if (!empty) {
+                checkVolumeAxes(path, dims, ("the metadata of grid \"" + v.vdbGrid + "\"").c_str());
+                tableBytes = 4;
+                for (int a = 0; a < 3; ++a)
+                    tableBytes *= std::int64_t(blockOf(bmax->value()[a])) - blockOf(bmin->value()[a]) + 1;
+            }
         }
         if (const auto mem = chosen->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_MEM_BYTES))
-            if (mem->value() > opt.memoryLimitBytes)
-                fail(path, "grid \"" + v.vdbGrid + "\" needs " + std::to_string(mem->value() / (1024 * 1024)) +
-                               " MiB in memory, more than the memory limit");
+            if (mem->value() > opt.memoryLimitBytes - tableBytes)
+                fail(path, "grid \"" + v.vdbGrid + "\" needs " + std::to_string((mem->value() + tableBytes) / (1024 * 1024)) +
+                               " MiB in memory (tree and coarse table), more than the memory limit of " +
+                               std::to_string(opt.memoryLimitBytes / (1024 * 1024)) + " MiB");
 
         const openvdb::GridBase::Ptr base = file.readGrid(v.vdbGrid);
         file.close();
@@ -259,13 +512,12 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
             fail(path, "grid \"" + v.vdbGrid + "\" has no active voxels");
         const openvdb::Coord dim = bbox.dim();
         const std::int64_t dims[3] = {dim.x(), dim.y(), dim.z()};
-        const std::int64_t count = checkVolumeSize(path, dims, 0, opt, ("the active box of grid \"" + v.vdbGrid + "\"").c_str());
+        checkVolumeAxes(path, dims, ("the active box of grid \"" + v.vdbGrid + "\"").c_str());
         v.dims = glm::ivec3(dim.x(), dim.y(), dim.z());
-        v.values.resize(std::size_t(count));
         if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(base))
-            densify(*fg, bbox, v);
+            keepSparse<openvdb::FloatGrid>(path, v.vdbGrid, fg, bbox, opt, v);
         else if (auto dg = openvdb::gridPtrCast<openvdb::DoubleGrid>(base))
-            densify(*dg, bbox, v);
+            keepSparse<openvdb::DoubleGrid>(path, v.vdbGrid, dg, bbox, opt, v);
         else
             fail(path, "grid \"" + v.vdbGrid + "\" is not a float or double grid");
 
