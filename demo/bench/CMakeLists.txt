@@ -7,6 +7,17 @@ target_compile_definitions(polyiso-bench PRIVATE POLYISO_SOURCE_DIR="${PROJECT_S
 target_link_libraries(polyiso-bench PRIVATE polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-bench)
 
+# polyiso-bench-sparse: sparse bricked grids against dense ones (issue 9); makes its own
+# OpenVDB level set with OpenVDB's tools.
+if(NOT TARGET OpenVDB::openvdb)
+  list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+  find_package(OpenVDB REQUIRED)
+endif()
+add_executable(polyiso-bench-sparse sparse_bench.cpp)
+target_compile_definitions(polyiso-bench-sparse PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(polyiso-bench-sparse PRIVATE polyiso_core polyiso_sparse polyiso_gl_osmesa polyiso_sources OpenVDB::openvdb Qt6::Core Qt6::Gui)
+polyiso_warnings(polyiso-bench-sparse)
+
 # Its smoke test lives in tests/bench (tests/CMakeLists.txt has no entry for it, so it is
 # added from here, into its own binary folder so that a later add_subdirectory(bench) in
 # tests/ stays harmless; enable_testing() has already run at the top level).

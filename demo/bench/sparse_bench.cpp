@@ -1,0 +1,320 @@
+// polyiso-bench-sparse: what sparse bricked grids (issue 9) cost and save, next to their error.
+// For each case (the MRI brain at a typical iso range, the thin analytic shell at several N, a
+// narrow-band OpenVDB level set made here with OpenVDB's own tools, and with --full a thin
+// shell at N = 1024 whose dense grid does not fit the memory limit) it builds the sparse grid
+// (tiles when the dense grid is too large, and always for the VDB file), the dense grid where
+// it fits, uploads both to two renderers in one GL context, and renders them interleaved frame
+// by frame so that machine load falls on both alike. Reported: bricks stored / total, GPU bytes
+// (renderer totals, coefficient textures, half-float estimate with its error bound), build and
+// frame times with their ratio, and the sparse frame's difference to the dense frame (hit-mask
+// mismatches, largest depth difference in cells). Writes sparse.json and sparse.md into --out.
+#include "core/build.h"
+#include "core/parallel.h"
+#include "gl/offscreencontext.h"
+#include "gl/renderer.h"
+#include "sources/sources.h"
+#include "sparse/sparsebuild.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
+
+#include <QCommandLineParser>
+#include <QDateTime>
+#include <QDir>
+#include <QFile>
+#include <QGuiApplication>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QTextStream>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+using namespace polyiso;
+
+namespace {
+
+struct Case {
+    QString id;              ///< --cases name
+    QString name;
+    QString spec;            ///< openSource spec; empty for the generated level set
+    int n = 0;               ///< cells along the longest axis (0 = native)
+    std::optional<double> iso;  ///< default: the input's
+    double rangeHalfWidth = 0.0; ///< iso range = iso +- this
+    double levelSetVoxel = 0.0;  ///< > 0: generate a unit-radius level set sphere with this voxel size
+};
+
+double msSince(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+QString mib(double bytes) { return QString::number(bytes / (1024.0 * 1024.0), 'f', 1); }
+
+std::string writeLevelSet(const QString& dir, double voxel)
+{
+    openvdb::initialize();
+    auto g = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.0f), float(voxel), 3.0f);
+    g->setName("sphere");
+    const std::string path = QDir(dir).absoluteFilePath(QStringLiteral("levelset-sphere-%1.vdb").arg(qRound(1.0 / voxel))).toStdString();
+    openvdb::io::File(path).write({g});
+    return path;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    qputenv("QT_QPA_PLATFORM", "offscreen");
+    QGuiApplication app(argc, argv);
+    QCoreApplication::setApplicationName(QStringLiteral("polyiso-bench-sparse"));
+    QCommandLineParser p;
+    p.setApplicationDescription(QStringLiteral("Sparse bricked grids against dense ones: GPU bytes, build and frame time, and the difference of the frames."));
+    p.addHelpOption();
+    const QCommandLineOption full(QStringLiteral("full"), QStringLiteral("also the larger cases: level set of radius 400 voxels, thin shell at N=512 and N=1024 (sparse only: its dense build is over the memory limit)"));
+    const QCommandLineOption out(QStringLiteral("out"), QStringLiteral("output folder (default docs/bench)"), QStringLiteral("DIR"), QStringLiteral("docs/bench"));
+    const QCommandLineOption frames(QStringLiteral("frames"), QStringLiteral("timed frames per grid (default 5)"), QStringLiteral("K"), QStringLiteral("5"));
+    const QCommandLineOption size(QStringLiteral("size"), QStringLiteral("frame size (default 384)"), QStringLiteral("PIXELS"), QStringLiteral("384"));
+    const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("host bytes a dense build may take (default 2 GiB)"), QStringLiteral("BYTES"), QString::number(2LL << 30));
+    const QCommandLineOption data(QStringLiteral("data"), QStringLiteral("folder with volumes/ch2bet.nii.gz (default tests/data)"), QStringLiteral("DIR"), QStringLiteral(POLYISO_SOURCE_DIR "/tests/data"));
+    const QCommandLineOption casesOpt(QStringLiteral("cases"), QStringLiteral("comma-separated cases instead of the preset: mri, mri-iso, shell128, shell256, levelset, levelset400, shell512, shell1024"), QStringLiteral("LIST"));
+    p.addOptions({full, out, frames, size, memLimit, data, casesOpt});
+    p.process(app);
+    bool ok1 = false, ok2 = false, ok3 = false;
+    const int nFrames = p.value(frames).toInt(&ok1);
+    const int px = p.value(size).toInt(&ok2);
+    const qint64 limit = p.value(memLimit).toLongLong(&ok3);
+    if (!ok1 || nFrames < 1 || !ok2 || px < 16 || px > 4096 || !ok3 || limit < 1) {
+        std::fprintf(stderr, "polyiso-bench-sparse: bad --frames, --size or --memory-limit\n");
+        return 2;
+    }
+    const QString outDir = p.value(out);
+    if (!QDir().mkpath(outDir)) {
+        std::fprintf(stderr, "polyiso-bench-sparse: cannot create %s\n", qPrintable(outDir));
+        return 2;
+    }
+
+    const bool isFull = p.isSet(full);
+    const QString mri = p.value(data) + QStringLiteral("/volumes/ch2bet.nii.gz");
+    const QString shell = QStringLiteral("analytic:thin-shell");
+    const std::vector<Case> all = {
+        {QStringLiteral("mri"), QStringLiteral("MRI ch2bet, iso 46 +- 5"), mri, 0, 46.0, 5.0, 0.0},
+        {QStringLiteral("mri-iso"), QStringLiteral("MRI ch2bet, iso 46 (no range)"), mri, 0, 46.0, 0.0, 0.0},
+        {QStringLiteral("shell128"), QStringLiteral("thin shell N=128"), shell, 128, std::nullopt, 0.0, 0.0},
+        {QStringLiteral("shell256"), QStringLiteral("thin shell N=256"), shell, 256, std::nullopt, 0.0, 0.0},
+        {QStringLiteral("levelset"), QStringLiteral("VDB level set, radius 200 voxels"), QString(), 0, 0.0, 0.0, 0.005},
+        {QStringLiteral("levelset400"), QStringLiteral("VDB level set, radius 400 voxels"), QString(), 0, 0.0, 0.0, 0.0025},
+        {QStringLiteral("shell512"), QStringLiteral("thin shell N=512"), shell, 512, std::nullopt, 0.0, 0.0},
+        {QStringLiteral("shell1024"), QStringLiteral("thin shell N=1024"), shell, 1024, std::nullopt, 0.0, 0.0},
+    };
+    QStringList ids = isFull ? QStringList{"mri", "mri-iso", "shell128", "shell256", "levelset", "levelset400", "shell512", "shell1024"}
+                             : QStringList{"mri", "mri-iso", "shell128", "shell256", "levelset"};
+    if (p.isSet(casesOpt))
+        ids = p.value(casesOpt).split(QLatin1Char(','), Qt::SkipEmptyParts);
+    std::vector<Case> cases;
+    for (const QString& id : ids) {
+        const auto it = std::find_if(all.begin(), all.end(), [&](const Case& c) { return c.id == id; });
+        if (it == all.end()) {
+            std::fprintf(stderr, "polyiso-bench-sparse: unknown case '%s' (known: mri, mri-iso, shell128, shell256, levelset, levelset400, shell512, shell1024)\n",
+                         qPrintable(id));
+            return 2;
+        }
+        cases.push_back(*it);
+    }
+
+    gl::OffscreenContext ctx;
+    if (!ctx.create(16, 16)) {
+        std::fprintf(stderr, "polyiso-bench-sparse: no offscreen GL 4.5 context: %s\n", ctx.errorString().c_str());
+        return 1;
+    }
+    std::string glName;
+
+    QJsonArray rows;
+    QString table;
+    QTextStream t(&table);
+    for (const Case& c : cases) {
+        // Fresh renderers per case, released before the next one (GL objects need the context).
+        gl::Renderer dense, sparse;
+        struct Release {
+            gl::OffscreenContext& ctx;
+            gl::Renderer &a, &b;
+            ~Release()
+            {
+                ctx.makeCurrent();
+                a.release();
+                b.release();
+            }
+        } release{ctx, dense, sparse};
+        try {
+            ctx.makeCurrent();
+            if (!dense.initialize(ctx.resolver()) || !sparse.initialize(ctx.resolver()))
+                throw std::runtime_error("GL renderer: " + dense.errorString() + " " + sparse.errorString());
+            glName = sparse.rendererString();
+            const std::string spec = c.levelSetVoxel > 0.0 ? writeLevelSet(outDir, c.levelSetVoxel) : c.spec.toStdString();
+            const FieldInput in = openSource(spec);
+            BuildOptions bo;
+            bo.cellsLongest = c.n;
+            const double iso = c.iso ? *c.iso : in.defaultIsovalue;
+            RangeOfInterest roi;
+            roi.isovalues = {iso};
+            double half = c.rangeHalfWidth;
+            if (c.levelSetVoxel > 0.0)
+                half = 0.5 * c.levelSetVoxel; // half a voxel either side of the surface
+            if (half > 0.0)
+                roi.isoRange = glm::dvec2(iso - half, iso + half);
+
+            const GridSpec g = c.n > 0 ? GridSpec::fromLongestAxis(in.domain(), c.n) : in.nativeGrid();
+            const std::int64_t denseNeed = estimateBuildBytes(g.dims);
+            const bool doDense = denseNeed <= limit;
+
+            SparseBuildOptions sbo;
+            sbo.denseLimitBytes = std::min<std::int64_t>(sbo.denseLimitBytes, limit);
+            SparseOptions sopt;
+            sopt.memoryBudget = std::int64_t(1) << 30; // 1 GiB of GPU memory for the sparse grid
+            auto t0 = std::chrono::steady_clock::now();
+            const BuiltSparse bs = buildSparse(in, bo, roi, sopt, sbo);
+            const double sparseBuildMs = msSince(t0);
+            const SparseGrid& sg = *bs.grid;
+            ctx.makeCurrent();
+            if (!sparse.setSparseGrid(sg))
+                throw std::runtime_error("sparse upload: " + sparse.errorString());
+            const gl::GpuMemory sm = sparse.gpuMemory();
+
+            BuiltGrid bd;
+            double denseBuildMs = 0.0;
+            gl::GpuMemory dm;
+            if (doDense) {
+                t0 = std::chrono::steady_clock::now();
+                bd = buildGrid(in, bo);
+                denseBuildMs = msSince(t0);
+                dense.setPaperMarchEnabled(false);
+                if (!dense.setGrid(*bd.grid, *bd.pyramid))
+                    throw std::runtime_error("dense upload: " + dense.errorString());
+                dm = dense.gpuMemory();
+            }
+
+            gl::FrameParams fp;
+            fp.width = fp.height = px;
+            fp.camera = Camera::orbit(g.box, 30.0, 20.0, 1.6, 30.0);
+            fp.isovalue = iso;
+            fp.outputHitDepth = true;
+            std::vector<double> dms, sms;
+            RenderImage di, si;
+            for (int round = 0; round <= nFrames; ++round) {
+                for (int which = 0; which < 2; ++which) {
+                    gl::Renderer& r = which == 0 ? dense : sparse;
+                    if (which == 0 && !doDense)
+                        continue;
+                    t0 = std::chrono::steady_clock::now();
+                    if (!r.draw(fp))
+                        throw std::runtime_error("frame: " + r.errorString());
+                    r.finish();
+                    const double ms = msSince(t0);
+                    if (round == 0) {
+                        if (!r.readback(which == 0 ? di : si))
+                            throw std::runtime_error("readback: " + r.errorString());
+                    } else {
+                        (which == 0 ? dms : sms).push_back(ms);
+                    }
+                }
+            }
+            std::int64_t mismatch = 0;
+            double depthDiff = 0.0;
+            const double cell = glm::length(g.cellSizeWS()) / std::sqrt(3.0);
+            if (doDense)
+                for (std::size_t i = 0; i < di.depth.size(); ++i) {
+                    const bool hd = std::isfinite(di.depth[i]), hs = std::isfinite(si.depth[i]);
+                    if (hd != hs)
+                        ++mismatch;
+                    else if (hd)
+                        depthDiff = std::max(depthDiff, double(std::abs(di.depth[i] - si.depth[i])) / cell);
+                }
+            const double dFrame = median(dms), sFrame = median(sms);
+            QJsonObject row{{QStringLiteral("case"), c.name},
+                            {QStringLiteral("grid"), QJsonArray{g.dims.x, g.dims.y, g.dims.z}},
+                            {QStringLiteral("isovalue"), iso},
+                            {QStringLiteral("iso_range"), QJsonArray{sg.valueRange().x, sg.valueRange().y}},
+                            {QStringLiteral("sparse_build"), bs.tiled ? QStringLiteral("tiled") : QStringLiteral("dense")},
+                            {QStringLiteral("tiles_sampled"), double(bs.tilesSampled)},
+                            {QStringLiteral("tiles_uniform"), double(bs.tilesUniform)},
+                            {QStringLiteral("bricks_stored"), double(sg.storedCount())},
+                            {QStringLiteral("bricks_constant"), double(sg.constantCount())},
+                            {QStringLiteral("bricks_total"), double(sg.brickCount())},
+                            {QStringLiteral("sparse_gpu_bytes"), double(sm.total())},
+                            {QStringLiteral("sparse_coefficient_bytes"), double(sm.coefficients)},
+                            {QStringLiteral("sparse_atlas_bytes_half_estimate"), double(sg.gpuBytesHalf())},
+                            {QStringLiteral("half_float_error_bound"), sg.halfFloatError()},
+                            {QStringLiteral("dense_coefficient_bytes"), double(sg.denseGpuBytes())},
+                            {QStringLiteral("dense_gpu_bytes"), doDense ? QJsonValue(double(dm.total())) : QJsonValue()},
+                            {QStringLiteral("dense_build_needs_bytes"), double(denseNeed)},
+                            {QStringLiteral("sparse_build_ms"), sparseBuildMs},
+                            {QStringLiteral("dense_build_ms"), doDense ? QJsonValue(denseBuildMs) : QJsonValue()},
+                            {QStringLiteral("sparse_frame_ms_median"), sFrame},
+                            {QStringLiteral("dense_frame_ms_median"), doDense ? QJsonValue(dFrame) : QJsonValue()},
+                            {QStringLiteral("frame_ratio_sparse_to_dense"), doDense && dFrame > 0 ? QJsonValue(sFrame / dFrame) : QJsonValue()},
+                            {QStringLiteral("mask_mismatch_pixels"), doDense ? QJsonValue(double(mismatch)) : QJsonValue()},
+                            {QStringLiteral("depth_diff_max_cells"), doDense ? QJsonValue(depthDiff) : QJsonValue()},
+                            {QStringLiteral("hit_pixels"), double(si.hitCount())}};
+            rows.append(row);
+            const double coeffFrac = double(sm.coefficients) / double(sg.denseGpuBytes());
+            const double halfFrac = double(sg.gpuBytesHalf() - (sg.gpuBytes() - std::int64_t(sg.atlas().size()) * 4) ) / double(sg.denseGpuBytes());
+            t << "| " << c.name << " | " << g.dims.x << "x" << g.dims.y << "x" << g.dims.z << " | " << (bs.tiled ? "tiled" : "dense, bricked")
+              << " | " << sg.storedCount() << " / " << sg.brickCount() << " | "
+              << (doDense ? mib(double(dm.total())) : QStringLiteral("(needs %1 host)").arg(mib(double(denseNeed)))) << " -> "
+              << mib(double(sm.total())) << (doDense ? QStringLiteral(" (%1%)").arg(100.0 * double(sm.total()) / double(dm.total()), 0, 'f', 1) : QString())
+              << " | " << QString::number(100.0 * coeffFrac, 'f', 1) << " | " << QString::number(100.0 * halfFrac, 'f', 1) << " ("
+              << QString::number(sg.halfFloatError(), 'g', 2) << ") | " << (doDense ? QString::number(denseBuildMs, 'f', 0) : QStringLiteral("-")) << " / "
+              << QString::number(sparseBuildMs, 'f', 0) << " | " << (doDense ? QString::number(dFrame, 'f', 1) : QStringLiteral("-")) << " / "
+              << QString::number(sFrame, 'f', 1) << (doDense ? QStringLiteral(" (%1)").arg(sFrame / dFrame, 0, 'f', 2) : QString()) << " | "
+              << (doDense ? QString::number(mismatch) : QStringLiteral("-")) << " | "
+              << (doDense ? QString::number(depthDiff, 'g', 2) : QStringLiteral("-")) << " |\n";
+            std::fprintf(stderr, "polyiso-bench-sparse: %s done (sparse %s MiB, %lld/%lld bricks)\n", qPrintable(c.name),
+                         qPrintable(mib(double(sm.total()))), (long long)sg.storedCount(), (long long)sg.brickCount());
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "polyiso-bench-sparse: %s: %s\n", qPrintable(c.name), e.what());
+            rows.append(QJsonObject{{QStringLiteral("case"), c.name}, {QStringLiteral("error"), QString::fromUtf8(e.what())}});
+            t << "| " << c.name << " | failed: " << QString::fromUtf8(e.what()) << " |||||||||\n";
+        }
+    }
+    t.flush();
+    QString md;
+    QTextStream h(&md);
+    h << "# Sparse bricked grids against dense ones\n\n"
+      << "Generated by `polyiso-bench-sparse" << (isFull ? " --full" : "") << "` on "
+      << QDateTime::currentDateTimeUtc().toString(Qt::ISODate) << ", " << QString::fromStdString(glName) << ", " << workerCount()
+      << " core threads, " << px << "x" << px << " frames, median of " << nFrames
+      << " interleaved frames. GPU bytes are what each renderer holds (coefficients, per-cell ranges, pyramid, brick slots); "
+         "'coeff' compares the coefficient textures alone; 'half' is the sparse atlas in half floats (estimate) with its "
+         "error bound |g - g_half|. Frame ratio = sparse / dense, same run. 'Mismatch' counts pixels hit by one frame only; "
+         "depth is the largest |depth difference| in cells.\n\n"
+      << "| case | grid | build | bricks stored / total | GPU MiB dense -> sparse (%) | coeff % | half % (error) | build ms dense / sparse | frame ms dense / sparse (ratio) | mismatch px | depth diff (cells) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|\n"
+      << table;
+    h.flush();
+    QFile jf(QDir(outDir).absoluteFilePath(QStringLiteral("sparse.json")));
+    QFile mf(QDir(outDir).absoluteFilePath(QStringLiteral("sparse.md")));
+    if (!jf.open(QIODevice::WriteOnly) || !mf.open(QIODevice::WriteOnly)) {
+        std::fprintf(stderr, "polyiso-bench-sparse: cannot write into %s\n", qPrintable(outDir));
+        return 1;
+    }
+    jf.write(QJsonDocument(QJsonObject{{QStringLiteral("schema"), QStringLiteral("polyiso-bench-sparse/1")},
+                                       {QStringLiteral("gl_renderer"), QString::fromStdString(glName)},
+                                       {QStringLiteral("core_threads"), workerCount()},
+                                       {QStringLiteral("size"), px},
+                                       {QStringLiteral("frames"), nFrames},
+                                       {QStringLiteral("rows"), rows}})
+                     .toJson());
+    mf.write(md.toUtf8());
+    std::fputs(qPrintable(md), stdout);
+    return 0;
+}
