@@ -578,6 +578,58 @@ O: orthografisch/perspektivisch    S: Schnitt    +/-: Zoomen    Pfeiltasten: Dre
 Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speichern
 %4: Bildschirmfoto    %5: Ausdrucksfeld</translation>
     </message>
+    <message>
+        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
+        <translation>Dünnbesetztes Raster: auf der GPU gespeicherte Blöcke / alle Blöcke des Rasters</translation>
+    </message>
+    <message>
+        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
+        <translation>Dünnbesetzte Blöcke: die Blöcke für jeden Isowert in diesem Bereich behalten, damit sich der Isowert darin ohne Neuaufteilung bewegen lässt</translation>
+    </message>
+    <message>
+        <source>Lowest isovalue the sparse grid keeps bricks for</source>
+        <translation>Kleinster Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
+    </message>
+    <message>
+        <source>Highest isovalue the sparse grid keeps bricks for</source>
+        <translation>Größter Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
+    </message>
+    <message>
+        <source>Iso range:</source>
+        <translation>Isobereich:</translation>
+    </message>
+    <message>
+        <source> MiB</source>
+        <translation> MiB</translation>
+    </message>
+    <message>
+        <source>no limit</source>
+        <translation>keine Grenze</translation>
+    </message>
+    <message>
+        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
+        <translation>GPU-Speicher, den ein Raster belegen darf; ein Aufbau oder eine Neuaufteilung darüber schlägt fehl, und die aktuelle Szene bleibt erhalten</translation>
+    </message>
+    <message>
+        <source>GPU budget:</source>
+        <translation>GPU-Budget:</translation>
+    </message>
+    <message>
+        <source>Sparse &amp;bricks</source>
+        <translation>Dünnbesetzte &amp;Blöcke</translation>
+    </message>
+    <message>
+        <source>Keep only the bricks the isovalues, the iso range and the slice need on the GPU (Exact mode; the paper&apos;s march draws the dense grid)</source>
+        <translation>Nur die Blöcke auf der GPU halten, die die Isowerte, der Isobereich und der Schnitt brauchen (Modus Exakt; Paper-Marching zeichnet das volle Raster)</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2, re-bricking...</source>
+        <translation>Blöcke %1/%2, Neuaufteilung läuft...</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2</source>
+        <translation>Blöcke %1/%2</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -612,6 +664,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>OpenGL 4.5 core is not available: %1</source>
         <translation>OpenGL 4.5 Core ist nicht verfügbar: %1</translation>
+    </message>
+    <message>
+        <source>Cannot re-brick the sparse grid for the new isovalue or slice (the last grid stays): %1</source>
+        <translation>Das dünnbesetzte Raster kann für den neuen Isowert oder Schnitt nicht neu in Blöcke aufgeteilt werden (das letzte Raster bleibt): %1</translation>
     </message>
 </context>
 <context>
@@ -736,6 +792,26 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>cannot write &apos;%1&apos;</source>
         <translation>&apos;%1&apos; kann nicht geschrieben werden</translation>
+    </message>
+    <message>
+        <source>keep only the grid bricks the scene needs on the GPU (Exact mode)</source>
+        <translation>nur die Rasterblöcke auf der GPU halten, die die Szene braucht (Modus Exakt)</translation>
+    </message>
+    <message>
+        <source>use the dense grid (the default unless sparse bricks were chosen last time)</source>
+        <translation>das volle Raster verwenden (Voreinstellung, sofern nicht zuletzt dünnbesetzte Blöcke gewählt wurden)</translation>
+    </message>
+    <message>
+        <source>isovalue range the sparse grid keeps bricks for</source>
+        <translation>Isowertbereich, für den das dünnbesetzte Raster Blöcke behält</translation>
+    </message>
+    <message>
+        <source>--sparse and --dense exclude each other</source>
+        <translation>--sparse und --dense schließen einander aus</translation>
+    </message>
+    <message>
+        <source>bad --iso-range &apos;%1&apos; (expected LO:HI with LO &lt;= HI)</source>
+        <translation>ungültiges --iso-range &apos;%1&apos; (erwartet LO:HI mit LO &lt;= HI)</translation>
     </message>
 </context>
 </TS>

@@ -578,6 +578,58 @@ O: 平行投影/透視投影    S: スライス    +/-: ズーム    矢印キ�
 Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シーンを保存
 %4: スクリーンショット    %5: 式によるフィールド</translation>
     </message>
+    <message>
+        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
+        <translation>疎グリッド: GPU に格納されたブリック数 / グリッドの全ブリック数</translation>
+    </message>
+    <message>
+        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
+        <translation>疎ブリック: この範囲のすべての等値に必要なブリックを保持し、範囲内では再ブリック化せずに等値を動かせます</translation>
+    </message>
+    <message>
+        <source>Lowest isovalue the sparse grid keeps bricks for</source>
+        <translation>疎グリッドがブリックを保持する最小の等値</translation>
+    </message>
+    <message>
+        <source>Highest isovalue the sparse grid keeps bricks for</source>
+        <translation>疎グリッドがブリックを保持する最大の等値</translation>
+    </message>
+    <message>
+        <source>Iso range:</source>
+        <translation>等値の範囲:</translation>
+    </message>
+    <message>
+        <source> MiB</source>
+        <translation> MiB</translation>
+    </message>
+    <message>
+        <source>no limit</source>
+        <translation>制限なし</translation>
+    </message>
+    <message>
+        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
+        <translation>グリッドが使える GPU メモリ。これを超える構築や再ブリック化は失敗し、現在のシーンはそのまま残ります</translation>
+    </message>
+    <message>
+        <source>GPU budget:</source>
+        <translation>GPU 予算:</translation>
+    </message>
+    <message>
+        <source>Sparse &amp;bricks</source>
+        <translation>疎ブリック(&amp;B)</translation>
+    </message>
+    <message>
+        <source>Keep only the bricks the isovalues, the iso range and the slice need on the GPU (Exact mode; the paper&apos;s march draws the dense grid)</source>
+        <translation>等値、等値の範囲、スライスに必要なブリックだけを GPU に保持します (厳密モード。論文のマーチングは密なグリッドで描画します)</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2, re-bricking...</source>
+        <translation>ブリック %1/%2、再ブリック化中...</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2</source>
+        <translation>ブリック %1/%2</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -612,6 +664,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>OpenGL 4.5 core is not available: %1</source>
         <translation>OpenGL 4.5 Core が利用できません: %1</translation>
+    </message>
+    <message>
+        <source>Cannot re-brick the sparse grid for the new isovalue or slice (the last grid stays): %1</source>
+        <translation>新しい等値またはスライスに合わせて疎グリッドを再ブリック化できません (直前のグリッドが残ります): %1</translation>
     </message>
 </context>
 <context>
@@ -736,6 +792,26 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>cannot write &apos;%1&apos;</source>
         <translation>&apos;%1&apos; に書き込めません</translation>
+    </message>
+    <message>
+        <source>keep only the grid bricks the scene needs on the GPU (Exact mode)</source>
+        <translation>シーンに必要なグリッドのブリックだけを GPU に保持します (厳密モード)</translation>
+    </message>
+    <message>
+        <source>use the dense grid (the default unless sparse bricks were chosen last time)</source>
+        <translation>密なグリッドを使います (前回疎ブリックを選んでいなければ既定)</translation>
+    </message>
+    <message>
+        <source>isovalue range the sparse grid keeps bricks for</source>
+        <translation>疎グリッドがブリックを保持する等値の範囲</translation>
+    </message>
+    <message>
+        <source>--sparse and --dense exclude each other</source>
+        <translation>--sparse と --dense は同時に指定できません</translation>
+    </message>
+    <message>
+        <source>bad --iso-range &apos;%1&apos; (expected LO:HI with LO &lt;= HI)</source>
+        <translation>--iso-range &apos;%1&apos; が不正です (LO &lt;= HI の LO:HI が必要です)</translation>
     </message>
 </context>
 </TS>

@@ -41,12 +41,35 @@ int main(int argc, char** argv)
     const QCommandLineOption shot(QStringLiteral("screenshot"), QApplication::translate("main", "save a screenshot once the scene is built, then quit"), QStringLiteral("FILE.png"));
     const QCommandLineOption size(QStringLiteral("size"), QApplication::translate("main", "screenshot size (default 1280x800)"), QStringLiteral("WxH"));
     const QCommandLineOption grabWindow(QStringLiteral("grab-window"), QApplication::translate("main", "save a picture of the whole window once the scene is built, then quit"), QStringLiteral("FILE.png"));
-    p.addOptions({scene, grid, shot, size, grabWindow});
+    const QCommandLineOption sparse(QStringLiteral("sparse"), QApplication::translate("main", "keep only the grid bricks the scene needs on the GPU (Exact mode)"));
+    const QCommandLineOption dense(QStringLiteral("dense"), QApplication::translate("main", "use the dense grid (the default unless sparse bricks were chosen last time)"));
+    const QCommandLineOption isoRange(QStringLiteral("iso-range"), QApplication::translate("main", "isovalue range the sparse grid keeps bricks for"), QStringLiteral("LO:HI"));
+    p.addOptions({scene, grid, shot, size, grabWindow, sparse, dense, isoRange});
     p.process(app);
+    if (p.isSet(sparse) && p.isSet(dense)) {
+        std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(QApplication::translate("main", "--sparse and --dense exclude each other")));
+        return 2;
+    }
+    QPointF range(0.0, -1.0);
+    if (p.isSet(isoRange)) {
+        const QStringList v = p.value(isoRange).split(QLatin1Char(':'));
+        bool okLo = false, okHi = false;
+        if (v.size() == 2)
+            range = QPointF(v[0].toDouble(&okLo), v[1].toDouble(&okHi));
+        if (!okLo || !okHi || range.x() > range.y()) {
+            std::fprintf(stderr, "polyiso-demo: %s\n",
+                         qPrintable(QApplication::translate("main", "bad --iso-range '%1' (expected LO:HI with LO <= HI)").arg(p.value(isoRange))));
+            return 2;
+        }
+    }
 
     MainWindow window;
     if (p.isSet(grid))
         window.view()->setGridResolution(p.value(grid).toInt());
+    if (p.isSet(sparse) || p.isSet(dense))
+        window.view()->setSparse(p.isSet(sparse));
+    if (p.isSet(isoRange))
+        window.view()->setIsoRange(range);
     window.show();
     if (p.isSet(scene)) {
         QString err;
@@ -70,6 +93,8 @@ int main(int argc, char** argv)
         const QString file = p.isSet(shot) ? p.value(shot) : p.value(grabWindow);
         int rc = 1;
         auto save = [&] {
+            if (window.view()->isBuilding())
+                return; // a scene's properties re-brick a sparse grid: its buildFinished saves
             QString err;
             if (p.isSet(shot)) {
                 rc = window.saveScreenshot(file, s, &err) ? 0 : 1;

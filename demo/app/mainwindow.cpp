@@ -24,6 +24,7 @@
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QInputDialog>
+#include <QJsonArray>
 #include <QJsonDocument>
 #include <QLabel>
 #include <QMenuBar>
@@ -102,11 +103,14 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     m_frameLabel = new QLabel;
     m_gridLabel = new QLabel;
     m_gpuLabel = new QLabel;
+    m_bricksLabel = new QLabel;
+    m_bricksLabel->setToolTip(tr("Sparse grid: bricks stored on the GPU / all bricks of the grid"));
     m_valueLabel = new QLabel;
     statusBar()->addWidget(m_valueLabel, 1);
     statusBar()->addPermanentWidget(m_progress);
     statusBar()->addPermanentWidget(m_cancel);
     statusBar()->addPermanentWidget(m_gridLabel);
+    statusBar()->addPermanentWidget(m_bricksLabel);
     statusBar()->addPermanentWidget(m_gpuLabel);
     statusBar()->addPermanentWidget(m_frameLabel);
     connect(m_cancel, &QPushButton::clicked, this, [this] {
@@ -144,14 +148,26 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
             statusBar()->showMessage(tr("Build cancelled; the previous scene stays."), 5000);
             return;
         }
+        if (m_view->isRebricking()) {
+            // A re-brick for a new isovalue or slice failed (the budget, say): the picture stays,
+            // so a status message rather than a dialog on every slider step.
+            m_lastError = why;
+            statusBar()->showMessage(why, 10000);
+            return;
+        }
         showError(tr("Cannot open data"), why);
     });
     connect(m_view, &PolyIsoWidget::valueRangeChanged, this, [this](const QPointF& r) {
         m_iso->setRange(r.x(), r.y(), m_view->valueHistogram());
-        const QSignalBlocker b1(m_windowLo), b2(m_windowHi);
-        for (QDoubleSpinBox* s : {m_windowLo, m_windowHi}) {
+        const QSignalBlocker b1(m_windowLo), b2(m_windowHi), b3(m_isoRangeLo), b4(m_isoRangeHi);
+        for (QDoubleSpinBox* s : {m_windowLo, m_windowHi, m_isoRangeLo, m_isoRangeHi}) {
             s->setRange(r.x() - (r.y() - r.x()), r.y() + (r.y() - r.x()));
             s->setSingleStep((r.y() - r.x()) / 100.0);
+        }
+        if (!m_isoRangeEnabled->isChecked()) {
+            // A range not in use starts as the whole value range when it is switched on.
+            m_isoRangeLo->setValue(r.x());
+            m_isoRangeHi->setValue(r.y());
         }
     });
     connect(m_view, &PolyIsoWidget::isovalueChanged, m_iso, &HistogramSlider::setValue);
@@ -164,6 +180,22 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     connect(m_view, &PolyIsoWidget::surfacesChanged, this, &MainWindow::syncSurfaceTable);
     connect(m_view, &PolyIsoWidget::frameTimeMsChanged, this, &MainWindow::updateStatus);
     connect(m_view, &PolyIsoWidget::gpuBytesChanged, this, &MainWindow::updateStatus);
+    connect(m_view, &PolyIsoWidget::sparseBricksChanged, this, &MainWindow::updateStatus);
+    connect(m_view, &PolyIsoWidget::rebrickingChanged, this, &MainWindow::updateStatus);
+    connect(m_view, &PolyIsoWidget::isoRangeChanged, this, [this](const QPointF& r) {
+        const QSignalBlocker b1(m_isoRangeEnabled), b2(m_isoRangeLo), b3(m_isoRangeHi);
+        m_isoRangeEnabled->setChecked(r.x() <= r.y());
+        if (r.x() <= r.y()) {
+            m_isoRangeLo->setValue(r.x());
+            m_isoRangeHi->setValue(r.y());
+        }
+        m_isoRangeLo->setEnabled(r.x() <= r.y());
+        m_isoRangeHi->setEnabled(r.x() <= r.y());
+    });
+    connect(m_view, &PolyIsoWidget::memoryBudgetChanged, this, [this](qint64 bytes) {
+        const QSignalBlocker b(m_budgetMiB);
+        m_budgetMiB->setValue(int(std::min<qint64>(m_budgetMiB->maximum(), (bytes + (1 << 20) - 1) >> 20)));
+    });
     connect(m_view, &PolyIsoWidget::domainChanged, this, &MainWindow::updateMemoryLabel);
     connect(m_view, &PolyIsoWidget::sliceEnabledChanged, m_sliceEnabled, &QCheckBox::setChecked);
     connect(m_view, &PolyIsoWidget::gridResolutionChanged, m_gridSpin, &QSpinBox::setValue);
@@ -196,6 +228,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     restoreState(settings.value(QStringLiteral("window/state")).toByteArray());
     m_view->setRenderMode(PolyIsoWidget::RenderMode(settings.value(QStringLiteral("options/renderMode"), 0).toInt()));
     m_view->setMaxSteps(settings.value(QStringLiteral("options/maxSteps"), 100).toInt());
+    m_view->setSparse(settings.value(QStringLiteral("options/sparse"), m_view->sparse()).toBool());
     if (size().width() < 400)
         resize(1100, 720);
 }
@@ -352,6 +385,28 @@ QWidget* MainWindow::buildControls()
     m_memoryLabel = new QLabel;
     m_memoryLabel->setToolTip(tr("GPU memory the grid will take (dense coefficients and bounds)"));
     renderForm->addRow(QString(), m_memoryLabel);
+    m_isoRangeEnabled = new QCheckBox(tr("Iso range:"));
+    m_isoRangeEnabled->setToolTip(tr("Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue "
+                                     "moves inside it without re-bricking"));
+    m_isoRangeLo = makeSpin(-1e30, 1e30, 0.0, 6, 0.01, tr("Lowest isovalue the sparse grid keeps bricks for"));
+    m_isoRangeHi = makeSpin(-1e30, 1e30, 1.0, 6, 0.01, tr("Highest isovalue the sparse grid keeps bricks for"));
+    m_isoRangeLo->setEnabled(false);
+    m_isoRangeHi->setEnabled(false);
+    connect(m_isoRangeEnabled, &QCheckBox::toggled, this, &MainWindow::pushIsoRange);
+    connect(m_isoRangeLo, &QDoubleSpinBox::valueChanged, this, &MainWindow::pushIsoRange);
+    connect(m_isoRangeHi, &QDoubleSpinBox::valueChanged, this, &MainWindow::pushIsoRange);
+    auto* isoRangeRow = new QHBoxLayout;
+    isoRangeRow->addWidget(m_isoRangeLo);
+    isoRangeRow->addWidget(m_isoRangeHi);
+    renderForm->addRow(m_isoRangeEnabled, isoRangeRow);
+    m_budgetMiB = new QSpinBox;
+    m_budgetMiB->setRange(0, 1 << 20);
+    m_budgetMiB->setSuffix(tr(" MiB"));
+    m_budgetMiB->setSpecialValueText(tr("no limit"));
+    m_budgetMiB->setKeyboardTracking(false);
+    m_budgetMiB->setToolTip(tr("GPU memory a grid may take; a build or re-brick over it fails and the current scene stays"));
+    connect(m_budgetMiB, &QSpinBox::valueChanged, this, [this](int mib) { m_view->setMemoryBudget(qint64(mib) << 20); });
+    renderForm->addRow(tr("GPU budget:"), m_budgetMiB);
     m_lightAz = makeSpin(-180.0, 180.0, -22.0, 0, 5.0, tr("Light direction: azimuth in view space (degrees)"));
     m_lightEl = makeSpin(-89.0, 89.0, 25.0, 0, 5.0, tr("Light direction: elevation in view space (degrees)"));
     connect(m_lightAz, &QDoubleSpinBox::valueChanged, this, &MainWindow::updateLight);
@@ -424,6 +479,17 @@ void MainWindow::buildMenus()
     QAction* slice = view->addAction(tr("Show &slice"));
     slice->setShortcut(QKeySequence(tr("S")));
     connect(slice, &QAction::triggered, this, [this] { m_view->setSliceEnabled(!m_view->sliceEnabled()); });
+    view->addSeparator();
+    m_sparseAction = view->addAction(tr("Sparse &bricks"));
+    m_sparseAction->setCheckable(true);
+    m_sparseAction->setChecked(m_view->sparse());
+    m_sparseAction->setToolTip(tr("Keep only the bricks the isovalues, the iso range and the slice need on the GPU "
+                                  "(Exact mode; the paper's march draws the dense grid)"));
+    connect(m_sparseAction, &QAction::toggled, m_view, &PolyIsoWidget::setSparse);
+    connect(m_view, &PolyIsoWidget::sparseChanged, m_sparseAction, [this](bool on) {
+        const QSignalBlocker b(m_sparseAction);
+        m_sparseAction->setChecked(on);
+    });
     view->addAction(tr("&Cancel build"), this, [this] {
         m_cancelRequested = true;
         m_view->cancelBuild();
@@ -513,6 +579,14 @@ bool MainWindow::applyScene(const QJsonObject& scene, QString* error)
     const QJsonObject props = scene.value(QStringLiteral("properties")).toObject();
     if (props.contains(QStringLiteral("gridResolution")))
         m_view->setGridResolution(props.value(QStringLiteral("gridResolution")).toInt());
+    // So are the sparse-grid options (the bricks are kept for them).
+    if (props.contains(QStringLiteral("sparse")))
+        m_view->setSparse(props.value(QStringLiteral("sparse")).toBool());
+    if (props.contains(QStringLiteral("memoryBudget")))
+        m_view->setMemoryBudget(props.value(QStringLiteral("memoryBudget")).toInteger());
+    const QJsonArray range = props.value(QStringLiteral("isoRange")).toArray();
+    if (range.size() == 2 && range[0].isDouble() && range[1].isDouble())
+        m_view->setIsoRange(QPointF(range[0].toDouble(), range[1].toDouble()));
     m_pendingScene = scene;
     openSource(source);
     return true;
@@ -654,6 +728,13 @@ void MainWindow::updateStatus()
     const QVector3D d = m_view->gridDimensions();
     m_gridLabel->setText(d.x() > 0 ? tr("grid %1x%2x%3").arg(int(d.x())).arg(int(d.y())).arg(int(d.z())) : QString());
     m_gpuLabel->setText(tr("GPU %1").arg(formatBytes(m_view->gpuBytes())));
+    const QPoint bricks = m_view->sparseBricks();
+    QString bricksText;
+    if (bricks.y() > 0)
+        bricksText = m_view->isRebricking() ? tr("bricks %1/%2, re-bricking...").arg(bricks.x()).arg(bricks.y())
+                                            : tr("bricks %1/%2").arg(bricks.x()).arg(bricks.y());
+    m_bricksLabel->setText(bricksText);
+    m_bricksLabel->setVisible(!bricksText.isEmpty());
     m_frameLabel->setText(tr("%1 ms").arg(m_view->frameTimeMs(), 0, 'f', 1));
 }
 
@@ -661,6 +742,15 @@ void MainWindow::updateLight()
 {
     const double az = qDegreesToRadians(m_lightAz->value()), el = qDegreesToRadians(m_lightEl->value());
     m_view->setLightDirection(QVector3D(float(std::cos(el) * std::sin(az)), float(std::sin(el)), float(std::cos(el) * std::cos(az))));
+}
+
+void MainWindow::pushIsoRange()
+{
+    const bool on = m_isoRangeEnabled->isChecked();
+    m_isoRangeLo->setEnabled(on);
+    m_isoRangeHi->setEnabled(on);
+    const double lo = m_isoRangeLo->value(), hi = m_isoRangeHi->value();
+    m_view->setIsoRange(on ? QPointF(std::min(lo, hi), std::max(lo, hi)) : QPointF(0.0, -1.0));
 }
 
 void MainWindow::openFileDialog()
@@ -750,6 +840,7 @@ void MainWindow::closeEvent(QCloseEvent* e)
     s.setValue(QStringLiteral("window/state"), saveState());
     s.setValue(QStringLiteral("options/renderMode"), int(m_view->renderMode()));
     s.setValue(QStringLiteral("options/maxSteps"), m_view->maxSteps());
+    s.setValue(QStringLiteral("options/sparse"), m_view->sparse());
     QMainWindow::closeEvent(e);
 }
 

@@ -8,6 +8,7 @@
 
 class PolyIsoWidget;
 class HistogramSlider;
+class QAction;
 class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
@@ -51,6 +52,12 @@ public:
     QPushButton* applyGridButton() const { return m_applyGrid; }
     QPushButton* cancelButton() const { return m_cancel; }
     QLabel* memoryLabel() const { return m_memoryLabel; }
+    QAction* sparseAction() const { return m_sparseAction; }
+    QCheckBox* isoRangeCheck() const { return m_isoRangeEnabled; }
+    QDoubleSpinBox* isoRangeLoSpin() const { return m_isoRangeLo; }
+    QDoubleSpinBox* isoRangeHiSpin() const { return m_isoRangeHi; }
+    QSpinBox* budgetSpin() const { return m_budgetMiB; }
+    QLabel* bricksLabel() const { return m_bricksLabel; }
 
 protected:
     void closeEvent(QCloseEvent* e) override;
@@ -69,6 +76,7 @@ private:
     void updateMemoryLabel();
     void updateStatus();
     void updateLight();
+    void pushIsoRange();
     void openFileDialog();
     void openRawDialog();
     void openExpressionDialog();
@@ -96,6 +104,12 @@ private:
     QSpinBox* m_gridSpin;
     QPushButton* m_applyGrid;
     QLabel* m_memoryLabel;
+    QAction* m_sparseAction = nullptr;
+    QCheckBox* m_isoRangeEnabled;
+    QDoubleSpinBox* m_isoRangeLo;
+    QDoubleSpinBox* m_isoRangeHi;
+    QSpinBox* m_budgetMiB;
+    QLabel* m_bricksLabel;
     QDoubleSpinBox* m_surfaceOpacity;
     QPushButton* m_surfaceColor;
     QDoubleSpinBox* m_lightAz;

@@ -101,6 +101,12 @@ bool fromJson(const QJsonValue& j, const QMetaProperty& p, QVariant& out)
         out = type == QMetaType::Int ? QVariant(j.toInt()) : QVariant(j.toDouble());
         return true;
     }
+    if (type == QMetaType::LongLong) {
+        if (!j.isDouble())
+            return false;
+        out = QVariant::fromValue(qint64(j.toInteger()));
+        return true;
+    }
     if (type == QMetaType::Bool) {
         if (!j.isBool())
             return false;
@@ -159,7 +165,9 @@ QJsonObject sceneFromWidget(const PolyIsoWidget* view)
 bool applySceneProperties(PolyIsoWidget* view, const QJsonObject& scene, QString* error)
 {
     QJsonObject props = scene.value(QStringLiteral("properties")).toObject();
-    props.remove(QStringLiteral("gridResolution")); // applied before the build by the caller
+    // Applied before the build by the caller: the grid is built for them.
+    for (const char* key : {"gridResolution", "sparse", "isoRange", "memoryBudget"})
+        props.remove(QLatin1String(key));
     return apply(view, PolyIsoWidget::staticMetaObject, props, error)
         && apply(view->camera(), PolyIsoCamera::staticMetaObject, scene.value(QStringLiteral("camera")).toObject(), error);
 }
