@@ -6,7 +6,7 @@
 
 #include "options.glsl"
 
-uniform sampler3D uCoeffTex; // R32F, (N+2)^3, GL_LINEAR (texelFetch ignores the filter)
+uniform sampler3D uCoeffTex; // R32F, (N+2)^3, GL_LINEAR (texelFetch ignores the filter); sparse: the atlas
 uniform ivec3 uDims;         // cells per axis
 uniform vec3 uGridLoWS;      // world position of grid point s = 0
 uniform vec3 uCellSizeWS;    // world size of one cell per axis
@@ -24,42 +24,72 @@ vec3 bsplineWeightDerivs(float u)
 }
 
 #if POLYISO_SPARSE
-// Sparse grid (widget/sparse/sparsegrid.h): uCoeffTex is the brick atlas, slots of
-// (uSparseBrick + 2)^3 coefficients (brick cells + apron) laid out uAtlasSlots per axis, and
+// Sparse grid (widget/sparse/sparsegrid.h): uCoeffTex is the brick atlas (R32F or R16F), slots
+// of (uSparseBrick + 2)^3 coefficients (brick cells + apron) laid out uAtlasSlots per axis, and
 // uBrickSlot holds per brick (slot, value): slot >= 0 stored, -2 constant brick (g = value),
-// -1 empty brick (value NaN; the pyramid skips it, so the traversal never reads it).
+// -1 empty brick (g is outside the range of interest there and not stored: the pyramid skips
+// it, and slices are not drawn over it).
 uniform sampler3D uBrickSlot; // RG32F, bricks per axis
 uniform ivec3 uAtlasSlots;
 uniform int uSparseBrick;
-#endif
 
-// The 27 coefficients of cell `cell`, c[a + 3b + 9c] (x fastest).
-void fetchCell27(ivec3 cell, out float c[27])
+// One brick of the sparse grid: its index, atlas slot (or -1 / -2), constant value and the
+// slot's position in the atlas in slot units (stored bricks only).
+struct SparseBrick {
+    ivec3 brick;
+    int slot;
+    float value;
+    ivec3 slotPos;
+};
+
+// Brick of a cell: floor((cell + 1/2) / B) in float (exact here, cheap on llvmpipe).
+ivec3 sparseBrickOfCell(ivec3 cell)
 {
-#if POLYISO_SPARSE
-    // Brick of the cell: floor((cell + 1/2) / B) in float (exact here, cheap on llvmpipe).
-    ivec3 b = ivec3((vec3(cell) + 0.5) / float(uSparseBrick));
+    return ivec3((vec3(cell) + 0.5) / float(uSparseBrick));
+}
+
+SparseBrick sparseBrick(ivec3 b)
+{
+    SparseBrick sb;
+    sb.brick = b;
     vec2 sv = texelFetch(uBrickSlot, b, 0).rg;
-    int slot = int(sv.r);
-    if (slot < 0) {
+    sb.slot = int(sv.r);
+    sb.value = sv.g;
+    sb.slotPos = ivec3(0);
+    if (sb.slot >= 0) {
+        int perLayer = uAtlasSlots.x * uAtlasSlots.y;
+        int sz = int((float(sb.slot) + 0.5) / float(perLayer));
+        int rest = sb.slot - sz * perLayer;
+        int sy = int((float(rest) + 0.5) / float(uAtlasSlots.x));
+        sb.slotPos = ivec3(rest - sy * uAtlasSlots.x, sy, sz);
+    }
+    return sb;
+}
+
+// The 27 coefficients of `cell` of brick `sb` (not empty), c[a + 3b + 9c] (x fastest).
+void fetchBrickCell27(SparseBrick sb, ivec3 cell, out float c[27])
+{
+    if (sb.slot < 0) {
         for (int q = 0; q < 27; ++q)
-            c[q] = sv.g;
+            c[q] = sb.value;
         return;
     }
-    int perLayer = uAtlasSlots.x * uAtlasSlots.y;
-    int sz = int((float(slot) + 0.5) / float(perLayer));
-    int rest = slot - sz * perLayer;
-    int sy = int((float(rest) + 0.5) / float(uAtlasSlots.x));
-    ivec3 so = ivec3(rest - sy * uAtlasSlots.x, sy, sz);
-    ivec3 base = so * (uSparseBrick + 2) + cell - b * uSparseBrick;
-#else
-    ivec3 base = cell;
-#endif
+    ivec3 base = sb.slotPos * (uSparseBrick + 2) + cell - sb.brick * uSparseBrick;
     for (int k = 0; k < 3; ++k)
         for (int j = 0; j < 3; ++j)
             for (int i = 0; i < 3; ++i)
                 c[i + 3 * j + 9 * k] = texelFetch(uCoeffTex, base + ivec3(i, j, k), 0).r;
 }
+#else
+// The 27 coefficients of cell `cell`, c[a + 3b + 9c] (x fastest).
+void fetchCell27(ivec3 cell, out float c[27])
+{
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i)
+                c[i + 3 * j + 9 * k] = texelFetch(uCoeffTex, cell + ivec3(i, j, k), 0).r;
+}
+#endif
 
 float evalCell27(float c[27], vec3 u)
 {
@@ -132,8 +162,9 @@ ivec3 cellOfGS(vec3 s, out vec3 u)
     return cell;
 }
 
-// g at a grid-space point (clamped into the domain).
-float evalPointGS(vec3 s)
+// g at a grid-space point (clamped into the domain). False where the grid does not know g: in
+// an empty brick of a sparse grid (the slice is not drawn there).
+bool evalPointGS(vec3 s, out float g)
 {
     s = clamp(s, vec3(0.0), vec3(uDims));
     vec3 u;
@@ -157,11 +188,27 @@ float evalPointGS(vec3 s)
     sum += w2.x * wa.y * w2.z * texture(uCoeffTex, vec3(pb.x, pa.y, pb.z)).r;
     sum += wa.x * w2.y * w2.z * texture(uCoeffTex, vec3(pa.x, pb.y, pb.z)).r;
     sum += w2.x * w2.y * w2.z * texture(uCoeffTex, vec3(pb.x, pb.y, pb.z)).r;
-    return sum;
+    g = sum;
+    return true;
+#elif POLYISO_SPARSE
+    SparseBrick sb = sparseBrick(sparseBrickOfCell(cell));
+    if (sb.slot == -1) {
+        g = 0.0;
+        return false;
+    }
+    if (sb.slot < 0) {
+        g = sb.value; // exactly the constant (the weights sum to 1)
+        return true;
+    }
+    float c[27];
+    fetchBrickCell27(sb, cell, c);
+    g = evalCell27(c, u);
+    return true;
 #else
     float c[27];
     fetchCell27(cell, c);
-    return evalCell27(c, u);
+    g = evalCell27(c, u);
+    return true;
 #endif
 }
 

@@ -87,7 +87,9 @@ void flushSlices(float tUpTo)
         int i = gSliceId[gSliceNext];
         float t = gSliceT[gSliceNext];
         ++gSliceNext;
-        float g = evalPointGS(gRayO + t * gRayD);
+        float g;
+        if (!evalPointGS(gRayO + t * gRayD, g))
+            continue; // an empty brick of a sparse grid: no slice there
         vec2 win = uSliceWindow[i];
         // An empty window maps every value to the middle of the colour map.
         float v = win.y > win.x ? clamp((g - win.x) / (win.y - win.x), 0.0, 1.0) : 0.5;

@@ -74,8 +74,9 @@
 #endif
 
 // POLYISO_SPARSE 1: coefficients come from a brick atlas through a per-brick slot texture
-// (bspline.glsl); the renderer then also sets POLYISO_USE_CELL_BOUNDS 2 (no dense per-cell
-// texture) and POLYISO_POINT_EVAL_TRILINEAR 0 (trilinear fetches would cross slot borders).
+// (bspline.glsl); uCellRange is then a per-slot RG16F texture of the cells of stored bricks
+// (POLYISO_USE_CELL_BOUNDS 1, the renderer's choice) and POLYISO_POINT_EVAL_TRILINEAR must be 0
+// (trilinear fetches would cross slot borders).
 #ifndef POLYISO_SPARSE
 #define POLYISO_SPARSE 0
 #endif
@@ -88,8 +89,8 @@
 #ifndef POLYISO_POINT_EVAL_TRILINEAR
 #define POLYISO_POINT_EVAL_TRILINEAR 0
 #endif
-#if POLYISO_SPARSE && (POLYISO_POINT_EVAL_TRILINEAR || POLYISO_USE_CELL_BOUNDS == 1)
-#error POLYISO_SPARSE needs POLYISO_POINT_EVAL_TRILINEAR 0 and POLYISO_USE_CELL_BOUNDS 0 or 2
+#if POLYISO_SPARSE && POLYISO_POINT_EVAL_TRILINEAR
+#error POLYISO_SPARSE needs POLYISO_POINT_EVAL_TRILINEAR 0
 #endif
 
 // PaperMarch: bisection steps after a sign change (the paper uses 5).

@@ -14,7 +14,18 @@ uniform int uLevelCount;
 uniform ivec3 uLevelDims[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelOffset[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
-uniform sampler3D uCellRange;   // RG32F (min, max) of each cell's Bernstein control points
+// (min, max) of each cell's Bernstein control points, rounded outward: dense grid RG32F, one
+// texel per cell; sparse grid RG16F, uSparseBrick^3 texels per atlas slot, same slot layout as
+// the coefficient atlas.
+uniform sampler3D uCellRange;
+
+#if POLYISO_SPARSE
+// The brick the traversal is in (set whenever the DDA enters a new brick).
+SparseBrick gBrick;
+// Sub-bricks of stored bricks: 2^uSubBrickLevel cells per edge (0 = no sub-brick test); mip
+// level uSubBrickLevel of uCellRange holds their ranges.
+uniform int uSubBrickLevel;
+#endif
 
 // "No boundary ahead on this axis" (a direction component that is zero).
 #define POLYISO_T_NEVER POLYISO_FLT_BIG
@@ -51,12 +62,32 @@ vec3 nextBoundaryT(ivec3 cell, vec3 o, vec3 invD, ivec3 stepv)
 
 void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
 {
+    float c[27];
+#if POLYISO_SPARSE
+    // Constant bricks reach here only when an isovalue equals their value.
+    vec2 r = vec2(gBrick.value);
+#if POLYISO_USE_CELL_BOUNDS == 1
+    if (gBrick.slot >= 0)
+        r = texelFetch(uCellRange, gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick, 0).rg;
+    if (!isoInRange(r))
+        return;
+    fetchBrickCell27(gBrick, cell, c);
+#else
+    fetchBrickCell27(gBrick, cell, c);
+#if POLYISO_USE_CELL_BOUNDS == 2
+    r = cellBernsteinRange(c);
+    if (!isoInRange(r))
+        return;
+#else
+    r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
+#endif
+#endif
+#else // dense
 #if POLYISO_USE_CELL_BOUNDS == 1
     vec2 r = texelFetch(uCellRange, cell, 0).rg;
     if (!isoInRange(r))
         return;
 #endif
-    float c[27];
     fetchCell27(cell, c);
 #if POLYISO_USE_CELL_BOUNDS == 2
     vec2 r = cellBernsteinRange(c);
@@ -64,6 +95,7 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
         return;
 #elif POLYISO_USE_CELL_BOUNDS == 0
     vec2 r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
+#endif
 #endif
     vec3 fc = vec3(cell);
     vec3 uIn = o + tIn * d - fc;
@@ -114,6 +146,34 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
     }
 }
 
+// Moves the DDA (t, cell, tNext) to the first cell beyond the box of cells [bmin, bmax) that the
+// ray o + t d is in. False when the ray then leaves the grid or passes tEnd.
+bool exitBox(ivec3 bmin, ivec3 bmax, vec3 o, vec3 d, vec3 invD, ivec3 stepv, float tEnd, inout float t,
+             inout ivec3 cell, inout vec3 tNext)
+{
+    float tx = POLYISO_T_NEVER;
+    int axis = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (stepv[a] == 0)
+            continue;
+        float ta = (float(stepv[a] > 0 ? bmax[a] : bmin[a]) - o[a]) * invD[a];
+        if (ta < tx) {
+            tx = ta;
+            axis = a;
+        }
+    }
+    t = max(t, tx);
+    if (t >= tEnd)
+        return false;
+    ivec3 nc = clamp(ivec3(floor(o + t * d)), bmin, bmax - 1);
+    nc[axis] = stepv[axis] > 0 ? bmax[axis] : bmin[axis] - 1;
+    if (any(lessThan(nc, ivec3(0))) || any(greaterThanEqual(nc, uDims)))
+        return false;
+    cell = nc;
+    tNext = nextBoundaryT(cell, o, invD, stepv);
+    return true;
+}
+
 // Traverses [tStart, tEnd] of the grid-space ray o + t d (t = world distance).
 void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
 {
@@ -126,43 +186,52 @@ void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
     ivec3 cell = clamp(ivec3(floor(o + t * d)), ivec3(0), uDims - 1);
     vec3 tNext = nextBoundaryT(cell, o, invD, stepv);
     ivec3 lastBrick = ivec3(-1);
+#if POLYISO_SPARSE
+    ivec3 lastSub = ivec3(-1);
+#endif
     // A DDA visits at most sum(dims) + 3 cells (core CellDDA); each brick skip replaces visits.
     int budget = 2 * (uDims.x + uDims.y + uDims.z) + 8;
     for (int it = 0; it < budget; ++it) {
-#if POLYISO_USE_PYRAMID
+#if POLYISO_USE_PYRAMID || POLYISO_SPARSE
         ivec3 brick = brickOf(0, cell);
         if (brick != lastBrick) {
+#if POLYISO_USE_PYRAMID
             if (!brickActive(0, cell)) {
                 int level = 0;
                 while (level + 1 < uLevelCount && !brickActive(level + 1, cell))
                     ++level;
                 int bs = uLevelBrick[level];
                 ivec3 bmin = brickOf(level, cell) * bs;
-                ivec3 bmax = min(bmin + bs, uDims);
-                float tx = POLYISO_T_NEVER;
-                int axis = 0;
-                for (int a = 0; a < 3; ++a) {
-                    if (stepv[a] == 0)
-                        continue;
-                    float ta = (float(stepv[a] > 0 ? bmax[a] : bmin[a]) - o[a]) * invD[a];
-                    if (ta < tx) {
-                        tx = ta;
-                        axis = a;
-                    }
-                }
-                t = max(t, tx);
-                if (t >= tEnd)
+                if (!exitBox(bmin, min(bmin + bs, uDims), o, d, invD, stepv, tEnd, t, cell, tNext))
                     break;
-                ivec3 nc = clamp(ivec3(floor(o + t * d)), bmin, bmax - 1);
-                nc[axis] = stepv[axis] > 0 ? bmax[axis] : bmin[axis] - 1;
-                if (any(lessThan(nc, ivec3(0))) || any(greaterThanEqual(nc, uDims)))
-                    break;
-                cell = nc;
-                tNext = nextBoundaryT(cell, o, invD, stepv);
                 lastBrick = ivec3(-1);
                 continue;
             }
+#endif
+#if POLYISO_SPARSE
+            // Level 0 of the sparse pyramid is the grid's bricks: one slot lookup per brick.
+            // (Without the pyramid an empty brick's NaN value rejects its cells.)
+            gBrick = sparseBrick(brick);
+            lastSub = ivec3(-1);
+#endif
             lastBrick = brick;
+        }
+#endif
+#if POLYISO_SPARSE && POLYISO_USE_CELL_BOUNDS == 1
+        // Inside a stored brick: sub-bricks of 2^uSubBrickLevel cells, skipped by their range
+        // (mip level uSubBrickLevel of the slot's cell ranges), as the dense pyramid's 4^3 bricks.
+        if (uSubBrickLevel > 0 && gBrick.slot >= 0) {
+            ivec3 sub = cell >> uSubBrickLevel;
+            if (sub != lastSub) {
+                ivec3 texel = (gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick) >> uSubBrickLevel;
+                if (!isoInRange(texelFetch(uCellRange, texel, uSubBrickLevel).rg)) {
+                    ivec3 smin = sub << uSubBrickLevel;
+                    if (!exitBox(smin, min(smin + (1 << uSubBrickLevel), uDims), o, d, invD, stepv, tEnd, t, cell, tNext))
+                        break;
+                    continue;
+                }
+                lastSub = sub;
+            }
         }
 #endif
         float tOut = max(t, min(min(tNext.x, tNext.y), min(tNext.z, tEnd)));

@@ -6,6 +6,7 @@
 #include "gl/shaderbuilder.h"
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/packing.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
@@ -47,6 +48,49 @@ std::string mib(std::int64_t b)
     std::snprintf(buf, sizeof buf, "%.1f MiB", double(b) / 1048576.0);
     return buf;
 }
+
+// IEEE half bit patterns.
+constexpr std::uint16_t kHalfPosInf = 0x7c00, kHalfNegInf = 0xfc00;
+double halfValue(std::uint16_t h) { return double(glm::unpackHalf1x16(h)); }
+// The next half towards -inf / +inf (infinities stay).
+std::uint16_t halfDown(std::uint16_t h)
+{
+    if (h == 0x0000)
+        return 0x8001;
+    if (h & 0x8000)
+        return h == kHalfNegInf ? h : std::uint16_t(h + 1);
+    return std::uint16_t(h - 1);
+}
+std::uint16_t halfUp(std::uint16_t h)
+{
+    if (h == 0x8000)
+        return 0x0001;
+    if (h & 0x8000)
+        return std::uint16_t(h - 1);
+    return h == kHalfPosInf ? h : std::uint16_t(h + 1);
+}
+// Largest half <= v (down) or smallest half >= v (up); NaN stays NaN.
+std::uint16_t halfOutward(double v, bool down)
+{
+    std::uint16_t h = glm::packHalf1x16(float(v));
+    if (down)
+        while (halfValue(h) > v && h != kHalfNegInf)
+            h = halfDown(h);
+    else
+        while (halfValue(h) < v && h != kHalfPosInf)
+            h = halfUp(h);
+    return h;
+}
+// Float rounded outward (lo down, hi up) so that [lo, hi] contains [r.x, r.y].
+glm::vec2 floatOutward(const glm::dvec2& r)
+{
+    float lo = float(r.x), hi = float(r.y);
+    if (double(lo) > r.x)
+        lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
+    if (double(hi) < r.y)
+        hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
+    return {lo, hi};
+}
 } // namespace
 
 struct Renderer::Impl {
@@ -75,9 +119,12 @@ struct Renderer::Impl {
     bool paperEnabled = true;
     // Sparse grid (setSparseGrid): coeffTex is the atlas.
     bool sparse = false;
+    bool sparseHalf = false;
+    std::string halfError;
     Texture brickSlotTex;
     glm::ivec3 atlasSlots{0};
     int sparseBrick = 0;
+    int sparseSubLevel = 0; // sub-bricks of 2^level cells in the cell-range mip levels
 
     // Offscreen target.
     Framebuffer fbo;
@@ -95,7 +142,7 @@ struct Renderer::Impl {
         d.set("POLYISO_POINT_EVAL_TRILINEAR", sparse ? false : kPointEvalTrilinear);
         if (sparse) {
             d.set("POLYISO_SPARSE", 1);
-            d.set("POLYISO_USE_CELL_BOUNDS", 2);
+            d.set("POLYISO_USE_CELL_BOUNDS", 1); // per-slot RG16F cell ranges
         }
         return d;
     }
@@ -124,6 +171,7 @@ struct Renderer::Impl {
         brickSlotTex.reset();
         hasGrid = false;
         sparse = false;
+        sparseHalf = false;
         mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = mem.brickSlots = 0;
     }
 
@@ -388,6 +436,8 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     m.cellRangeTex = std::move(cellRange);
     m.brickSlotTex.reset();
     m.sparse = false;
+    m.sparseHalf = false;
+    m.halfError.clear();
     m.mem.brickSlots = 0;
     m.levelDims = std::move(levelDims);
     m.levelOffset = std::move(levelOffset);
@@ -402,9 +452,10 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     return true;
 }
 
-bool Renderer::setSparseGrid(const SparseGrid& grid)
+bool Renderer::setSparseGrid(const SparseGrid& grid, const SparseUpload& upload)
 {
     Impl& m = *d;
+    m.halfError.clear();
     if (!m.initialized) {
         m.error = "setSparseGrid: the renderer is not initialised";
         return false;
@@ -432,6 +483,21 @@ bool Renderer::setSparseGrid(const SparseGrid& grid)
         return false;
     }
     const glm::ivec3 ad = as * e;
+    // Half floats: refused when a coefficient overflows (the atlas then stays R32F). The half
+    // spline differs from the exact one by at most halfErr, so the stored bricks' pyramid
+    // ranges are widened by it (constant bricks keep their exact float value).
+    bool useHalf = false;
+    double halfErr = 0.0;
+    if (upload.halfFloat) {
+        halfErr = grid.halfFloatError();
+        if (std::isfinite(halfErr)) {
+            useHalf = true;
+        } else {
+            m.halfError = "half-float atlas refused: a stored coefficient exceeds the half-float range (|c| > 65504); "
+                          "the atlas is uploaded as 32-bit floats";
+            halfErr = 0.0;
+        }
+    }
 
     // Pyramid: level 0 = the sparse bricks, empty bricks as an empty range, then 2x2x2 merges.
     std::vector<glm::vec2> l0(std::size_t(grid.brickCount()));
@@ -446,12 +512,8 @@ bool Renderer::setSparseGrid(const SparseGrid& grid)
             slotVals[std::size_t(i)] = glm::vec2(-1.0f, std::numeric_limits<float>::quiet_NaN());
             continue;
         }
-        float lo = float(r.x), hi = float(r.y);
-        if (double(lo) > r.x)
-            lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
-        if (double(hi) < r.y)
-            hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
-        l0[std::size_t(i)] = glm::vec2(lo, hi);
+        const bool constant = slot == SparseGrid::kConstantSlot;
+        l0[std::size_t(i)] = floatOutward(constant ? r : r + glm::dvec2(-halfErr, halfErr));
         slotVals[std::size_t(i)] = slot == SparseGrid::kConstantSlot ? glm::vec2(-2.0f, float(r.x)) : glm::vec2(float(slot), 0.0f);
     }
     std::vector<glm::vec2> pyr;
@@ -488,37 +550,131 @@ bool Renderer::setSparseGrid(const SparseGrid& grid)
             + std::to_string(kMaxPyramidLevels);
         return false;
     }
-    const std::int64_t atlasBytes = std::int64_t(ad.x) * ad.y * ad.z * 4;
+    const glm::ivec3 rd = as * B; // cell-range texture: B^3 cells per slot, same slot layout
+    // Its mip levels 1..subLevel hold the ranges of sub-bricks of 2^level cells (up to 4^3, the
+    // dense pyramid's base brick), which the traversal skips inside stored bricks.
+    int subLevel = 0;
+    while (subLevel < 2 && B % (2 << subLevel) == 0)
+        ++subLevel;
+    const std::int64_t atlasBytes = std::int64_t(ad.x) * ad.y * ad.z * (useHalf ? 2 : 4);
+    std::int64_t cellBytes = 0;
+    for (int l = 0; l <= subLevel; ++l)
+        cellBytes += std::int64_t(rd.x >> l) * (rd.y >> l) * (rd.z >> l) * 4;
     const std::int64_t pyrBytes = std::int64_t(pyr.size()) * 8;
     const std::int64_t slotBytes = grid.brickCount() * 8;
     const std::int64_t fbBytes = m.mem.framebuffer;
-    if (m.budget > 0 && atlasBytes + pyrBytes + slotBytes + fbBytes > m.budget) {
+    const std::int64_t gridBytes = atlasBytes + cellBytes + pyrBytes + slotBytes;
+    if (m.budget > 0 && gridBytes + fbBytes > m.budget) {
         m.error = "sparse grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
             + std::to_string(spec.dims.z) + " cells (" + std::to_string(grid.storedCount()) + " of "
-            + std::to_string(grid.brickCount()) + " bricks stored) needs " + mib(atlasBytes + pyrBytes + slotBytes)
+            + std::to_string(grid.brickCount()) + " bricks stored) needs " + mib(gridBytes)
             + " of GPU memory, over the renderer's budget of " + mib(m.budget);
         return false;
     }
 
+    // Atlas texels (as the shader reads them) and, from those values, each stored cell's
+    // Bernstein range rounded outward to half, so that the one-fetch cell test stays exact.
     m.f.takeError();
-    std::vector<float> atlas(std::size_t(ad.x) * ad.y * ad.z, 0.0f);
+    const std::size_t atlasTexels = std::size_t(ad.x) * ad.y * ad.z;
+    std::vector<float> atlasF(useHalf ? 0 : atlasTexels, 0.0f);
+    std::vector<std::uint16_t> atlasH(useHalf ? atlasTexels : 0, std::uint16_t(0));
+    std::vector<std::uint16_t> ranges(std::size_t(rd.x) * rd.y * rd.z * 2);
+    for (std::size_t i = 0; i < ranges.size(); i += 2) {
+        ranges[i] = kHalfPosInf; // cells outside the grid (edge bricks, unused slots): empty range
+        ranges[i + 1] = kHalfNegInf;
+    }
     const std::vector<double>& src = grid.atlas();
     const std::size_t slotSize = std::size_t(e) * e * e;
-    for (std::int64_t s = 0; s < grid.storedCount(); ++s) {
-        const glm::ivec3 so(int(s % as.x), int((s / as.x) % as.y), int(s / (std::int64_t(as.x) * as.y)));
-        const glm::ivec3 o = so * e;
-        for (int k = 0; k < e; ++k)
-            for (int j = 0; j < e; ++j)
-                for (int i = 0; i < e; ++i)
-                    atlas[std::size_t(o.x + i) + std::size_t(ad.x) * (std::size_t(o.y + j) + std::size_t(ad.y) * std::size_t(o.z + k))]
-                        = float(src[std::size_t(s) * slotSize + std::size_t(i + e * (j + e * k))]);
-    }
+    const glm::ivec3 dims = spec.dims;
+    parallelFor(grid.storedCount(), [&](std::int64_t s0, std::int64_t s1) {
+        std::vector<double> v(slotSize);
+        double c[27], bz[27];
+        for (std::int64_t s = s0; s < s1; ++s) {
+            const glm::ivec3 so(int(s % as.x), int((s / as.x) % as.y), int(s / (std::int64_t(as.x) * as.y)));
+            const glm::ivec3 o = so * e;
+            for (int k = 0; k < e; ++k)
+                for (int j = 0; j < e; ++j)
+                    for (int i = 0; i < e; ++i) {
+                        const std::size_t li = std::size_t(i + e * (j + e * k));
+                        const std::size_t ai = std::size_t(o.x + i) + std::size_t(ad.x) * (std::size_t(o.y + j) + std::size_t(ad.y) * std::size_t(o.z + k));
+                        const float f = float(src[std::size_t(s) * slotSize + li]);
+                        if (useHalf) {
+                            atlasH[ai] = glm::packHalf1x16(f);
+                            v[li] = halfValue(atlasH[ai]);
+                        } else {
+                            atlasF[ai] = f;
+                            v[li] = double(f);
+                        }
+                    }
+            const std::int64_t b = grid.slotBricks()[std::size_t(s)];
+            const glm::ivec3 bi(int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y)));
+            const glm::ivec3 c0 = bi * B, n = glm::min(glm::ivec3(B), dims - c0);
+            const glm::ivec3 ro = so * B;
+            for (int z = 0; z < n.z; ++z)
+                for (int y = 0; y < n.y; ++y)
+                    for (int x = 0; x < n.x; ++x) {
+                        for (int k = 0; k < 3; ++k)
+                            for (int j = 0; j < 3; ++j)
+                                for (int i = 0; i < 3; ++i)
+                                    c[i + 3 * j + 9 * k] = v[std::size_t((x + i) + e * ((y + j) + e * (z + k)))];
+                        cellBernstein27(c, bz);
+                        const auto mm = std::minmax_element(bz, bz + 27);
+                        const std::size_t ri = 2 * (std::size_t(ro.x + x) + std::size_t(rd.x) * (std::size_t(ro.y + y) + std::size_t(rd.y) * std::size_t(ro.z + z)));
+                        ranges[ri] = halfOutward(*mm.first, true);
+                        ranges[ri + 1] = halfOutward(*mm.second, false);
+                    }
+        }
+    });
     Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, ad.x, ad.y, ad.z);
     m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_FLOAT, atlas.data());
+    if (useHalf) {
+        m.f.TextureStorage3D(coeff.id(), 1, GL_R16F, ad.x, ad.y, ad.z);
+        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_HALF_FLOAT, atlasH.data());
+    } else {
+        m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, ad.x, ad.y, ad.z);
+        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_FLOAT, atlasF.data());
+    }
     m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    Texture cellRange = Texture::create(m.f, GL_TEXTURE_3D);
+    m.f.TextureStorage3D(cellRange.id(), subLevel + 1, GL_RG16F, rd.x, rd.y, rd.z);
+    m.f.TextureSubImage3D(cellRange.id(), 0, 0, 0, 0, rd.x, rd.y, rd.z, GL_RG, GL_HALF_FLOAT, ranges.data());
+    {
+        // Sub-brick ranges: min of the mins, max of the maxes (exact on half values).
+        std::vector<std::uint16_t> prev = std::move(ranges);
+        glm::ivec3 pd = rd;
+        for (int l = 1; l <= subLevel; ++l) {
+            const glm::ivec3 ld = pd / 2;
+            std::vector<std::uint16_t> cur(std::size_t(ld.x) * ld.y * ld.z * 2);
+            for (int z = 0; z < ld.z; ++z)
+                for (int y = 0; y < ld.y; ++y)
+                    for (int x = 0; x < ld.x; ++x) {
+                        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+                        std::uint16_t hlo = kHalfPosInf, hhi = kHalfNegInf;
+                        for (int q = 0; q < 8; ++q) {
+                            const std::size_t pi = 2 * (std::size_t(2 * x + (q & 1)) + std::size_t(pd.x) * (std::size_t(2 * y + ((q >> 1) & 1)) + std::size_t(pd.y) * std::size_t(2 * z + (q >> 2))));
+                            const double a = halfValue(prev[pi]), b = halfValue(prev[pi + 1]);
+                            if (a < lo) {
+                                lo = a;
+                                hlo = prev[pi];
+                            }
+                            if (b > hi) {
+                                hi = b;
+                                hhi = prev[pi + 1];
+                            }
+                        }
+                        const std::size_t ci = 2 * (std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z)));
+                        cur[ci] = hlo;
+                        cur[ci + 1] = hhi;
+                    }
+            m.f.TextureSubImage3D(cellRange.id(), l, 0, 0, 0, ld.x, ld.y, ld.z, GL_RG, GL_HALF_FLOAT, cur.data());
+            prev = std::move(cur);
+            pd = ld;
+        }
+    }
+    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAX_LEVEL, subLevel);
+    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     Texture slots = Texture::create(m.f, GL_TEXTURE_3D);
     m.f.TextureStorage3D(slots.id(), 1, GL_RG32F, bd.x, bd.y, bd.z);
     m.f.TextureSubImage3D(slots.id(), 0, 0, 0, 0, bd.x, bd.y, bd.z, GL_RG, GL_FLOAT, slotVals.data());
@@ -530,13 +686,14 @@ bool Renderer::setSparseGrid(const SparseGrid& grid)
     m.f.TextureBuffer(ptex.id(), GL_RG32F, pbuf.id());
     const std::string glErr = m.f.takeError();
     if (!glErr.empty()) {
-        m.error = "uploading the " + mib(atlasBytes + pyrBytes + slotBytes) + " sparse grid failed (" + glErr
+        m.error = "uploading the " + mib(gridBytes) + " sparse grid failed (" + glErr
             + "); the previous grid is kept";
         return false;
     }
     m.releaseGrid();
     m.coeffTex = std::move(coeff);
     m.brickSlotTex = std::move(slots);
+    m.cellRangeTex = std::move(cellRange);
     m.pyramidBuf = std::move(pbuf);
     m.pyramidTex = std::move(ptex);
     m.levelDims = std::move(levelDims);
@@ -544,17 +701,22 @@ bool Renderer::setSparseGrid(const SparseGrid& grid)
     m.levelBrick = std::move(levelBrick);
     m.atlasSlots = as;
     m.sparseBrick = B;
+    m.sparseSubLevel = subLevel;
     m.spec = spec;
     m.mem.coefficients = atlasBytes;
+    m.mem.cellBounds = cellBytes;
     m.mem.pyramid = pyrBytes;
     m.mem.brickSlots = slotBytes;
     m.paperError = "PaperMarch needs the dense grid (27 monomials per cell); this grid is sparse";
     m.sparse = true;
+    m.sparseHalf = useHalf;
     m.hasGrid = true;
     return true;
 }
 
 bool Renderer::isSparse() const { return d->sparse; }
+bool Renderer::isSparseHalfFloat() const { return d->sparseHalf; }
+const std::string& Renderer::halfFloatError() const { return d->halfError; }
 bool Renderer::hasGrid() const { return d->hasGrid; }
 void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::int64_t>(0, bytes); }
 void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
@@ -771,6 +933,7 @@ bool Renderer::draw(const FrameParams& p)
         m.uni(pr, "uBrickSlot", 5);
         m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uAtlasSlots"), 1, &m.atlasSlots.x);
         m.uni(pr, "uSparseBrick", m.sparseBrick);
+        m.uni(pr, "uSubBrickLevel", m.sparseSubLevel);
         m.f.BindTextureUnit(5, m.brickSlotTex.id());
     }
 

@@ -84,9 +84,11 @@ struct FrameParams {
 
 /// Bytes the renderer holds on the GPU.
 struct GpuMemory {
-    std::int64_t coefficients = 0; ///< (N+2)^3 R32F 3D texture, or the sparse brick atlas (whole texture)
+    /// (N+2)^3 R32F 3D texture, or the sparse brick atlas (whole texture, R32F or R16F)
+    std::int64_t coefficients = 0;
     std::int64_t pyramid = 0;      ///< min/max pyramid buffer texture
-    std::int64_t cellBounds = 0;   ///< Exact mode: per-cell Bernstein range, RG32F N^3
+    /// Exact mode: per-cell Bernstein range, RG32F N^3 (dense) or RG16F B^3 per atlas slot (sparse)
+    std::int64_t cellBounds = 0;
     std::int64_t paperMonomials = 0; ///< PaperMarch: 27 floats per cell (0 if not uploaded)
     std::int64_t framebuffer = 0;  ///< own offscreen target
     std::int64_t brickSlots = 0;   ///< sparse grid: RG32F (slot, constant) per brick
@@ -98,6 +100,14 @@ struct GlLimits {
     int max3DTextureSize = 0;
     std::int64_t maxTextureBufferTexels = 0;
     int maxTextureSize = 0;
+};
+
+/// How setSparseGrid() stores the brick atlas.
+struct SparseUpload {
+    /// Coefficients as IEEE half floats (GL_R16F, round to nearest, glm::packHalf1x16): half the
+    /// atlas bytes, |g - g_half| <= SparseGrid::halfFloatError() in stored bricks. Refused (with
+    /// Renderer::halfFloatError() set, the atlas then R32F) when a coefficient overflows half.
+    bool halfFloat = false;
 };
 
 class Renderer {
@@ -122,9 +132,18 @@ public:
     /// Uploads a sparse bricked grid (brick atlas + per-brick slot texture + a pyramid whose
     /// level 0 is the grid's bricks, empty bricks marked empty so the traversal skips them).
     /// Exact mode only (PaperMarch frames fail with a message); frames equal the dense path's
-    /// for isovalues that grid.covers(). Slices must be part of the grid's range of interest.
+    /// for isovalues that grid.covers(). A slice that is not part of the grid's range of interest
+    /// is drawn only over stored and constant bricks.
     /// Same failure rules as setGrid (texture limits, budget; the previous grid is kept).
-    bool setSparseGrid(const SparseGrid& grid);
+    /// Each stored brick also gets its cells' Bernstein ranges (RG16F, rounded outward, from the
+    /// coefficients as uploaded) so that the traversal rejects a cell with one fetch, as the
+    /// dense path does. Empty bricks show no slice; constant bricks show the constant's colour.
+    bool setSparseGrid(const SparseGrid& grid, const SparseUpload& upload = {});
+    /// True when the current grid is sparse with a half-float atlas.
+    bool isSparseHalfFloat() const;
+    /// Why the last setSparseGrid() with SparseUpload::halfFloat kept the atlas in float ("" if
+    /// it did not: half was used, or not asked for).
+    const std::string& halfFloatError() const;
     /// True when the current grid came from setSparseGrid().
     bool isSparse() const;
     bool hasGrid() const;
