@@ -173,7 +173,7 @@ int main(int argc, char** argv)
             if (half > 0.0)
                 roi.isoRange = glm::dvec2(iso - half, iso + half);
 
-            const GridSpec g = c.n > 0 ? GridSpec::fromLongestAxis(in.domain(), c.n) : in.nativeGrid();
+            const GridSpec g = c.n > 0 ? GridSpec::fromLongestAxis(in.domain(), c.n, kMaxSparseCells) : in.nativeGrid();
             const std::int64_t denseNeed = estimateBuildBytes(g.dims);
             const bool doDense = denseNeed <= limit;
 

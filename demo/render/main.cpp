@@ -321,7 +321,8 @@ int run(const Options& o)
         chosen = chooseResolution(input, o.errorTarget, 8, 512);
         bopt.cellsLongest = chosen->cellsLongest;
     }
-    const glm::ivec3 dims = bopt.cellsLongest > 0 ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest).dims
+    const glm::ivec3 dims = bopt.cellsLongest > 0
+        ? GridSpec::fromLongestAxis(input.domain(), bopt.cellsLongest, o.sparse && !o.compareDense ? kMaxSparseCells : kMaxTotalCells).dims
                                                   : input.nativeGrid().dims;
     // --sparse alone never builds the dense grid (tiles, see sparsebuild.h); --compare-dense
     // builds both.

@@ -9,7 +9,7 @@
 
 namespace polyiso {
 
-void GridSpec::validate() const
+void GridSpec::validate(std::int64_t maxCells) const
 {
     for (int a = 0; a < 3; ++a) {
         if (dims[a] < 1 || dims[a] > kMaxCellsPerAxis) {
@@ -18,17 +18,17 @@ void GridSpec::validate() const
             throw InputError(os.str());
         }
     }
-    if (cellCount() > kMaxTotalCells) {
+    if (cellCount() > maxCells) {
         std::ostringstream os;
-        os << "grid of " << dims.x << "x" << dims.y << "x" << dims.z << " cells exceeds the limit of " << kMaxTotalCells
-           << " cells";
+        os << "grid of " << dims.x << "x" << dims.y << "x" << dims.z << " cells exceeds the limit of " << maxCells << " cells"
+           << (maxCells < kMaxSparseCells ? " of a dense grid (a sparse grid may have up to " + std::to_string(kMaxSparseCells) + ")" : "");
         throw InputError(os.str());
     }
     if (!box.valid())
         throw InputError("domain box is empty or not finite");
 }
 
-GridSpec GridSpec::fromLongestAxis(const Box3& box, int cellsLongest)
+GridSpec GridSpec::fromLongestAxis(const Box3& box, int cellsLongest, std::int64_t maxCells)
 {
     if (!box.valid())
         throw InputError("domain box is empty or not finite");
@@ -44,7 +44,7 @@ GridSpec GridSpec::fromLongestAxis(const Box3& box, int cellsLongest)
     g.box = box;
     for (int a = 0; a < 3; ++a)
         g.dims[a] = std::clamp(int(std::lround(e[a] / h)), 1, cellsLongest);
-    g.validate();
+    g.validate(maxCells);
     return g;
 }
 

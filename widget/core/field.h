@@ -30,12 +30,13 @@ struct GridSpec {
     /// World position of the centre of cell (i,j,k).
     glm::dvec3 cellCenterWS(int i, int j, int k) const { return gridToWorld(glm::dvec3(i, j, k) + 0.5); }
 
-    /// Throws InputError unless dims and box are usable.
-    void validate() const;
+    /// Throws InputError unless dims and box are usable (at most `maxCells` cells in all:
+    /// kMaxTotalCells for dense grids, kMaxSparseCells for sparse ones).
+    void validate(std::int64_t maxCells = kMaxTotalCells) const;
 
     /// Grid over `box` with `cellsLongest` cells along its longest axis and, on the other axes,
     /// the cell count that keeps cells nearest to cubic (at least 1).
-    static GridSpec fromLongestAxis(const Box3& box, int cellsLongest);
+    static GridSpec fromLongestAxis(const Box3& box, int cellsLongest, std::int64_t maxCells = kMaxTotalCells);
 };
 
 /// A scalar field that can be evaluated anywhere in (and, if definedOutside(), around) its

@@ -71,5 +71,8 @@ public:
 inline constexpr int kMaxCellsPerAxis = 4096;
 /// Largest total number of cells the core accepts in one dense grid (about 2 GiB of floats).
 inline constexpr std::int64_t kMaxTotalCells = std::int64_t(1) << 29;
+/// Largest total number of cells of a sparse grid (2048^3): only the kept bricks hold
+/// coefficients, but the per-brick tables still grow with the box (about 30 bytes per 8^3 brick).
+inline constexpr std::int64_t kMaxSparseCells = std::int64_t(1) << 33;
 
 } // namespace polyiso

@@ -494,8 +494,8 @@ BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const 
                                                                      input.nativeGrid().dims.z}));
     if (!input.isVolume() && opt.cellsLongest <= 0)
         throw InputError("a grid resolution is needed for " + input.source->description());
-    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest);
-    grid.validate();
+    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest, kMaxSparseCells);
+    grid.validate(kMaxSparseCells);
 
     bool tiled = bopt.method == SparseBuildOptions::Method::Tiled || (input.blocks && bopt.method != SparseBuildOptions::Method::Dense);
     if (bopt.method == SparseBuildOptions::Method::Auto && !tiled)

@@ -69,7 +69,7 @@ bool sliceCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dve
 
 SparseGrid SparseGrid::fromParts(Parts p)
 {
-    p.grid.validate();
+    p.grid.validate(kMaxSparseCells);
     if (p.brickCells < 1 || p.brickCells > 64)
         throw InputError("sparse grid: brick size " + std::to_string(p.brickCells) + " is outside [1, 64] cells");
     SparseGrid g;
