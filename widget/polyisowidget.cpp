@@ -577,10 +577,10 @@ public:
         emit q->buildProgressChanged(100);
         emit q->buildFinished();
         // The scene may have moved on while the job ran (or a new source's surfaces lie outside
-        // its default isovalue's bricks): re-brick, unless this grid was made for exactly this
-        // scene (nothing more to gain; avoids a loop).
+        // its default isovalue's bricks): re-brick, unless a buildFinished handler already
+        // started a build or this grid was made for exactly this scene (avoids a loop).
         const CoveredScene now = currentScene();
-        if (!covered(now) && wantSparse() && !(job->sparse && jobMadeFor(*job, now)))
+        if (!building && !covered(now) && wantSparse() && hasInput() && !(job->sparse && jobMadeFor(*job, now)))
             rebuild();
         updateRebricking();
         q->update();
