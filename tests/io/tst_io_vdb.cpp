@@ -335,6 +335,21 @@ private slots:
                         if (acc.getValue(c) != whole.at(i, j, k))
                             QFAIL(qPrintable(QString("%1: cell (%2,%3,%4)").arg(orientation).arg(i).arg(j).arg(k)));
                     }
+            // blockPhase: every leaf of the tree is the 8^3 cell block that starts at the phase.
+            const glm::ivec3 phase = in.blocks->blockPhase();
+            int leaves = 0;
+            for (auto leaf = sphere->tree().cbeginLeaf(); leaf; ++leaf, ++leaves) {
+                glm::ivec3 lo(std::numeric_limits<int>::max());
+                for (const openvdb::Coord c : {leaf->origin(), leaf->origin().offsetBy(7)}) {
+                    const openvdb::Vec3d w = xf->indexToWorld(c);
+                    lo = glm::min(lo, glm::ivec3(glm::floor(whole.grid.worldToGrid(glm::dvec3(w.x(), w.y(), w.z())))));
+                }
+                for (int r = 0; r < 3; ++r)
+                    QVERIFY2(((lo[r] - phase[r]) % 8 + 8) % 8 == 0,
+                             qPrintable(QString("%1: leaf starts at cell %2 on axis %3, phase %4").arg(orientation).arg(lo[r]).arg(r).arg(phase[r])));
+            }
+            QVERIFY(leaves > 10);
+            QVERIFY(phase != glm::ivec3(0)); // this sphere's box does not start on a leaf
             for (int t = 0; t < 300; ++t) {
                 const auto [lo, hi] = randomBox(rng, whole.grid.dims, 20);
                 const std::string err = compareBlock(*in.blocks, whole, lo, hi);

@@ -51,6 +51,7 @@ public:
         ++m_uniformQueries;
         return m_b->uniformValue(lo, hi);
     }
+    glm::ivec3 blockPhase() const override { return m_b->blockPhase(); }
     glm::dvec2 valueRange() const override { return m_b->valueRange(); }
     std::vector<std::int64_t> histogram(int bins) const override { return m_b->histogram(bins); }
     std::string description() const override { return m_b->description(); }
@@ -161,10 +162,8 @@ private slots:
         QVERIFY2(counter->m_largest.load() <= window, qPrintable(QString::number(counter->m_largest.load())));
         QVERIFY(b.tilesUniform > b.tilesSampled / 2);
         QVERIFY(counter->m_samples.load() <= b.tilesSampled * window);
-        // A window that a leaf touches is read whole, its uniform parts included: 136% of the box
-        // here (windows overlap). A small fraction needs the build to skip the uniform blocks
-        // inside sampled windows too.
-        QEXPECT_FAIL("", "buildSparse reads every sampled tile window whole (136% of the box)", Continue);
+        // Inside a sampled window only the 8^3 blocks that are not uniform are read: a small
+        // fraction of the box (windows overlap, so band blocks are read by several tiles).
         QVERIFY2(readFrac < 0.20, qPrintable(QString::number(readFrac)));
         // The sample statistics come from the block volume, over the whole box.
         QCOMPARE(b.sampleRange, glm::dvec2(-background, background));

@@ -231,9 +231,10 @@ private slots:
               (long long)t.grid->storedCount(), (long long)t.grid->brickCount());
         QVERIFY(t.tilesUniform > 0);
         QCOMPARE(t.tilesSampled + t.tilesUniform, std::int64_t(6 * 6 * 6));
-        // Exactly the tiles whose window (tile + margin, in cells) is not uniform were read,
+        // Exactly the tiles whose window (tile + margin, in cells) is not uniform were sampled,
+        // and of their windows only the 8^3-aligned blocks that are not uniform were read; both
         // found here by brute force over the samples.
-        std::int64_t nonUniform = 0, windowCells = 0;
+        std::int64_t nonUniform = 0, windowCells = 0, wholeWindows = 0;
         for (int tz = 0; tz < 6; ++tz)
             for (int ty = 0; ty < 6; ++ty)
                 for (int tx = 0; tx < 6; ++tx) {
@@ -242,12 +243,22 @@ private slots:
                     const glm::ivec3 hi = glm::min(c0 + 16 + kSparseTileMargin + 1, 96);
                     if (!blocks->uniformValue(lo, hi)) {
                         ++nonUniform;
-                        const glm::ivec3 e = hi - lo;
-                        windowCells += std::int64_t(e.x) * e.y * e.z;
+                        wholeWindows += std::int64_t(hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z);
+                        for (int bz = lo.z / 8 * 8; bz < hi.z; bz += 8)
+                            for (int by = lo.y / 8 * 8; by < hi.y; by += 8)
+                                for (int bx = lo.x / 8 * 8; bx < hi.x; bx += 8) {
+                                    const glm::ivec3 b0 = glm::max(glm::ivec3(bx, by, bz), lo), b1 = glm::min(glm::ivec3(bx, by, bz) + 8, hi);
+                                    if (!blocks->uniformValue(b0, b1)) {
+                                        const glm::ivec3 e = b1 - b0;
+                                        windowCells += std::int64_t(e.x) * e.y * e.z;
+                                    }
+                                }
                     }
                 }
         QCOMPARE(t.tilesSampled, nonUniform);
         QCOMPARE(blocks->read.load(), windowCells);
+        // Skipping the uniform blocks reads a small part of what whole windows would be.
+        QVERIFY(blocks->read.load() < wholeWindows / 5);
         // Against the dense path of the same samples.
         FieldInput dv;
         dv.volume = std::make_shared<SampledField>(blocks->m_field);

@@ -102,6 +102,10 @@ public:
     /// that value (e.g. a region no leaf of a VDB tree touches). Conservative: may return
     /// nothing for a uniform region, never a value for a region that is not uniform.
     virtual std::optional<float> uniformValue(const glm::ivec3& lo, const glm::ivec3& hi) const = 0;
+    /// Where the volume's own 8^3 blocks start (an OpenVDB leaf, say): cells whose index is
+    /// congruent to blockPhase() modulo 8 on every axis. Reads and uniformValue() queries aligned
+    /// to them touch the fewest blocks.
+    virtual glm::ivec3 blockPhase() const { return glm::ivec3(0); }
     /// Minimum and maximum of all samples.
     virtual glm::dvec2 valueRange() const = 0;
     /// `bins` equal bins over valueRange() of all samples (the counts sum to grid().cellCount()).

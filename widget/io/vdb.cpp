@@ -231,6 +231,25 @@ public:
 
     glm::dvec2 valueRange() const override { return m_data->range; }
 
+    glm::ivec3 blockPhase() const override
+    {
+        // Along world axis r a leaf starts where the index coordinate is a multiple of 8, or,
+        // for a flipped axis (index decreasing with the cell), one below a multiple of 8.
+        glm::ivec3 phase(0);
+        for (int r = 0; r < 3; ++r) {
+            const int a = m_map.fileAxisOf[r];
+            for (int c = 0; c < 8; ++c) {
+                glm::ivec3 cell(0);
+                cell[r] = c;
+                if ((indexCoord(cell)[a] & 7) == (m_map.flip[r] ? 7 : 0)) {
+                    phase[r] = c;
+                    break;
+                }
+            }
+        }
+        return phase;
+    }
+
     std::vector<std::int64_t> histogram(int bins) const override
     {
         // The same binning as core's histogram() over the float samples.

@@ -340,13 +340,33 @@ private:
                         at(i + 1, j + 1, k + 1) = double(m_in.volume->at(i, j, k));
             return;
         }
-        const glm::ivec3 n = wc1 - wc0;
-        std::vector<float> buf(std::size_t(n.x) * n.y * n.z);
-        m_in.blocks->readBlock(wc0, wc1, buf.data());
-        for (int k = 0; k < n.z; ++k)
-            for (int j = 0; j < n.y; ++j)
-                for (int i = 0; i < n.x; ++i)
-                    at(wc0.x + i + 1, wc0.y + j + 1, wc0.z + k + 1) = double(buf[std::size_t(i) + std::size_t(n.x) * (std::size_t(j) + std::size_t(n.y) * k)]);
+        // Block volumes: in the volume's own 8^3-cell blocks, so that the uniform parts of a
+        // window (far from a level set's band, say) are filled without reading.
+        constexpr int S = 8;
+        const glm::ivec3 phase = m_in.blocks->blockPhase();
+        glm::ivec3 start;
+        for (int a = 0; a < 3; ++a)
+            start[a] = wc0[a] - (((wc0[a] - phase[a]) % S) + S) % S;
+        std::vector<float> buf(std::size_t(S) * S * S);
+        for (int bz = start.z; bz < wc1.z; bz += S)
+            for (int by = start.y; by < wc1.y; by += S)
+                for (int bx = start.x; bx < wc1.x; bx += S) {
+                    const glm::ivec3 lo = glm::max(glm::ivec3(bx, by, bz), wc0), hi = glm::min(glm::ivec3(bx, by, bz) + S, wc1);
+                    const glm::ivec3 n = hi - lo;
+                    if (const std::optional<float> u = m_in.blocks->uniformValue(lo, hi)) {
+                        for (int k = lo.z; k < hi.z; ++k)
+                            for (int j = lo.y; j < hi.y; ++j)
+                                for (int i = lo.x; i < hi.x; ++i)
+                                    at(i + 1, j + 1, k + 1) = double(*u);
+                        continue;
+                    }
+                    m_in.blocks->readBlock(lo, hi, buf.data());
+                    for (int k = 0; k < n.z; ++k)
+                        for (int j = 0; j < n.y; ++j)
+                            for (int i = 0; i < n.x; ++i)
+                                at(lo.x + i + 1, lo.y + j + 1, lo.z + k + 1) =
+                                    double(buf[std::size_t(i) + std::size_t(n.x) * (std::size_t(j) + std::size_t(n.y) * k)]);
+                }
     }
 
     double checkFinite(double v) const
