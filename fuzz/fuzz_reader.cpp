@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <unistd.h>
 
@@ -49,6 +50,23 @@ void check(const polyiso::FieldInput& in)
         for (float v : in.volume->values)
             if (!std::isfinite(v))
                 std::abort();
+    if (in.blocks) {
+        // A volume read block by block (OpenVDB): finite statistics, and its corner voxels read
+        // back finite and agree with a uniform region's claimed value.
+        const glm::dvec2 r = in.blocks->valueRange();
+        if (!std::isfinite(r.x) || !std::isfinite(r.y) || r.x > r.y)
+            std::abort();
+        const glm::ivec3 d = in.blocks->grid().dims;
+        for (const glm::ivec3 c : {glm::ivec3(0), d - 1}) {
+            float v = 0.0f;
+            in.blocks->readBlock(c, c + 1, &v);
+            if (!std::isfinite(v) || v < r.x || v > r.y)
+                std::abort();
+            if (const std::optional<float> u = in.blocks->uniformValue(c, c + 1))
+                if (!(*u == v))
+                    std::abort();
+        }
+    }
 }
 
 } // namespace

@@ -365,7 +365,7 @@ int run(const Options& o)
         const auto t0 = std::chrono::steady_clock::now();
         d.input = openSource(spec.toStdString());
         d.openMs = msSince(t0);
-        d.kind = d.input.volume ? QStringLiteral("volume")
+        d.kind = d.input.isVolume() ? QStringLiteral("volume")
                                 : (spec.startsWith(QLatin1String("analytic:")) || spec.startsWith(QLatin1String("expr:")) ? QStringLiteral("analytic")
                                                                                                                         : QStringLiteral("points"));
         std::fprintf(stderr, "polyiso-bench: opened %s (%s) in %.0f ms\n", qPrintable(d.name), qPrintable(d.kind), d.openMs);

@@ -144,21 +144,22 @@ int main(int argc, char** argv)
     QTextStream t(&table);
     for (const Case& c : cases) {
         // Fresh renderers per case, released before the next one (GL objects need the context).
-        gl::Renderer dense, sparse;
+        gl::Renderer dense, sparse, half;
         struct Release {
             gl::OffscreenContext& ctx;
-            gl::Renderer &a, &b;
+            gl::Renderer &a, &b, &c;
             ~Release()
             {
                 ctx.makeCurrent();
                 a.release();
                 b.release();
+                c.release();
             }
-        } release{ctx, dense, sparse};
+        } release{ctx, dense, sparse, half};
         try {
             ctx.makeCurrent();
-            if (!dense.initialize(ctx.resolver()) || !sparse.initialize(ctx.resolver()))
-                throw std::runtime_error("GL renderer: " + dense.errorString() + " " + sparse.errorString());
+            if (!dense.initialize(ctx.resolver()) || !sparse.initialize(ctx.resolver()) || !half.initialize(ctx.resolver()))
+                throw std::runtime_error("GL renderer: " + dense.errorString() + " " + sparse.errorString() + " " + half.errorString());
             glName = sparse.rendererString();
             const std::string spec = c.levelSetVoxel > 0.0 ? writeLevelSet(outDir, c.levelSetVoxel) : c.spec.toStdString();
             const FieldInput in = openSource(spec);
@@ -167,11 +168,11 @@ int main(int argc, char** argv)
             const double iso = c.iso ? *c.iso : in.defaultIsovalue;
             RangeOfInterest roi;
             roi.isovalues = {iso};
-            double half = c.rangeHalfWidth;
+            double halfWidth = c.rangeHalfWidth;
             if (c.levelSetVoxel > 0.0)
-                half = 0.5 * c.levelSetVoxel; // half a voxel either side of the surface
-            if (half > 0.0)
-                roi.isoRange = glm::dvec2(iso - half, iso + half);
+                halfWidth = 0.5 * c.levelSetVoxel; // half a voxel either side of the surface
+            if (halfWidth > 0.0)
+                roi.isoRange = glm::dvec2(iso - halfWidth, iso + halfWidth);
 
             const GridSpec g = c.n > 0 ? GridSpec::fromLongestAxis(in.domain(), c.n, kMaxSparseCells) : in.nativeGrid();
             const std::int64_t denseNeed = estimateBuildBytes(g.dims);
@@ -189,6 +190,10 @@ int main(int argc, char** argv)
             if (!sparse.setSparseGrid(sg))
                 throw std::runtime_error("sparse upload: " + sparse.errorString());
             const gl::GpuMemory sm = sparse.gpuMemory();
+            if (!half.setSparseGrid(sg, gl::SparseUpload{true}))
+                throw std::runtime_error("sparse half upload: " + half.errorString());
+            const bool halfOk = half.isSparseHalfFloat();
+            const gl::GpuMemory hm = half.gpuMemory();
 
             BuiltGrid bd;
             double denseBuildMs = 0.0;
@@ -208,12 +213,12 @@ int main(int argc, char** argv)
             fp.camera = Camera::orbit(g.box, 30.0, 20.0, 1.6, 30.0);
             fp.isovalue = iso;
             fp.outputHitDepth = true;
-            std::vector<double> dms, sms;
-            RenderImage di, si;
+            std::vector<double> dms, sms, hms;
+            RenderImage di, si, hi;
             for (int round = 0; round <= nFrames; ++round) {
-                for (int which = 0; which < 2; ++which) {
-                    gl::Renderer& r = which == 0 ? dense : sparse;
-                    if (which == 0 && !doDense)
+                for (int which = 0; which < 3; ++which) {
+                    gl::Renderer& r = which == 0 ? dense : which == 1 ? sparse : half;
+                    if ((which == 0 && !doDense) || (which == 2 && !halfOk))
                         continue;
                     t0 = std::chrono::steady_clock::now();
                     if (!r.draw(fp))
@@ -221,25 +226,33 @@ int main(int argc, char** argv)
                     r.finish();
                     const double ms = msSince(t0);
                     if (round == 0) {
-                        if (!r.readback(which == 0 ? di : si))
+                        if (!r.readback(which == 0 ? di : which == 1 ? si : hi))
                             throw std::runtime_error("readback: " + r.errorString());
                     } else {
-                        (which == 0 ? dms : sms).push_back(ms);
+                        (which == 0 ? dms : which == 1 ? sms : hms).push_back(ms);
                     }
                 }
             }
-            std::int64_t mismatch = 0;
-            double depthDiff = 0.0;
             const double cell = glm::length(g.cellSizeWS()) / std::sqrt(3.0);
-            if (doDense)
-                for (std::size_t i = 0; i < di.depth.size(); ++i) {
-                    const bool hd = std::isfinite(di.depth[i]), hs = std::isfinite(si.depth[i]);
-                    if (hd != hs)
+            // Pixels hit by one frame only, and the largest depth difference (cells) elsewhere.
+            auto compare = [&](const RenderImage& a, const RenderImage& b, std::int64_t& mismatch, double& depthDiff) {
+                mismatch = 0;
+                depthDiff = 0.0;
+                for (std::size_t i = 0; i < a.depth.size() && i < b.depth.size(); ++i) {
+                    const bool ha = std::isfinite(a.depth[i]), hb = std::isfinite(b.depth[i]);
+                    if (ha != hb)
                         ++mismatch;
-                    else if (hd)
-                        depthDiff = std::max(depthDiff, double(std::abs(di.depth[i] - si.depth[i])) / cell);
+                    else if (ha)
+                        depthDiff = std::max(depthDiff, double(std::abs(a.depth[i] - b.depth[i])) / cell);
                 }
-            const double dFrame = median(dms), sFrame = median(sms);
+            };
+            std::int64_t mismatch = 0, halfMismatch = 0;
+            double depthDiff = 0.0, halfDepthDiff = 0.0;
+            if (doDense)
+                compare(di, si, mismatch, depthDiff);
+            if (halfOk)
+                compare(si, hi, halfMismatch, halfDepthDiff);
+            const double dFrame = median(dms), sFrame = median(sms), hFrame = median(hms);
             QJsonObject row{{QStringLiteral("case"), c.name},
                             {QStringLiteral("grid"), QJsonArray{g.dims.x, g.dims.y, g.dims.z}},
                             {QStringLiteral("isovalue"), iso},
@@ -252,9 +265,13 @@ int main(int argc, char** argv)
                             {QStringLiteral("bricks_total"), double(sg.brickCount())},
                             {QStringLiteral("sparse_gpu_bytes"), double(sm.total())},
                             {QStringLiteral("sparse_coefficient_bytes"), double(sm.coefficients)},
-                            {QStringLiteral("sparse_atlas_bytes_half_estimate"), double(sg.gpuBytesHalf())},
+                            {QStringLiteral("sparse_half_gpu_bytes"), halfOk ? QJsonValue(double(hm.total())) : QJsonValue()},
+                            {QStringLiteral("sparse_half_frame_ms_median"), halfOk ? QJsonValue(hFrame) : QJsonValue()},
+                            {QStringLiteral("half_mask_mismatch_pixels"), halfOk ? QJsonValue(double(halfMismatch)) : QJsonValue()},
+                            {QStringLiteral("half_depth_diff_max_cells"), halfOk ? QJsonValue(halfDepthDiff) : QJsonValue()},
                             {QStringLiteral("half_float_error_bound"), sg.halfFloatError()},
-                            {QStringLiteral("dense_coefficient_bytes"), double(sg.denseGpuBytes())},
+                            {QStringLiteral("dense_coefficient_bytes"), double(sg.denseCoefficientBytes())},
+                            {QStringLiteral("dense_gpu_bytes_estimate"), double(sg.denseGpuBytes())},
                             {QStringLiteral("dense_gpu_bytes"), doDense ? QJsonValue(double(dm.total())) : QJsonValue()},
                             {QStringLiteral("dense_build_needs_bytes"), double(denseNeed)},
                             {QStringLiteral("sparse_build_ms"), sparseBuildMs},
@@ -266,14 +283,22 @@ int main(int argc, char** argv)
                             {QStringLiteral("depth_diff_max_cells"), doDense ? QJsonValue(depthDiff) : QJsonValue()},
                             {QStringLiteral("hit_pixels"), double(si.hitCount())}};
             rows.append(row);
-            const double coeffFrac = double(sm.coefficients) / double(sg.denseGpuBytes());
-            const double halfFrac = double(sg.gpuBytesHalf() - (sg.gpuBytes() - std::int64_t(sg.atlas().size()) * 4) ) / double(sg.denseGpuBytes());
+            const double coeffFrac = double(sg.coefficientBytes()) / double(sg.denseCoefficientBytes());
+            // Without a measured dense renderer (too large to build), its bytes as SparseGrid estimates them.
+            const double denseTotal = doDense ? double(dm.total()) : double(sg.denseGpuBytes());
             t << "| " << c.name << " | " << g.dims.x << "x" << g.dims.y << "x" << g.dims.z << " | " << (bs.tiled ? "tiled" : "dense, bricked")
               << " | " << sg.storedCount() << " / " << sg.brickCount() << " | "
-              << (doDense ? mib(double(dm.total())) : QStringLiteral("(needs %1 host)").arg(mib(double(denseNeed)))) << " -> "
-              << mib(double(sm.total())) << (doDense ? QStringLiteral(" (%1%)").arg(100.0 * double(sm.total()) / double(dm.total()), 0, 'f', 1) : QString())
-              << " | " << QString::number(100.0 * coeffFrac, 'f', 1) << " | " << QString::number(100.0 * halfFrac, 'f', 1) << " ("
-              << QString::number(sg.halfFloatError(), 'g', 2) << ") | " << (doDense ? QString::number(denseBuildMs, 'f', 0) : QStringLiteral("-")) << " / "
+              << (doDense ? mib(denseTotal) : QStringLiteral("%1 (est.)").arg(mib(denseTotal))) << " -> " << mib(double(sm.total()))
+              << QStringLiteral(" (%1%)").arg(100.0 * double(sm.total()) / denseTotal, 0, 'f', 1) << " | "
+              << QString::number(100.0 * coeffFrac, 'f', 1) << " | "
+              << (halfOk ? QStringLiteral("%1 (%2); %3 px, %4 cells, %5 ms")
+                               .arg(100.0 * double(hm.total()) / denseTotal, 0, 'f', 1)
+                               .arg(sg.halfFloatError(), 0, 'g', 2)
+                               .arg(halfMismatch)
+                               .arg(halfDepthDiff, 0, 'g', 2)
+                               .arg(hFrame, 0, 'f', 1)
+                         : QStringLiteral("refused: ") + QString::fromStdString(half.halfFloatError()))
+              << " | " << (doDense ? QString::number(denseBuildMs, 'f', 0) : QStringLiteral("-")) << " / "
               << QString::number(sparseBuildMs, 'f', 0) << " | " << (doDense ? QString::number(dFrame, 'f', 1) : QStringLiteral("-")) << " / "
               << QString::number(sFrame, 'f', 1) << (doDense ? QStringLiteral(" (%1)").arg(sFrame / dFrame, 0, 'f', 2) : QString()) << " | "
               << (doDense ? QString::number(mismatch) : QStringLiteral("-")) << " | "
@@ -294,10 +319,12 @@ int main(int argc, char** argv)
       << QDateTime::currentDateTimeUtc().toString(Qt::ISODate) << ", " << QString::fromStdString(glName) << ", " << workerCount()
       << " core threads, " << px << "x" << px << " frames, median of " << nFrames
       << " interleaved frames. GPU bytes are what each renderer holds (coefficients, per-cell ranges, pyramid, brick slots); "
-         "'coeff' compares the coefficient textures alone; 'half' is the sparse atlas in half floats (estimate) with its "
-         "error bound |g - g_half|. Frame ratio = sparse / dense, same run. 'Mismatch' counts pixels hit by one frame only; "
-         "depth is the largest |depth difference| in cells.\n\n"
-      << "| case | grid | build | bricks stored / total | GPU MiB dense -> sparse (%) | coeff % | half % (error) | build ms dense / sparse | frame ms dense / sparse (ratio) | mismatch px | depth diff (cells) |\n"
+         "dense grids too large to build show SparseGrid's estimate of them; 'coeff' compares the coefficient textures alone; "
+         "'half' is the sparse grid with its atlas in half floats, uploaded and rendered in the same run: its share of the "
+         "dense bytes, the error bound |g - g_half|, and against the float sparse frame the pixels hit by one only, the largest "
+         "depth difference in cells and the frame time. Frame ratio = sparse / dense, same run. 'Mismatch' counts pixels hit by "
+         "one frame only; depth is the largest |depth difference| in cells.\n\n"
+      << "| case | grid | build | bricks stored / total | GPU MiB dense -> sparse (%) | coeff % | half: % (error); vs float | build ms dense / sparse | frame ms dense / sparse (ratio) | mismatch px | depth diff (cells) |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|\n"
       << table;
     h.flush();

@@ -72,6 +72,7 @@ struct Options {
     bool compareDense = false;        // --compare-dense: also time the dense grid in this run
     std::optional<glm::dvec2> isoRange; // --iso-range LO:HI (range of interest of --sparse)
     SparseBuildOptions::Method sparseBuild = SparseBuildOptions::Method::Auto; // --sparse-build
+    bool half = false;                // --half: the sparse atlas in half floats
     std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
     double errorTarget = 0.0;         // --error-target: choose N from a relative field error (0 = off)
 };
@@ -126,11 +127,12 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption dense(QStringLiteral("dense"), QStringLiteral("upload the dense (N+2)^3 coefficient grid (default)"));
     const QCommandLineOption compareDense(QStringLiteral("compare-dense"), QStringLiteral("with --sparse: also render the dense grid in the same run and report its GPU bytes and frame time"));
     const QCommandLineOption sparseBuild(QStringLiteral("sparse-build"), QStringLiteral("with --sparse: how the bricks are made: auto (dense grid, then bricked, when it fits in 512 MiB and --memory-limit; tiles otherwise and for OpenVDB files), tiled (never the dense grid) or dense"), QStringLiteral("auto|tiled|dense"));
+    const QCommandLineOption halfOpt(QStringLiteral("half"), QStringLiteral("with --sparse: store the brick atlas in half floats (the JSON reports the error bound |g - g_half|; refused with a message if a coefficient overflows half)"));
     const QCommandLineOption isoRange(QStringLiteral("iso-range"), QStringLiteral("with --sparse: isovalue range the kept bricks must cover, besides the isovalues"), QStringLiteral("LO:HI"));
     const QCommandLineOption errorTarget(QStringLiteral("error-target"), QStringLiteral("choose the smallest N whose estimated relative field error (N vs 2N at random points) is at most E, instead of --grid"), QStringLiteral("E"));
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
-                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild});
+                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -293,8 +295,9 @@ Options parseOptions(const QCoreApplication& app)
         else
             throw UsageError("bad --sparse-build '" + m.toStdString() + "' (expected auto, tiled or dense)");
     }
-    if ((o.isoRange || o.compareDense || p.isSet(sparseBuild)) && !o.sparse)
-        throw UsageError("--iso-range, --compare-dense and --sparse-build need --sparse");
+    o.half = p.isSet(halfOpt);
+    if ((o.isoRange || o.compareDense || p.isSet(sparseBuild) || o.half) && !o.sparse)
+        throw UsageError("--iso-range, --compare-dense, --sparse-build and --half need --sparse");
     if (o.sparse && (o.reference || o.mode == gl::RenderMode::PaperMarch || o.fieldError))
         throw UsageError("--sparse renders with the GL Exact mode; it excludes --reference, --mode paper and --field-error");
     return o;
@@ -391,10 +394,12 @@ int run(const Options& o)
         j[QStringLiteral("bricks_constant")] = double(sg.constantCount());
         j[QStringLiteral("bricks_total")] = double(sg.brickCount());
         j[QStringLiteral("iso_range")] = QJsonArray{sg.valueRange().x, sg.valueRange().y};
-        j[QStringLiteral("sparse_bytes")] = double(sg.gpuBytes());
-        j[QStringLiteral("dense_coefficient_bytes")] = double(sg.denseGpuBytes());
-        // Half-float storage is estimated, not uploaded: bytes it would take and its error bound.
-        j[QStringLiteral("sparse_bytes_half_estimate")] = double(sg.gpuBytesHalf());
+        // What the Exact renderer holds for each representation (SparseGrid::gpuBytes and
+        // denseGpuBytes), and the coefficient textures alone.
+        j[QStringLiteral("sparse_bytes")] = double(o.half ? sg.gpuBytesHalf() : sg.gpuBytes());
+        j[QStringLiteral("dense_bytes")] = double(sg.denseGpuBytes());
+        j[QStringLiteral("sparse_coefficient_bytes")] = double(sg.coefficientBytes() / (o.half ? 2 : 1));
+        j[QStringLiteral("dense_coefficient_bytes")] = double(sg.denseCoefficientBytes());
         j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
     }
     j[QStringLiteral("threads")] = workerCount();
@@ -492,8 +497,12 @@ int run(const Options& o)
             j[QStringLiteral("dense_gpu_bytes")] = double(renderer.gpuMemory().total());
         }
         if (o.sparse) {
-            if (!renderer.setSparseGrid(*sparseBuilt.grid))
+            if (!renderer.setSparseGrid(*sparseBuilt.grid, gl::SparseUpload{o.half}))
                 throw InputError(renderer.errorString());
+            if (o.half && !renderer.isSparseHalfFloat()) { // refused (overflow): the float atlas is what was uploaded
+                j[QStringLiteral("sparse_bytes")] = double(sparseBuilt.grid->gpuBytes());
+                j[QStringLiteral("sparse_coefficient_bytes")] = double(sparseBuilt.grid->coefficientBytes());
+            }
         } else if (!renderer.setGrid(*built.grid, *built.pyramid)) {
             throw InputError(renderer.errorString());
         }
@@ -508,6 +517,11 @@ int run(const Options& o)
         if (o.mode == gl::RenderMode::PaperMarch)
             j[QStringLiteral("max_steps")] = o.maxSteps;
         j[QStringLiteral("gpu_bytes")] = double(mem.total());
+        if (o.sparse) {
+            j[QStringLiteral("half_float")] = renderer.isSparseHalfFloat();
+            if (!renderer.halfFloatError().empty())
+                j[QStringLiteral("half_float_refused")] = QString::fromStdString(renderer.halfFloatError());
+        }
         j[QStringLiteral("gpu_bytes_coefficients")] = double(mem.coefficients);
         j[QStringLiteral("gpu_bytes_pyramid")] = double(mem.pyramid);
         j[QStringLiteral("gpu_bytes_cell_bounds")] = double(mem.cellBounds);

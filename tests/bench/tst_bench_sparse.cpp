@@ -36,6 +36,11 @@ private slots:
         QVERIFY(row.value("sparse_gpu_bytes").toDouble() < 0.5 * row.value("dense_gpu_bytes").toDouble());
         QVERIFY(row.value("frame_ratio_sparse_to_dense").toDouble() > 0.0);
         QVERIFY(row.value("half_float_error_bound").toDouble() > 0.0 && row.value("half_float_error_bound").toDouble() < 1e-3);
+        // The half atlas: fewer bytes, and its frame within the error bound of the float one
+        // (the thin shell's half error is ~1e-5 of a field that changes by ~1e-2 per cell).
+        QVERIFY(row.value("sparse_half_gpu_bytes").toDouble() < row.value("sparse_gpu_bytes").toDouble());
+        QVERIFY(row.value("half_mask_mismatch_pixels").toInt() <= 5);
+        QVERIFY(row.value("sparse_half_frame_ms_median").toDouble() > 0.0);
         QFile mf(out + QStringLiteral("/sparse.md"));
         QVERIFY(mf.open(QIODevice::ReadOnly));
         QVERIFY(mf.readAll().contains("| thin shell N=128 | 128x128x128 |"));

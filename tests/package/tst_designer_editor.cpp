@@ -124,7 +124,9 @@ private slots:
                          qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
             }
         }
-        QCOMPARE(editable.size(), 17);
+        QCOMPARE(editable.size(), 19);
+        QVERIFY(w->sparse());
+        QCOMPARE(w->isoRange(), QPointF(0.1, 0.3));
 
         // Edit as the property editor does (out-of-range values clamped by the setters).
         const QList<QPair<const char*, QVariant>> edits = {

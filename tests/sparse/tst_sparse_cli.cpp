@@ -62,7 +62,7 @@ private slots:
         QCOMPARE(j.value("tiles_sampled").toInt(), 27); // 64^3-cell tiles over 160^3 cells
         QCOMPARE(j.value("bricks_total").toInt(), 20 * 20 * 20);
         QVERIFY(!j.contains("coefficient_bytes")); // no dense grid was built
-        QVERIFY(j.value("sparse_bytes").toDouble() < 0.3 * j.value("dense_coefficient_bytes").toDouble());
+        QVERIFY(j.value("sparse_bytes").toDouble() < 0.3 * j.value("dense_bytes").toDouble());
         const std::vector<float> a = readPfm(out("sparse-cli-dense.pfm"), 64, 64), b = readPfm(out("sparse-cli-tiled.pfm"), 64, 64);
         QVERIFY(!a.empty() && a.size() == b.size());
         int hits = 0;
@@ -96,12 +96,26 @@ private slots:
         const Result tight = runTool(base + QStringList{"--sparse-build", "tiled", "--memory-budget", QString::number(need / 2)});
         QCOMPARE(tight.code, 2);
         QVERIFY2(tight.err.contains("memory budget") && tight.err.contains("bricks"), tight.err.constData());
+        // --half: the atlas in half floats, half the coefficient bytes, its error bound reported.
+        const Result half = runTool(base + QStringList{"--sparse-build", "tiled", "--half"});
+        QVERIFY2(half.code == 0, half.err.constData());
+        const QJsonObject jh = QJsonDocument::fromJson(half.out).object();
+        QVERIFY(jh.value("half_float").toBool() && !jt.value("half_float").toBool());
+        QCOMPARE(2.0 * jh.value("sparse_coefficient_bytes").toDouble(), jt.value("sparse_coefficient_bytes").toDouble());
+        QVERIFY(jh.value("gpu_bytes_coefficients").toDouble() < jt.value("gpu_bytes_coefficients").toDouble());
+        // The tangle's coefficients stay below 256 on [-3, 3]^3: half's spacing there is at most
+        // 1/8, so rounding to nearest errs by at most 1/16.
+        QVERIFY(jh.value("half_float_error_bound").toDouble() > 0.0 && jh.value("half_float_error_bound").toDouble() <= 0.0625);
+        QVERIFY(std::abs(jh.value("hit_pixels").toInt() - jt.value("hit_pixels").toInt()) <= jt.value("hit_pixels").toInt() / 50);
         const Result bad = runTool(base + QStringList{"--sparse-build", "sometimes"});
         QCOMPARE(bad.code, 2);
         QVERIFY2(bad.err.contains("--sparse-build"), bad.err.constData());
         const Result noSparse = runTool({"analytic:tangle", "--grid", "8", "--sparse-build", "tiled"});
         QCOMPARE(noSparse.code, 2);
         QVERIFY2(noSparse.err.contains("need --sparse"), noSparse.err.constData());
+        const Result halfDense = runTool({"analytic:tangle", "--grid", "8", "--half"});
+        QCOMPARE(halfDense.code, 2);
+        QVERIFY2(halfDense.err.contains("need --sparse"), halfDense.err.constData());
     }
 };
 

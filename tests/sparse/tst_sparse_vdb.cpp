@@ -126,6 +126,7 @@ private slots:
         const glm::ivec3 d = s.dims();
         const std::int64_t box = s.grid().cellCount();
         const double frac = double(s.gpuBytes()) / double(s.denseGpuBytes());
+        const double coeffFrac = double(s.coefficientBytes() + s.brickCount() * 12) / double(s.denseCoefficientBytes());
         const double readFrac = double(counter->m_samples.load()) / double(box);
         qInfo("level set R=%d voxels: dims %dx%dx%d, bricks stored %lld / %lld (constant %lld), GPU bytes sparse %lld vs dense %lld "
               "= %.2f%%; tiles sampled %lld, uniform %lld; samples read %lld = %.1f%% of the box in %lld reads (largest %lld); "
@@ -145,14 +146,20 @@ private slots:
                     isoOnly += bb.x < bb.y && bb.x <= 0.0 && bb.y >= 0.0;
                 }
         const std::int64_t slotBytes = std::int64_t(sizeof(float)) * s.slotEdge() * s.slotEdge() * s.slotEdge();
-        const double isoOnlyFrac = double(s.gpuBytes() - (s.storedCount() - isoOnly) * slotBytes) / double(s.denseGpuBytes());
-        qInfo("isovalue 0 alone would keep %lld bricks: %.2f%% of dense", (long long)isoOnly, 100.0 * isoOnlyFrac);
+        const double isoOnlyFrac =
+            double(s.coefficientBytes() + s.brickCount() * 12 - (s.storedCount() - isoOnly) * slotBytes) / double(s.denseCoefficientBytes());
+        qInfo("GPU bytes as the Exact renderers hold them: sparse %lld vs dense %lld = %.2f%% (half atlas %.2f%%); coefficients + "
+              "brick tables vs the dense coefficient texture %.2f%%, isovalue 0 alone (%lld bricks) %.2f%%",
+              (long long)s.gpuBytes(), (long long)s.denseGpuBytes(), 100.0 * frac,
+              100.0 * double(s.gpuBytesHalf()) / double(s.denseGpuBytes()), 100.0 * coeffFrac, (long long)isoOnly, 100.0 * isoOnlyFrac);
 
         QVERIFY(b.tiled);
-        // Issue 9's target is <= 10% of dense. Measured 10.29% for +-half a voxel (9.55% for the
-        // isovalue alone): 8^3 bricks with their (10/8)^3 apron at about the largest sphere the
-        // build accepts (R = 403 keeps the box within kMaxTotalCells). A regression limit just above.
-        QVERIFY2(frac <= 0.105, qPrintable(QString::number(frac)));
+        // Issue 9's target: <= 10% of dense, GPU bytes as each renderer holds them. The
+        // coefficient texture alone (with the brick tables) is at 10.29% for +-half a voxel
+        // (9.55% for the isovalue alone): 8^3 bricks carry a (10/8)^3 apron; a regression limit
+        // just above.
+        QVERIFY2(frac <= 0.10, qPrintable(QString::number(frac)));
+        QVERIFY2(coeffFrac <= 0.105, qPrintable(QString::number(coeffFrac)));
         // The background never became dense: no whole slab was read (as readAllBlocks does), no
         // read was larger than one tile window, and the tiles whose window no leaf touches were
         // not read at all.

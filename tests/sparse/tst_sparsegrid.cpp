@@ -97,8 +97,13 @@ private slots:
                 }
         QCOMPARE(s.storedCount(), stored);
         QVERIFY2(stored > 0 && empty > 0, "the case must both keep and drop bricks");
-        // Memory, hand-checked: (B+2)^3 floats per stored brick, int32 slot + float2 bounds per brick.
-        QCOMPARE(s.gpuBytes(), stored * (brick + 2) * (brick + 2) * (brick + 2) * 4 + s.brickCount() * 12);
+        // Memory, hand-checked: (B+2)^3 floats and the RG16F cell ranges (B^3 + (B/2)^3 + (B/4)^3
+        // when B divides, else fewer levels) per stored brick, int32 slot + float2 bounds per brick.
+        const std::int64_t rangeCells = brick == 8 ? 512 + 64 + 8 : brick == 4 ? 64 + 8 + 1 : brick == 5 ? 125 : -1;
+        QVERIFY2(rangeCells > 0, "hand-checked sizes exist for bricks of 4, 5 and 8 cells");
+        QCOMPARE(cellRangeBytesPerSlot(brick), rangeCells * 4);
+        QCOMPARE(s.gpuBytes(), stored * ((brick + 2) * (brick + 2) * (brick + 2) * 4 + rangeCells * 4) + s.brickCount() * 12);
+        QCOMPARE(s.coefficientBytes(), stored * (brick + 2) * (brick + 2) * (brick + 2) * 4);
 
         // Every dense sample whose value lies in the range sits in a stored brick, and there the
         // sparse value is bit-identical to the dense one.
@@ -288,16 +293,20 @@ private slots:
         QTest::addColumn<int>("n");
         QTest::addColumn<double>("lo");
         QTest::addColumn<double>("hi");
-        QTest::addColumn<double>("maxFraction");
+        QTest::addColumn<double>("maxTotal"); // GPU bytes as the Exact renderer holds them, sparse / dense
+        QTest::addColumn<double>("maxCoeff"); // coefficient textures alone, sparse / dense
         QTest::addColumn<int>("brick");
-        // MRI brain (colin27 ch2bet, uint8) at its native 181x217x181 and a typical iso range;
-        // thin shell at N = 128 and 256. Bounds are regression limits just above what was
-        // measured (MRI 60% / 55%, shell 27% / 18%): the 30% target for the MRI is
-        // not met by 8^3 or 16^3 bricks (the apron alone costs (10/8)^3 = 1.95x per brick).
-        QTest::newRow("ch2bet 80..100") << QString::fromLatin1(POLYISO_TEST_DATA "/volumes/ch2bet.nii.gz") << 0 << 80.0 << 100.0 << 0.65 << 8;
-        QTest::newRow("ch2bet 80..100 b16") << QString::fromLatin1(POLYISO_TEST_DATA "/volumes/ch2bet.nii.gz") << 0 << 80.0 << 100.0 << 0.6 << 16;
-        QTest::newRow("thin-shell 128") << "analytic:thin-shell" << 128 << 0.0 << 1e-3 << 0.3 << 8;
-        QTest::newRow("thin-shell 256") << "analytic:thin-shell" << 256 << 0.0 << 1e-3 << 0.2 << 8;
+        // MRI brain (colin27 ch2bet, uint8 0..133) at its native 181x217x181: the Otsu isovalue
+        // 46 with +-5 around it (a typical range), and the 80..100 band (grey/white matter, a
+        // large part of the brain); thin shell at N = 128 and 256. Totals are the issue's
+        // comparison (<= 30% on the MRI); the coefficient texture alone is not within 30% on the
+        // MRI: the apron costs (10/8)^3 = 1.95x per brick. Limits just above what was measured.
+        const QString mri = QString::fromLatin1(POLYISO_TEST_DATA "/volumes/ch2bet.nii.gz");
+        QTest::newRow("ch2bet 41..51") << mri << 0 << 41.0 << 51.0 << 0.30 << 0.52 << 8; // measured 26.7% / 49.2%
+        QTest::newRow("ch2bet 80..100") << mri << 0 << 80.0 << 100.0 << 0.35 << 0.62 << 8; // 32.4% / 59.7%
+        QTest::newRow("ch2bet 80..100 b16") << mri << 0 << 80.0 << 100.0 << 0.36 << 0.57 << 16; // 33.7% / 54.9%
+        QTest::newRow("thin-shell 128") << "analytic:thin-shell" << 128 << 0.0 << 1e-3 << 0.16 << 0.28 << 8; // 14.7% / 26.6%
+        QTest::newRow("thin-shell 256") << "analytic:thin-shell" << 256 << 0.0 << 1e-3 << 0.11 << 0.19 << 8; // 9.7% / 17.7%
     }
     void memoryDenseVsSparse()
     {
@@ -305,19 +314,27 @@ private slots:
         QFETCH(int, n);
         QFETCH(double, lo);
         QFETCH(double, hi);
-        QFETCH(double, maxFraction);
+        QFETCH(double, maxTotal);
+        QFETCH(double, maxCoeff);
         QFETCH(int, brick);
         const FieldInput in = openInput(spec.toStdString());
         const BuiltGrid b = buildGrid(in, BuildOptions{n, 4});
         RangeOfInterest roi;
         roi.isoRange = {lo, hi};
         const SparseGrid s = SparseGrid::build(*b.grid, roi, {brick, 0});
-        const double frac = double(s.gpuBytes()) / double(s.denseGpuBytes());
-        qInfo("%s: dims %dx%dx%d, bricks stored %lld / %lld (constant %lld), GPU bytes sparse %lld (half %lld) vs dense %lld = %.1f%%",
-              qPrintable(spec), s.dims().x, s.dims().y, s.dims().z, (long long)s.storedCount(), (long long)s.brickCount(),
-              (long long)s.constantCount(), (long long)s.gpuBytes(), (long long)s.gpuBytesHalf(), (long long)s.denseGpuBytes(),
-              100.0 * frac);
-        QVERIFY2(frac <= maxFraction, qPrintable(QString::number(frac)));
+        const double total = double(s.gpuBytes()) / double(s.denseGpuBytes());
+        const double coeff = double(s.coefficientBytes()) / double(s.denseCoefficientBytes());
+        const double half = double(s.gpuBytesHalf()) / double(s.denseGpuBytes());
+        qInfo("%s [%g, %g] B=%d: dims %dx%dx%d, bricks stored %lld / %lld (constant %lld); GPU bytes sparse %lld vs dense %lld "
+              "= %.1f%% (half atlas %.1f%%, error bound %.3g); coefficients %.1f%%",
+              qPrintable(spec), lo, hi, brick, s.dims().x, s.dims().y, s.dims().z, (long long)s.storedCount(), (long long)s.brickCount(),
+              (long long)s.constantCount(), (long long)s.gpuBytes(), (long long)s.denseGpuBytes(), 100.0 * total, 100.0 * half,
+              s.halfFloatError(), 100.0 * coeff);
+        QVERIFY2(total <= maxTotal, qPrintable(QString::number(total)));
+        QVERIFY2(coeff <= maxCoeff, qPrintable(QString::number(coeff)));
+        // Independent totals: the dense renderer's (N+2)^3 floats + 8 bytes per cell.
+        const glm::ivec3 d = s.dims();
+        QCOMPARE(s.denseGpuBytes(), std::int64_t(d.x + 2) * (d.y + 2) * (d.z + 2) * 4 + std::int64_t(d.x) * d.y * d.z * 8);
     }
 };
 

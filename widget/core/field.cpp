@@ -201,7 +201,11 @@ SampledField readAllBlocks(const BlockVolume& blocks, Interrupter* intr)
 {
     SampledField out;
     out.grid = blocks.grid();
-    out.grid.validate();
+    try {
+        out.grid.validate();
+    } catch (const InputError& e) {
+        throw InputError(blocks.description() + ": " + e.what() + " (too large for a dense build; build it sparse)");
+    }
     out.description = blocks.description();
     const glm::ivec3 d = out.grid.dims;
     out.values.resize(std::size_t(out.grid.cellCount()));

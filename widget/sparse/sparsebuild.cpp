@@ -124,7 +124,7 @@ public:
         m_bounds.assign(std::size_t(m_nb), glm::dvec2(0.0));
         m_kinds.assign(std::size_t(m_nb), BrickKind::Empty);
         const std::int64_t edge = B + 2;
-        m_slotBytes = edge * edge * edge * 4;
+        m_slotBytes = edge * edge * edge * 4 + cellRangeBytesPerSlot(B); // float atlas slot + cell ranges
         m_fixedBytes = m_nb * 12; // int32 indirection + float2 bounds
     }
 

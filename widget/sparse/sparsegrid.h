@@ -50,8 +50,9 @@ struct RangeOfInterest {
 
 struct SparseOptions {
     int brickCells = 8;           ///< cells per brick edge, in [1, 64]
-    /// GPU bytes (float atlas + indirection + brick bounds) the sparse grid may take; 0 = no
-    /// limit. build() throws InputError with the numbers when the kept bricks exceed it.
+    /// GPU bytes (SparseGrid::gpuBytes(): float atlas, cell ranges, indirection, brick bounds)
+    /// the sparse grid may take; 0 = no limit. build() throws InputError with the numbers when
+    /// the kept bricks exceed it.
     std::int64_t memoryBudget = 0;
 };
 
@@ -134,16 +135,23 @@ public:
     glm::dvec3 gradGS(const glm::dvec3& sGS) const;
     double evalWS(const glm::dvec3& pWS) const { return evalGS(m_grid.worldToGrid(pWS)); }
 
-    /// GPU bytes of the sparse representation: float atlas + int32 indirection + float2 bounds.
+    /// GPU bytes of the sparse grid as the Exact renderer holds it: the float atlas, the
+    /// per-slot cell ranges (cellRangeBytesPerSlot() per stored brick), the int32 indirection and
+    /// the float2 brick bounds (texture padding and the small pyramid left out).
     std::int64_t gpuBytes() const;
-    /// GPU bytes of the stored coefficients in half precision (atlas only halves).
+    /// The same with the atlas in half precision (Renderer's SparseUpload::halfFloat).
     std::int64_t gpuBytesHalf() const;
+    /// The float atlas alone (the coefficients).
+    std::int64_t coefficientBytes() const { return std::int64_t(m_atlas.size()) * 4; }
     /// Largest |c - half(c)| over the stored coefficients (IEEE half, round to nearest). Since
     /// the B-spline weights are non-negative and sum to 1, it bounds |g - g_half| everywhere in
     /// the stored bricks. Infinity if a coefficient overflows half (|c| > 65504).
     double halfFloatError() const;
-    /// GPU bytes of the dense float (N+2)^3 coefficient texture for the same grid.
+    /// GPU bytes of the dense grid as the Exact renderer holds it: the (N+2)^3 R32F
+    /// coefficients and an RG32F range per cell (pyramid left out, as in gpuBytes()).
     std::int64_t denseGpuBytes() const;
+    /// The dense (N+2)^3 R32F coefficient texture alone.
+    std::int64_t denseCoefficientBytes() const;
     /// The atlas in float, slot after slot (what the GPU atlas holds).
     std::vector<float> atlasFloat() const;
 
@@ -158,6 +166,10 @@ private:
     std::vector<std::int64_t> m_slotBrick;
     std::vector<double> m_atlas;
 };
+
+/// Bytes of the cell ranges the Exact renderer keeps per stored brick of `brickCells`^3 cells:
+/// RG16F per cell, plus the 2^3- and 4^3-cell sub-brick levels where the brick size allows.
+std::int64_t cellRangeBytesPerSlot(int brickCells);
 
 /// True if the plane crosses (or touches) the world box [lo, hi]: the rule by which a visible
 /// slice keeps a brick.
