@@ -714,7 +714,8 @@ qint64 PolyIsoWidget::estimatedGpuBytes(int cellsLongest, bool withPaperMarch) c
     const qint64 coeffs = qint64(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4;
     const glm::ivec3 bricks = (dims + 3) / 4;
     const qint64 bounds = qint64(bricks.x) * bricks.y * bricks.z * 8 * 8 / 7; // pyramid levels
-    return coeffs + bounds + (withPaperMarch ? qint64(gl::Renderer::paperMonomialBytes(dims)) : 0);
+    const qint64 cellRanges = qint64(dims.x) * dims.y * dims.z * 8;          // Exact: RG32F per cell
+    return coeffs + bounds + cellRanges + (withPaperMarch ? qint64(gl::Renderer::paperMonomialBytes(dims)) : 0);
 }
 
 // ---- setters: clamp, return early when unchanged, update, emit once, repaint ----------------

@@ -332,6 +332,19 @@ private slots:
         QCOMPARE(w->grabFramebuffer(), b);
     }
 
+    void gpuEstimateMatchesTheUpload()
+    {
+        // estimatedGpuBytes (shown before a build) against what the renderer then holds for the
+        // dense Exact grid: coefficients, per-cell ranges and pyramid (the pyramid is estimated).
+        auto w = shownWidget(QStringLiteral("analytic:sphere"), 32);
+        QVERIFY(w);
+        const qint64 held = w->gpuBytes();
+        const qint64 est = w->estimatedGpuBytes(32);
+        QVERIFY2(std::abs(double(est - held)) <= 0.02 * double(held), qPrintable(QStringLiteral("%1 vs %2").arg(est).arg(held)));
+        QCOMPARE(w->estimatedGpuBytes(32, true) - est, qint64(32) * 32 * 32 * 27 * 4); // + PaperMarch's 27 floats per cell
+        QVERIFY(w->estimatedGpuBytes(64) > 7 * est); // ~8x the cells
+    }
+
     void progressAndCancel()
     {
         PolyIsoWidget w;

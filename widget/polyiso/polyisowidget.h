@@ -264,7 +264,8 @@ public:
     /// Grid cells per axis of the loaded grid (0,0,0 before the first build).
     QVector3D gridDimensions() const;
     /// GPU bytes a dense grid of `cellsLongest` cells along the longest axis of the current
-    /// domain needs (coefficients + bounds; PaperMarch adds 27 floats per cell), for showing
+    /// domain needs (coefficients, Exact's per-cell ranges and the bounds pyramid; PaperMarch
+    /// adds 27 floats per cell), for showing
     /// the cost of a resolution before building it. 0 without a loaded field.
     qint64 estimatedGpuBytes(int cellsLongest, bool withPaperMarch = false) const;
     /// Number of grid builds that completed since construction (tests, diagnostics).
