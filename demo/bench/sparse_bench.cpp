@@ -26,6 +26,7 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QTemporaryDir>
 #include <QTextStream>
 
 #include <algorithm>
@@ -87,7 +88,7 @@ int main(int argc, char** argv)
     const QCommandLineOption size(QStringLiteral("size"), QStringLiteral("frame size (default 384)"), QStringLiteral("PIXELS"), QStringLiteral("384"));
     const QCommandLineOption memLimit(QStringLiteral("memory-limit"), QStringLiteral("host bytes a dense build may take (default 2 GiB)"), QStringLiteral("BYTES"), QString::number(2LL << 30));
     const QCommandLineOption data(QStringLiteral("data"), QStringLiteral("folder with volumes/ch2bet.nii.gz (default tests/data)"), QStringLiteral("DIR"), QStringLiteral(POLYISO_SOURCE_DIR "/tests/data"));
-    const QCommandLineOption casesOpt(QStringLiteral("cases"), QStringLiteral("comma-separated cases instead of the preset: mri, mri-iso, shell128, shell256, levelset, levelset400, shell512, shell1024"), QStringLiteral("LIST"));
+    const QCommandLineOption casesOpt(QStringLiteral("cases"), QStringLiteral("comma-separated cases instead of the preset: mri, mri-iso, shell128, shell256, hydrogen64, hydrogen128, levelset, levelset400, shell512, shell1024"), QStringLiteral("LIST"));
     p.addOptions({full, out, frames, size, memLimit, data, casesOpt});
     p.process(app);
     bool ok1 = false, ok2 = false, ok3 = false;
@@ -112,20 +113,22 @@ int main(int argc, char** argv)
         {QStringLiteral("mri-iso"), QStringLiteral("MRI ch2bet, iso 46 (no range)"), mri, 0, 46.0, 0.0, 0.0},
         {QStringLiteral("shell128"), QStringLiteral("thin shell N=128"), shell, 128, std::nullopt, 0.0, 0.0},
         {QStringLiteral("shell256"), QStringLiteral("thin shell N=256"), shell, 256, std::nullopt, 0.0, 0.0},
+        {QStringLiteral("hydrogen64"), QStringLiteral("hydrogen N=64"), QStringLiteral("analytic:hydrogen"), 64, std::nullopt, 0.0, 0.0},
+        {QStringLiteral("hydrogen128"), QStringLiteral("hydrogen N=128"), QStringLiteral("analytic:hydrogen"), 128, std::nullopt, 0.0, 0.0},
         {QStringLiteral("levelset"), QStringLiteral("VDB level set, radius 200 voxels"), QString(), 0, 0.0, 0.0, 0.005},
         {QStringLiteral("levelset400"), QStringLiteral("VDB level set, radius 400 voxels"), QString(), 0, 0.0, 0.0, 0.0025},
         {QStringLiteral("shell512"), QStringLiteral("thin shell N=512"), shell, 512, std::nullopt, 0.0, 0.0},
         {QStringLiteral("shell1024"), QStringLiteral("thin shell N=1024"), shell, 1024, std::nullopt, 0.0, 0.0},
     };
-    QStringList ids = isFull ? QStringList{"mri", "mri-iso", "shell128", "shell256", "levelset", "levelset400", "shell512", "shell1024"}
-                             : QStringList{"mri", "mri-iso", "shell128", "shell256", "levelset"};
+    QStringList ids = isFull ? QStringList{"mri", "mri-iso", "shell128", "shell256", "hydrogen64", "hydrogen128", "levelset", "levelset400", "shell512", "shell1024"}
+                             : QStringList{"mri", "mri-iso", "shell128", "shell256", "hydrogen64", "hydrogen128", "levelset"};
     if (p.isSet(casesOpt))
         ids = p.value(casesOpt).split(QLatin1Char(','), Qt::SkipEmptyParts);
     std::vector<Case> cases;
     for (const QString& id : ids) {
         const auto it = std::find_if(all.begin(), all.end(), [&](const Case& c) { return c.id == id; });
         if (it == all.end()) {
-            std::fprintf(stderr, "polyiso-bench-sparse: unknown case '%s' (known: mri, mri-iso, shell128, shell256, levelset, levelset400, shell512, shell1024)\n",
+            std::fprintf(stderr, "polyiso-bench-sparse: unknown case '%s' (known: mri, mri-iso, shell128, shell256, hydrogen64, hydrogen128, levelset, levelset400, shell512, shell1024)\n",
                          qPrintable(id));
             return 2;
         }
@@ -138,6 +141,11 @@ int main(int argc, char** argv)
         return 1;
     }
     std::string glName;
+    QTemporaryDir scratch; // the generated level sets (tens of MB), removed at exit
+    if (!scratch.isValid()) {
+        std::fprintf(stderr, "polyiso-bench-sparse: cannot create a temporary folder\n");
+        return 1;
+    }
 
     QJsonArray rows;
     QString table;
@@ -161,7 +169,7 @@ int main(int argc, char** argv)
             if (!dense.initialize(ctx.resolver()) || !sparse.initialize(ctx.resolver()) || !half.initialize(ctx.resolver()))
                 throw std::runtime_error("GL renderer: " + dense.errorString() + " " + sparse.errorString() + " " + half.errorString());
             glName = sparse.rendererString();
-            const std::string spec = c.levelSetVoxel > 0.0 ? writeLevelSet(outDir, c.levelSetVoxel) : c.spec.toStdString();
+            const std::string spec = c.levelSetVoxel > 0.0 ? writeLevelSet(scratch.path(), c.levelSetVoxel) : c.spec.toStdString();
             const FieldInput in = openSource(spec);
             BuildOptions bo;
             bo.cellsLongest = c.n;

@@ -194,10 +194,15 @@ private slots:
         // Sample range as the dense build reports it.
         QVERIFY(std::abs(t.sampleRange.x - d.sampleRange.x) <= 1e-6 * scale);
         QVERIFY(std::abs(t.sampleRange.y - d.sampleRange.y) <= 1e-6 * scale);
-        std::int64_t total = 0;
-        for (std::int64_t c : t.histogram)
-            total += c;
+        std::int64_t total = 0, moved = 0;
+        QCOMPARE(t.histogram.size(), d.histogram.size());
+        for (std::size_t i = 0; i < t.histogram.size(); ++i) {
+            total += t.histogram[i];
+            moved += std::abs(t.histogram[i] - d.histogram[i]);
+        }
         QCOMPARE(total, t.grid->grid().cellCount());
+        // The same histogram as the dense build, but for samples right at a bin edge.
+        QVERIFY2(moved <= total / 200, qPrintable(QString("%1 of %2 samples in other bins").arg(moved).arg(total)));
     }
 
     void singleTileIsBitIdentical()
@@ -318,6 +323,29 @@ private slots:
 
     void badInput()
     {
+        {
+            // A value that overflows float is refused, as sampleSource refuses it.
+            FieldInput big;
+            big.source = std::make_shared<FunctionSource>(
+                "overflow", [](const glm::dvec3& p) { return p.x > 0.5 ? 1e39 : p.x; }, Box3{glm::dvec3(-1.0), glm::dvec3(1.0)}, 0.0);
+            RangeOfInterest r0;
+            r0.isovalues = {0.0};
+            try {
+                buildSparse(big, {16, 4}, r0, {}, method(SparseBuildOptions::Method::Tiled));
+                QFAIL("an overflowing sample was accepted");
+            } catch (const InputError& e) {
+                QVERIFY2(QString::fromUtf8(e.what()).contains("not finite"), e.what());
+            }
+            // Brick tables alone over the budget: refused before anything is allocated or sampled.
+            SparseOptions tables;
+            tables.memoryBudget = 1000;
+            try {
+                buildSparse(big, {64, 4}, r0, tables, method(SparseBuildOptions::Method::Tiled));
+                QFAIL("the budget was not enforced");
+            } catch (const InputError& e) {
+                QVERIFY2(QString::fromUtf8(e.what()).contains("tables alone") && QString::fromUtf8(e.what()).contains("memory budget"), e.what());
+            }
+        }
         FieldInput in;
         in.source = analytic("sphere");
         RangeOfInterest roi;

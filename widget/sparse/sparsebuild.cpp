@@ -14,6 +14,9 @@ namespace polyiso {
 
 namespace {
 
+/// Host bytes the per-brick tables of one tiled build may take (bounds, kinds, slots).
+constexpr std::int64_t kMaxBrickTableBytes = std::int64_t(4) << 30;
+
 double msSince(std::chrono::steady_clock::time_point t0)
 {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -31,13 +34,18 @@ std::string mib(std::int64_t bytes)
 /// block volume through its native spline without the dense grid.
 class SparseSplineSource : public FieldSource {
 public:
-    explicit SparseSplineSource(std::shared_ptr<const SparseGrid> g) : m_grid(std::move(g)) {}
+    SparseSplineSource(std::shared_ptr<const SparseGrid> g, std::string description)
+        : m_grid(std::move(g)), m_description(std::move(description))
+    {
+    }
     double value(const glm::dvec3& p) const override { return m_grid->evalWS(p); }
     Box3 domain() const override { return m_grid->grid().box; }
     bool definedOutside() const override { return true; }
+    std::string description() const override { return m_description; }
 
 private:
     std::shared_ptr<const SparseGrid> m_grid;
+    std::string m_description;
 };
 
 /// Where the samples of a tiled build come from. Exactly one of source / volume / blocks.
@@ -116,24 +124,31 @@ public:
     {
         const int B = sopt.brickCells;
         m_d = in.grid.dims;
-        m_T = std::max(B, (tileCells + B - 1) / B * B);
+        // Tiles of [B, 256] cells (a multiple of B): one window of doubles per thread.
+        m_T = std::max(B, (std::clamp(tileCells, 1, 256) + B - 1) / B * B);
         m_tiles = (m_d + m_T - 1) / m_T;
         m_bdims = (m_d + B - 1) / B;
         m_vr = roi.valueRange();
         m_nb = std::int64_t(m_bdims.x) * m_bdims.y * m_bdims.z;
-        m_bounds.assign(std::size_t(m_nb), glm::dvec2(0.0));
-        m_kinds.assign(std::size_t(m_nb), BrickKind::Empty);
         const std::int64_t edge = B + 2;
         m_slotBytes = edge * edge * edge * 4 + cellRangeBytesPerSlot(B); // float atlas slot + cell ranges
         m_fixedBytes = m_nb * 12; // int32 indirection + float2 bounds
+        // Before the per-brick tables are allocated: they grow with the box, not the scene.
+        if (sopt.memoryBudget > 0 && m_fixedBytes > sopt.memoryBudget)
+            throw InputError(budgetMessage(0));
+        const std::int64_t hostTables = m_nb * std::int64_t(sizeof(glm::dvec2) + sizeof(BrickKind) + sizeof(std::int32_t));
+        if (hostTables > kMaxBrickTableBytes)
+            throw InputError("sparse grid of " + std::to_string(m_d.x) + "x" + std::to_string(m_d.y) + "x" + std::to_string(m_d.z)
+                             + " cells in bricks of " + std::to_string(B) + "^3 has " + std::to_string(m_nb) + " bricks, whose tables need "
+                             + mib(hostTables) + " of host memory, more than " + mib(kMaxBrickTableBytes) + "; use larger bricks or fewer cells");
+        m_bounds.assign(std::size_t(m_nb), glm::dvec2(0.0));
+        m_kinds.assign(std::size_t(m_nb), BrickKind::Empty);
     }
 
     std::int64_t tileCount() const { return std::int64_t(m_tiles.x) * m_tiles.y * m_tiles.z; }
 
     void run(Interrupter* intr)
     {
-        if (m_sopt.memoryBudget > 0 && m_fixedBytes > m_sopt.memoryBudget)
-            throw InputError(budgetMessage(0));
         m_results.assign(std::size_t(tileCount()), {});
         parallelFor(
             tileCount(), [&](std::int64_t t0, std::int64_t t1) {
@@ -168,17 +183,44 @@ public:
         return SparseGrid::fromParts(std::move(p));
     }
 
-    /// Histogram of the sampled tile interiors and uniform tiles over `range` (values outside
-    /// fall in the end bins). Only collected when enableHistogram() was called before run().
-    void enableHistogram(glm::dvec2 range)
+    /// Collects a histogram of every sample (tile interiors and uniform tiles) during run():
+    /// kFineBins bins over `guess` widened by half its width on both sides (values beyond fall
+    /// in the end bins), rebinned by histogramCounts() onto the exact [min, max] of the samples.
+    void enableHistogram(glm::dvec2 guess)
     {
-        m_histRange = range;
-        m_hist.assign(std::size_t(kHistogramBins), 0);
+        const double w = guess.y - guess.x > 0.0 ? guess.y - guess.x : std::max(1.0, std::abs(guess.x));
+        m_histRange = glm::dvec2(guess.x - 0.5 * w, guess.y + 0.5 * w);
+        m_hist.assign(std::size_t(kFineBins), 0);
     }
-    const std::vector<std::int64_t>& histogramCounts() const { return m_hist; }
+    /// kHistogramBins equal bins over the samples' [min, max]: each fine bin goes to the bin of
+    /// its centre (clamped into the range), so a count is off by at most one fine bin, 1/8192 of
+    /// the guessed range.
+    std::vector<std::int64_t> histogramCounts() const
+    {
+        std::vector<std::int64_t> h(std::size_t(kHistogramBins), 0);
+        const double fw = (m_histRange.y - m_histRange.x) / kFineBins, w = m_hi - m_lo;
+        for (int f = 0; f < kFineBins; ++f) {
+            if (!m_hist[std::size_t(f)])
+                continue;
+            const double v = std::clamp(m_histRange.x + (f + 0.5) * fw, m_lo, m_hi);
+            const int b = w > 0.0 ? std::clamp(int((v - m_lo) / w * kHistogramBins), 0, kHistogramBins - 1) : 0;
+            h[std::size_t(b)] += m_hist[std::size_t(f)];
+        }
+        return h;
+    }
 
 private:
     std::string budgetMessage(std::int64_t stored) const
+    {
+        const glm::ivec3 d = m_d;
+        if (stored == 0)
+            return "sparse grid of " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z) + " cells has "
+                   + std::to_string(m_nb) + " bricks whose tables alone need " + mib(m_fixedBytes) + ", more than the memory budget of "
+                   + mib(m_sopt.memoryBudget) + "; use larger bricks or fewer cells";
+        return keptMessage(stored);
+    }
+
+    std::string keptMessage(std::int64_t stored) const
     {
         const glm::ivec3 d = m_d;
         return "sparse grid of " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z)
@@ -224,11 +266,11 @@ private:
         // Tile interior samples: range and histogram.
         {
             double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-            std::vector<std::int64_t> h(m_hist.empty() ? 0 : std::size_t(kHistogramBins), 0);
+            std::vector<std::int64_t> h(m_hist.empty() ? 0 : std::size_t(kFineBins), 0);
             for (int k = c0.z; k < c1.z; ++k)
                 for (int j = c0.y; j < c1.y; ++j)
                     for (int i = c0.x; i < c1.x; ++i) {
-                        const double v = at(i + 1, j + 1, k + 1);
+                        const double v = double(float(at(i + 1, j + 1, k + 1))); // the float samples, as buildGrid reports them
                         lo = std::min(lo, v);
                         hi = std::max(hi, v);
                         if (!h.empty())
@@ -369,9 +411,10 @@ private:
                 }
     }
 
+    // As sampleSource: a value that is not finite as a float (an overflow, too) is refused.
     double checkFinite(double v) const
     {
-        if (!std::isfinite(v))
+        if (!std::isfinite(float(v)))
             throw InputError(m_in.source->description() + ": the field is not finite at a sample point");
         return v;
     }
@@ -412,18 +455,20 @@ private:
         }
     }
 
+    static constexpr int kFineBins = 1 << 14;
+
     int bin(double v) const
     {
         const double w = m_histRange.y - m_histRange.x;
-        const int b = w > 0.0 ? int(std::floor((v - m_histRange.x) / w * kHistogramBins)) : 0;
-        return std::clamp(b, 0, kHistogramBins - 1);
+        const double b = w > 0.0 ? std::floor((v - m_histRange.x) / w * kFineBins) : 0.0;
+        return int(std::clamp(b, 0.0, double(kFineBins - 1)));
     }
 
     void noteRange(double lo, double hi, std::int64_t count, double v)
     {
         std::vector<std::int64_t> h;
         if (!m_hist.empty()) {
-            h.assign(std::size_t(kHistogramBins), 0);
+            h.assign(std::size_t(kFineBins), 0);
             h[std::size_t(bin(v))] = count;
         }
         mergeStats(lo, hi, h);
@@ -455,16 +500,17 @@ private:
     std::vector<std::int64_t> m_hist;
 };
 
-/// Range of a subsample of at most 33^3 cell centres of a source: the histogram's bins.
+/// Range of a lattice of at most 33^3 cell centres of a source, first and last cells included:
+/// the guess the histogram's fine bins are laid over.
 glm::dvec2 subsampleRange(const FieldSource& src, const GridSpec& g)
 {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     const int n = 33;
+    auto at = [n](int i, int d) { return d == 1 ? 0 : int(std::int64_t(i) * (d - 1) / (n - 1)); };
     for (int k = 0; k < n; ++k)
         for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
-                const glm::ivec3 c(std::min(g.dims.x - 1, i * g.dims.x / n), std::min(g.dims.y - 1, j * g.dims.y / n),
-                                   std::min(g.dims.z - 1, k * g.dims.z / n));
+                const glm::ivec3 c(at(i, g.dims.x), at(j, g.dims.y), at(k, g.dims.z));
                 const double v = src.value(g.cellCenterWS(c.x, c.y, c.z));
                 if (std::isfinite(v)) {
                     lo = std::min(lo, v);
@@ -558,7 +604,8 @@ BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const 
             all.isoRange = glm::dvec2(-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
             SparseOptions nopt;
             nopt.brickCells = sopt.brickCells;
-            resampler = std::make_shared<const SparseSplineSource>(buildSparse(nat, {}, all, nopt, bopt, intr).grid);
+            resampler = std::make_shared<const SparseSplineSource>(buildSparse(nat, {}, all, nopt, bopt, intr).grid,
+                                                                   input.blocks->description());
         } else {
             resampler = input.source;
         }

@@ -27,7 +27,7 @@ namespace polyiso {
 inline constexpr int kSparseTileMargin = 12;
 
 struct SparseBuildOptions {
-    /// Tile edge in cells (rounded up to a multiple of the brick); 0 = automatic (64).
+    /// Tile edge in cells, at most 256 (rounded up to a multiple of the brick); 0 = automatic (64).
     int tileCells = 0;
     /// How to build: Auto uses the dense grid when the input is an in-memory volume or source
     /// whose dense build fits in `denseLimitBytes` (then bricks it with SparseGrid::build,
@@ -39,7 +39,10 @@ struct SparseBuildOptions {
 struct BuiltSparse {
     std::shared_ptr<const SparseGrid> grid;
     glm::dvec2 sampleRange{0.0};          ///< min/max of the samples the spline interpolates
-    std::vector<std::int64_t> histogram;  ///< kHistogramBins equal bins over sampleRange
+    /// kHistogramBins equal bins over sampleRange. Exact for volumes; for sources built by tiles
+    /// it is rebinned from 2^14 finer bins over a lattice's range widened by half on each side,
+    /// so a sample may land one bin off when it lies within 1/8192 of that range of a bin edge.
+    std::vector<std::int64_t> histogram;
     bool tiled = false;                   ///< built by tiles (false: dense grid, then bricked)
     std::int64_t tilesSampled = 0;        ///< tiles sampled and prefiltered
     std::int64_t tilesUniform = 0;        ///< tiles the input reported uniform (not sampled)
