@@ -888,7 +888,7 @@ void PolyIsoWidget::setMaxSteps(int s)
 
 void PolyIsoWidget::setGridResolution(int n)
 {
-    n = std::clamp(n, 0, 1024);
+    n = std::clamp(n, 0, 2048);
     if (n == d->gridResolution)
         return;
     d->gridResolution = n;

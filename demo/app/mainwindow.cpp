@@ -371,7 +371,7 @@ QWidget* MainWindow::buildControls()
     connect(m_maxSteps, &QSpinBox::valueChanged, m_view, &PolyIsoWidget::setMaxSteps);
     renderForm->addRow(tr("Mmax:"), m_maxSteps);
     m_gridSpin = new QSpinBox;
-    m_gridSpin->setRange(0, 1024);
+    m_gridSpin->setRange(0, 2048);
     m_gridSpin->setSpecialValueText(tr("native"));
     m_gridSpin->setToolTip(tr("Cells along the longest axis (0 = the volume's own resolution)"));
     m_applyGrid = new QPushButton(tr("Build"));

@@ -133,7 +133,7 @@ private slots:
             {"isovalue", 0.75},           {"surfaceColor", QColor(1, 2, 3)},   {"surfaceOpacity", 0.9},
             {"sliceEnabled", false},      {"slicePosition", 1.5},              {"sliceOpacity", 0.2},
             {"valueWindow", QPointF(4.0, -2.0)}, {"clipEnabled", false},       {"maxSteps", 0},
-            {"gridResolution", 2000},     {"backgroundColor", QColor(5, 6, 7)}, {"progressive", true},
+            {"gridResolution", 5000},     {"backgroundColor", QColor(5, 6, 7)}, {"progressive", true},
             {"interactiveScale", 0.25},   {"refineDelayMs", 9999}};
         for (const auto& [name, value] : edits) {
             const int i = sheet->indexOf(QLatin1String(name));
@@ -145,7 +145,7 @@ private slots:
         QCOMPARE(w->slicePosition(), 1.0);
         QCOMPARE(w->valueWindow(), QPointF(-2.0, 4.0));
         QCOMPARE(w->maxSteps(), 1);
-        QCOMPARE(w->gridResolution(), 1024);
+        QCOMPARE(w->gridResolution(), 2048);
         QCOMPARE(w->refineDelayMs(), 5000);
 
         const QString saved = fw->contents();

@@ -395,6 +395,23 @@ private slots:
         QVERIFY(failed.at(1).at(0).toString().contains(QStringLiteral("no-such-field")));
     }
 
+    void denseGridOverTheCellLimitIsRefused()
+    {
+        // 2048 is accepted (a sparse grid may be that large); a dense 1100^3 grid is over the
+        // dense cell limit: a clear error before anything is allocated, the last grid stays.
+        auto w = shownWidget(QStringLiteral("analytic:torus"), 24);
+        QVERIFY(w);
+        w->setGridResolution(5000);
+        QCOMPARE(w->gridResolution(), 2048);
+        QSignalSpy failed(w.get(), &PolyIsoWidget::buildFailed);
+        w->setGridResolution(1100);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(failed.count(), 1);
+        const QString msg = failed.at(0).at(0).toString();
+        QVERIFY2(msg.contains(QStringLiteral("1100x1100x1100")) && msg.contains(QStringLiteral("sparse")), qPrintable(msg));
+        QCOMPARE(w->gridDimensions(), QVector3D(24, 24, 24));
+    }
+
     void reparentRecreatesTheContext()
     {
         auto w = shownWidget(QStringLiteral("analytic:tangle"), 24);

@@ -84,9 +84,11 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// Steps per ray of RenderMode::PaperMarch (the paper's Mmax), clamped to [1, 10000]; Exact
     /// ignores it. Default 100.
     Q_PROPERTY(int maxSteps READ maxSteps WRITE setMaxSteps NOTIFY maxStepsChanged)
-    /// Cells along the longest axis of the B-spline grid, clamped to [0, 1024]; 0 = a volume's
+    /// Cells along the longest axis of the B-spline grid, clamped to [0, 2048]; 0 = a volume's
     /// native resolution (96 for analytic, expression and function sources). GPU memory grows with
-    /// its cube. Changing it rebuilds the grid in the background. Default 0.
+    /// its cube (sparse grids: with the bricks kept); a dense grid of more than 2^29 cells is
+    /// refused with an error that says so, a sparse one may have up to 2048^3. Changing it
+    /// rebuilds the grid in the background. Default 0.
     Q_PROPERTY(int gridResolution READ gridResolution WRITE setGridResolution NOTIFY gridResolutionChanged)
     /// Sparse bricked grid: only the bricks of 8^3 cells whose bounds reach the isovalues in use
     /// (opaque and transparent), isoRange or the visible slice are kept on the GPU; constant bricks
@@ -210,7 +212,7 @@ public:
     RenderMode renderMode() const;
     /// PaperMarch steps per ray (Mmax), clamped to [1, 10000]. Default 100.
     int maxSteps() const;
-    /// Cells along the longest axis of the grid, clamped to [0, 1024]; 0 = a volume's native
+    /// Cells along the longest axis of the grid, clamped to [0, 2048]; 0 = a volume's native
     /// resolution (analytic and expression sources then use 96). Default 0. Changing it rebuilds.
     int gridResolution() const;
     /// Whether the grid is built sparse (bricks the scene needs only; Exact mode). Default false.
