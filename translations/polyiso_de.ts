@@ -692,6 +692,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>Not enough memory to build the grid</source>
         <translation>Nicht genügend Speicher, um das Raster zu erstellen</translation>
     </message>
+    <message>
+        <source>A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; use sparse bricks or fewer cells</source>
+        <translation>Ein volles Raster aus %1x%2x%3 Zellen braucht %4 MiB GPU-Speicher, mehr als das Budget von %5 MiB; verwenden Sie dünnbesetzte Blöcke oder weniger Zellen</translation>
+    </message>
 </context>
 <context>
     <name>RawDialog</name>

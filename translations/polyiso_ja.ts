@@ -692,6 +692,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>Not enough memory to build the grid</source>
         <translation>グリッドを構築するためのメモリが不足しています</translation>
     </message>
+    <message>
+        <source>A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; use sparse bricks or fewer cells</source>
+        <translation>%1x%2x%3 セルの密なグリッドには %4 MiB の GPU メモリが必要で、予算の %5 MiB を超えています。疎ブリックを使うか、セル数を減らしてください</translation>
+    </message>
 </context>
 <context>
     <name>RawDialog</name>

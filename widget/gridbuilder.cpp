@@ -86,9 +86,26 @@ void BuildWorker::run(std::shared_ptr<BuildJob> job)
             opt.cellsLongest = 96;
         if (job->sparse) {
             SparseOptions sopt;
-            sopt.memoryBudget = job->memoryBudget;
+            sopt.memoryBudget = job->memoryBudget > 0 ? job->memoryBudget : job->gpuBudget;
             job->sparseBuilt = buildSparse(job->input, opt, rangeOfInterest(*job), sopt, {}, &intr);
         } else {
+            // What the renderer would need for the dense grid (coefficients, Exact's per-cell
+            // ranges; the pyramid is under 2% more): refused here, before gigabytes are built.
+            const glm::ivec3 dims = opt.cellsLongest > 0 ? GridSpec::fromLongestAxis(job->input.domain(), opt.cellsLongest).dims
+                                                         : job->input.nativeGrid().dims;
+            const std::int64_t need = std::int64_t(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4 + std::int64_t(dims.x) * dims.y * dims.z * 8;
+            if (job->gpuBudget > 0 && need > job->gpuBudget) {
+                job->error = QObject::tr("A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; "
+                                         "use sparse bricks or fewer cells")
+                                 .arg(dims.x)
+                                 .arg(dims.y)
+                                 .arg(dims.z)
+                                 .arg(need >> 20)
+                                 .arg(job->gpuBudget >> 20);
+                job->totalMs = double(timer.nsecsElapsed()) * 1e-6;
+                emit done(job);
+                return;
+            }
             job->built = buildGrid(job->input, opt, &intr);
         }
         job->ok = true;

@@ -40,6 +40,9 @@ struct BuildJob {
     int sliceAxis = 2;                      ///< 0/1/2 = x/y/z
     double sliceFraction = 0.5;             ///< position along sliceAxis as a fraction of the domain
     std::int64_t memoryBudget = 0;          ///< GPU bytes the sparse grid may take; 0 = none
+    /// GPU bytes the renderer accepts (the widget's memoryBudget, or the renderer's default):
+    /// a dense grid over it is refused before it is built, a sparse build stops at it.
+    std::int64_t gpuBudget = 0;
 
     // Outcome
     bool ok = false;

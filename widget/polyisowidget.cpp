@@ -483,6 +483,7 @@ public:
         job->sliceAxis = int(sliceAxis);
         job->sliceFraction = slicePosition;
         job->memoryBudget = memoryBudget;
+        job->gpuBudget = memoryBudget > 0 ? memoryBudget : kRendererDefaultBudget;
         pending.sparse = job->sparse;
         pending.scene = currentScene();
         RangeOfInterest roi;

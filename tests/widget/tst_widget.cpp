@@ -412,6 +412,31 @@ private slots:
         QCOMPARE(w->gridDimensions(), QVector3D(24, 24, 24));
     }
 
+    void denseGridOverTheGpuBudgetIsRefusedBeforeBuilding()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:torus"), 24);
+        QVERIFY(w);
+        w->setMemoryBudget(qint64(1) << 20);
+        QSignalSpy failed(w.get(), &PolyIsoWidget::buildFailed);
+        QSignalSpy progress(w.get(), &PolyIsoWidget::buildProgressChanged);
+        // 64^3: 66^3 floats + 8 bytes per cell = 3.2 MiB, over the 1 MiB budget.
+        w->setGridResolution(64);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(failed.count(), 1);
+        const QString msg = failed.at(0).at(0).toString();
+        QVERIFY2(msg.contains(QStringLiteral("64x64x64")) && msg.contains(QStringLiteral("GPU memory")) && msg.contains(QStringLiteral("1 MiB"))
+                     && msg.contains(QStringLiteral("sparse")),
+                 qPrintable(msg));
+        for (const QList<QVariant>& p : progress) // refused before sampling started
+            QVERIFY(p.at(0).toInt() < 50);
+        QCOMPARE(w->gridDimensions(), QVector3D(24, 24, 24));
+        // Within the budget again: builds.
+        w->setMemoryBudget(0);
+        w->setGridResolution(32);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->gridDimensions(), QVector3D(32, 32, 32));
+    }
+
     void reparentRecreatesTheContext()
     {
         auto w = shownWidget(QStringLiteral("analytic:tangle"), 24);
