@@ -87,7 +87,9 @@ void BuildWorker::run(std::shared_ptr<BuildJob> job)
         if (job->sparse) {
             SparseOptions sopt;
             sopt.memoryBudget = job->memoryBudget > 0 ? job->memoryBudget : job->gpuBudget;
-            job->sparseBuilt = buildSparse(job->input, opt, rangeOfInterest(*job), sopt, {}, &intr);
+            job->sparseBuilt = job->previousSparse && !job->newSource
+                ? rebrickSparse(job->input, opt, *job->previousSparse, rangeOfInterest(*job), sopt, {}, &intr)
+                : buildSparse(job->input, opt, rangeOfInterest(*job), sopt, {}, &intr);
         } else {
             // What the renderer would need for the dense grid (coefficients, Exact's per-cell
             // ranges; the pyramid is under 2% more): refused here, before gigabytes are built.

@@ -43,6 +43,9 @@ struct BuildJob {
     /// GPU bytes the renderer accepts (the widget's memoryBudget, or the renderer's default):
     /// a dense grid over it is refused before it is built, a sparse build stops at it.
     std::int64_t gpuBudget = 0;
+    /// A re-brick: the sparse grid on screen (with its sample range and histogram), re-bricked
+    /// with rebrickSparse instead of built again (it falls back to a build if it does not match).
+    std::shared_ptr<const BuiltSparse> previousSparse;
 
     // Outcome
     bool ok = false;

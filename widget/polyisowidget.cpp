@@ -484,6 +484,13 @@ public:
         job->sliceFraction = slicePosition;
         job->memoryBudget = memoryBudget;
         job->gpuBudget = memoryBudget > 0 ? memoryBudget : kRendererDefaultBudget;
+        if (!newSource && job->sparse && shown.sparse) {
+            auto prev = std::make_shared<BuiltSparse>();
+            prev->grid = shown.sparse;
+            prev->sampleRange = glm::dvec2(valueRange.x(), valueRange.y());
+            prev->histogram.assign(histogram.begin(), histogram.end());
+            job->previousSparse = std::move(prev);
+        }
         pending.sparse = job->sparse;
         pending.scene = currentScene();
         RangeOfInterest roi;

@@ -194,6 +194,17 @@ int main(int argc, char** argv)
             const BuiltSparse bs = buildSparse(in, bo, roi, sopt, sbo);
             const double sparseBuildMs = msSince(t0);
             const SparseGrid& sg = *bs.grid;
+            // The isovalue moved by a tenth of the value range, out of the range of interest:
+            // re-bricked from this grid (rebrickSparse) against a fresh build for it.
+            RangeOfInterest moved;
+            moved.isovalues = {iso + 0.1 * (bs.sampleRange.y - bs.sampleRange.x)};
+            t0 = std::chrono::steady_clock::now();
+            const BuiltSparse rb = rebrickSparse(in, bo, bs, moved, sopt, sbo);
+            const double rebrickMs = msSince(t0);
+            t0 = std::chrono::steady_clock::now();
+            const BuiltSparse fb = buildSparse(in, bo, moved, sopt, sbo);
+            const double movedBuildMs = msSince(t0);
+            const bool sameBricks = rb.grid->storedCount() == fb.grid->storedCount();
             ctx.makeCurrent();
             if (!sparse.setSparseGrid(sg))
                 throw std::runtime_error("sparse upload: " + sparse.errorString());
@@ -283,6 +294,12 @@ int main(int argc, char** argv)
                             {QStringLiteral("dense_gpu_bytes"), doDense ? QJsonValue(double(dm.total())) : QJsonValue()},
                             {QStringLiteral("dense_build_needs_bytes"), double(denseNeed)},
                             {QStringLiteral("sparse_build_ms"), sparseBuildMs},
+                            {QStringLiteral("moved_isovalue"), moved.isovalues[0]},
+                            {QStringLiteral("rebrick_ms"), rebrickMs},
+                            {QStringLiteral("rebrick_tiles_sampled"), double(rb.tilesSampled)},
+                            {QStringLiteral("moved_build_ms"), movedBuildMs},
+                            {QStringLiteral("moved_build_tiles_sampled"), double(fb.tilesSampled)},
+                            {QStringLiteral("rebrick_same_bricks"), sameBricks},
                             {QStringLiteral("dense_build_ms"), doDense ? QJsonValue(denseBuildMs) : QJsonValue()},
                             {QStringLiteral("sparse_frame_ms_median"), sFrame},
                             {QStringLiteral("dense_frame_ms_median"), doDense ? QJsonValue(dFrame) : QJsonValue()},
@@ -307,7 +324,9 @@ int main(int argc, char** argv)
                                .arg(hFrame, 0, 'f', 1)
                          : QStringLiteral("refused: ") + QString::fromStdString(half.halfFloatError()))
               << " | " << (doDense ? QString::number(denseBuildMs, 'f', 0) : QStringLiteral("-")) << " / "
-              << QString::number(sparseBuildMs, 'f', 0) << " | " << (doDense ? QString::number(dFrame, 'f', 1) : QStringLiteral("-")) << " / "
+              << QString::number(sparseBuildMs, 'f', 0) << " | " << QString::number(rebrickMs, 'f', 0) << " / "
+              << QString::number(movedBuildMs, 'f', 0) << (sameBricks ? "" : " (bricks differ!)") << " | "
+              << (doDense ? QString::number(dFrame, 'f', 1) : QStringLiteral("-")) << " / "
               << QString::number(sFrame, 'f', 1) << (doDense ? QStringLiteral(" (%1)").arg(sFrame / dFrame, 0, 'f', 2) : QString()) << " | "
               << (doDense ? QString::number(mismatch) : QStringLiteral("-")) << " | "
               << (doDense ? QString::number(depthDiff, 'g', 2) : QStringLiteral("-")) << " |\n";
@@ -316,7 +335,7 @@ int main(int argc, char** argv)
         } catch (const std::exception& e) {
             std::fprintf(stderr, "polyiso-bench-sparse: %s: %s\n", qPrintable(c.name), e.what());
             rows.append(QJsonObject{{QStringLiteral("case"), c.name}, {QStringLiteral("error"), QString::fromUtf8(e.what())}});
-            t << "| " << c.name << " | failed: " << QString::fromUtf8(e.what()) << " |||||||||\n";
+            t << "| " << c.name << " | failed: " << QString::fromUtf8(e.what()) << " ||||||||||\n";
         }
     }
     t.flush();
@@ -330,10 +349,12 @@ int main(int argc, char** argv)
          "dense grids too large to build show SparseGrid's estimate of them; 'coeff' compares the coefficient textures alone; "
          "'half' is the sparse grid with its atlas in half floats, uploaded and rendered in the same run: its share of the "
          "dense bytes, the error bound |g - g_half|, and against the float sparse frame the pixels hit by one only, the largest "
-         "depth difference in cells and the frame time. Frame ratio = sparse / dense, same run. 'Mismatch' counts pixels hit by "
+         "depth difference in cells and the frame time. 'Moved iso': the isovalue moved by a tenth of the value range, "
+         "re-bricked from the grid (rebrickSparse: kept bricks copied, only tiles with newly needed bricks sampled) against a "
+         "fresh sparse build. Frame ratio = sparse / dense, same run. 'Mismatch' counts pixels hit by "
          "one frame only; depth is the largest |depth difference| in cells.\n\n"
-      << "| case | grid | build | bricks stored / total | GPU MiB dense -> sparse (%) | coeff % | half: % (error); vs float | build ms dense / sparse | frame ms dense / sparse (ratio) | mismatch px | depth diff (cells) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|---|\n"
+      << "| case | grid | build | bricks stored / total | GPU MiB dense -> sparse (%) | coeff % | half: % (error); vs float | build ms dense / sparse | moved iso: re-brick / build ms | frame ms dense / sparse (ratio) | mismatch px | depth diff (cells) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
       << table;
     h.flush();
     QFile jf(QDir(outDir).absoluteFilePath(QStringLiteral("sparse.json")));

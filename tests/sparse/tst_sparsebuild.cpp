@@ -321,6 +321,82 @@ private slots:
         QVERIFY(!buildSparse(in, {64, 4}, roi, {}, o).tiled);
     }
 
+    void rebrickMatchesAFullBuild_data()
+    {
+        QTest::addColumn<int>("firstMethod"); // the previous grid: 0 dense then bricked, 1 tiled
+        QTest::newRow("previous tiled") << 1;
+        QTest::newRow("previous dense") << 0;
+    }
+    void rebrickMatchesAFullBuild()
+    {
+        QFETCH(int, firstMethod);
+        FieldInput in;
+        in.source = analytic("hydrogen");
+        const BuildOptions bo{48, 4};
+        RangeOfInterest first;
+        first.isovalues = {0.05};
+        const BuiltSparse prev = buildSparse(in, bo, first, {}, method(firstMethod ? SparseBuildOptions::Method::Tiled : SparseBuildOptions::Method::Dense));
+        // Move the isovalue out of the range: some bricks are new, some kept, some dropped.
+        RangeOfInterest next;
+        next.isovalues = {0.02};
+        next.isoRange = {0.01, 0.03};
+        const BuiltSparse r = rebrickSparse(in, bo, prev, next, {}, method(SparseBuildOptions::Method::Tiled));
+        const BuiltSparse full = buildSparse(in, bo, next, {}, method(SparseBuildOptions::Method::Tiled));
+        QVERIFY(r.rebrick);
+        QCOMPARE(r.grid->valueRange(), glm::dvec2(0.01, 0.03));
+        const double scale = coeffScale(*full.grid);
+        const Diff diff = compare(*r.grid, *full.grid, 1e-9 * scale);
+        qInfo("rebrick: %lld of %lld tiles sampled again, stored %lld (full build %lld, before %lld), max |dc| %.3g of max|c|",
+              (long long)r.tilesSampled, (long long)full.tilesSampled, (long long)r.grid->storedCount(),
+              (long long)full.grid->storedCount(), (long long)prev.grid->storedCount(), diff.coeff / scale);
+        QCOMPARE(diff.kindMismatches, 0);
+        QVERIFY2(diff.coeff <= 1e-9 * scale, qPrintable(QString::number(diff.coeff / scale)));
+        QVERIFY(r.tilesSampled > 0 && r.tilesSampled < full.tilesSampled);
+        QCOMPARE(r.sampleRange, prev.sampleRange);
+        QCOMPARE(r.histogram, prev.histogram);
+        // The rebricked grid evaluates like the full one where both store the brick.
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(0.0, 48.0);
+        for (int t = 0; t < 2000; ++t) {
+            const glm::dvec3 sg(u(rng), u(rng), u(rng));
+            const double a = r.grid->evalGS(sg), b = full.grid->evalGS(sg);
+            QCOMPARE(std::isnan(a), std::isnan(b));
+            if (!std::isnan(a))
+                QVERIFY(std::abs(a - b) <= 1e-9 * scale);
+        }
+    }
+
+    void narrowingRebrickSamplesNothing()
+    {
+        auto blocks = std::make_shared<BallBlocks>(96);
+        FieldInput in;
+        in.blocks = blocks;
+        RangeOfInterest wide;
+        wide.isoRange = {0.2, 0.8};
+        const BuiltSparse prev = buildSparse(in, {}, wide, {}, method(SparseBuildOptions::Method::Auto, 16));
+        const std::int64_t readBefore = blocks->read.load();
+        RangeOfInterest narrow;
+        narrow.isovalues = {0.5};
+        const BuiltSparse r = rebrickSparse(in, {}, prev, narrow, {}, method(SparseBuildOptions::Method::Auto, 16));
+        QCOMPARE(r.tilesSampled, std::int64_t(0));
+        QCOMPARE(blocks->read.load(), readBefore); // nothing read again
+        QVERIFY(r.grid->storedCount() < prev.grid->storedCount());
+        // Exactly the bricks a full build keeps, with the previous coefficients bit for bit.
+        const BuiltSparse full = buildSparse(in, {}, narrow, {}, method(SparseBuildOptions::Method::Auto, 16));
+        const Diff d = compare(*r.grid, *full.grid, 0.0);
+        QCOMPARE(d.kindMismatches, 0);
+        QCOMPARE(d.coeff, 0.0);
+        // A previous grid of another resolution: a full build instead.
+        FieldInput src;
+        src.source = analytic("sphere");
+        RangeOfInterest iso;
+        iso.isovalues = {0.36};
+        const BuiltSparse other = buildSparse(src, {16, 4}, iso);
+        const BuiltSparse fresh = rebrickSparse(src, {24, 4}, other, iso);
+        QVERIFY(!fresh.rebrick);
+        QCOMPARE(fresh.grid->dims(), glm::ivec3(24));
+    }
+
     void badInput()
     {
         {

@@ -158,6 +158,22 @@ public:
             intr, "sparse tiles");
     }
 
+    /// Builds only `tiles` (a re-brick); their results are then in result(t).
+    void runTiles(const std::vector<std::int64_t>& tiles, Interrupter* intr)
+    {
+        m_results.assign(std::size_t(tileCount()), {});
+        parallelFor(
+            std::int64_t(tiles.size()), [&](std::int64_t i0, std::int64_t i1) {
+                for (std::int64_t i = i0; i < i1; ++i)
+                    buildTile(tiles[std::size_t(i)]);
+            },
+            intr, "sparse tiles");
+    }
+    const TileResult& result(std::int64_t t) const { return m_results[std::size_t(t)]; }
+    /// Tile edge in cells.
+    int tileCells() const { return m_T; }
+    glm::ivec3 tileDims() const { return m_tiles; }
+
     SparseGrid assemble(BuiltSparse& out)
     {
         SparseGrid::Parts p;
@@ -539,6 +555,102 @@ BuiltSparse buildTiled(const TileInput& in, const RangeOfInterest& roi, const Sp
     return out;
 }
 
+/// The incremental re-brick of `prev` for `roi` (see rebrickSparse).
+BuiltSparse rebrickTiled(const TileInput& in, const BuiltSparse& prevBuilt, const RangeOfInterest& roi, const SparseOptions& sopt,
+                         int tileCells, Interrupter* intr)
+{
+    const SparseGrid& prev = *prevBuilt.grid;
+    const int B = sopt.brickCells;
+    const glm::ivec3 bd = prev.brickDims();
+    const std::int64_t nb = prev.brickCount();
+    const glm::dvec2 vr = roi.valueRange();
+    const glm::dvec3 cs = in.grid.cellSizeWS();
+    // Kinds from the bounds the previous build found for every brick (isovalue-independent).
+    std::vector<BrickKind> kinds(std::size_t(nb), BrickKind::Empty);
+    std::vector<char> missing(std::size_t(nb), 0);
+    std::int64_t stored = 0;
+    for (std::int64_t b = 0; b < nb; ++b) {
+        const glm::ivec3 bi(int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y)));
+        const glm::dvec2 r = prev.brickBounds(bi);
+        if (prev.kind(bi) == BrickKind::Constant || r.x == r.y) {
+            kinds[std::size_t(b)] = BrickKind::Constant;
+            continue;
+        }
+        bool need = r.x <= vr.y && r.y >= vr.x;
+        const glm::ivec3 c0 = bi * B, c1 = glm::min(c0 + B, in.grid.dims);
+        for (std::size_t k = 0; !need && k < roi.slices.size(); ++k)
+            need = sliceCrossesBox(roi.slices[k], in.grid.box.lo + glm::dvec3(c0) * cs, in.grid.box.lo + glm::dvec3(c1) * cs);
+        if (!need)
+            continue;
+        kinds[std::size_t(b)] = BrickKind::Stored;
+        missing[std::size_t(b)] = prev.kind(bi) != BrickKind::Stored;
+        ++stored;
+    }
+    const std::int64_t edge = B + 2, slotSize = edge * edge * edge;
+    const std::int64_t bytes = stored * (slotSize * 4 + cellRangeBytesPerSlot(B)) + nb * 12;
+    if (sopt.memoryBudget > 0 && bytes > sopt.memoryBudget)
+        throw InputError("sparse grid of " + std::to_string(in.grid.dims.x) + "x" + std::to_string(in.grid.dims.y) + "x"
+                         + std::to_string(in.grid.dims.z) + " cells keeps " + std::to_string(stored) + " of " + std::to_string(nb)
+                         + " bricks and needs " + mib(bytes) + ", more than the memory budget of " + mib(sopt.memoryBudget)
+                         + "; narrow the isovalue range, hide slices or use fewer cells");
+    // Only the tiles that hold a brick needed now but not kept before are sampled again.
+    TiledBuilder tb(in, roi, sopt, tileCells > 0 ? tileCells : 64);
+    const int T = tb.tileCells();
+    const glm::ivec3 td = tb.tileDims();
+    std::vector<char> tileWanted(std::size_t(tb.tileCount()), 0);
+    for (std::int64_t b = 0; b < nb; ++b)
+        if (missing[std::size_t(b)]) {
+            const glm::ivec3 bi(int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y)));
+            const glm::ivec3 t = bi * B / T;
+            tileWanted[std::size_t(t.x + std::int64_t(td.x) * (t.y + std::int64_t(td.y) * t.z))] = 1;
+        }
+    std::vector<std::int64_t> tiles;
+    for (std::int64_t t = 0; t < tb.tileCount(); ++t)
+        if (tileWanted[std::size_t(t)])
+            tiles.push_back(t);
+    tb.runTiles(tiles, intr);
+
+    SparseGrid::Parts p;
+    p.grid = prev.grid();
+    p.brickCells = B;
+    p.valueRange = vr;
+    p.bounds.resize(std::size_t(nb));
+    for (std::int64_t b = 0; b < nb; ++b)
+        p.bounds[std::size_t(b)] = prev.brickBounds({int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y))});
+    p.slotBricks.reserve(std::size_t(stored));
+    p.atlas.reserve(std::size_t(stored * slotSize));
+    for (std::int64_t b = 0; b < nb; ++b) {
+        if (kinds[std::size_t(b)] != BrickKind::Stored)
+            continue;
+        const double* src = nullptr;
+        if (!missing[std::size_t(b)]) {
+            src = prev.atlas().data() + std::size_t(prev.indirection()[std::size_t(b)]) * std::size_t(slotSize);
+        } else {
+            const glm::ivec3 bi(int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y)));
+            const glm::ivec3 t = bi * B / T;
+            const TileResult& r = tb.result(t.x + std::int64_t(td.x) * (t.y + std::int64_t(td.y) * t.z));
+            const auto it = std::lower_bound(r.stored.begin(), r.stored.end(), b);
+            if (it != r.stored.end() && *it == b)
+                src = r.coeffs.data() + std::size_t(it - r.stored.begin()) * std::size_t(slotSize);
+        }
+        if (!src) { // the tile's own bounds (equal to 1e-11) excluded it after all
+            kinds[std::size_t(b)] = BrickKind::Empty;
+            continue;
+        }
+        p.slotBricks.push_back(b);
+        p.atlas.insert(p.atlas.end(), src, src + slotSize);
+    }
+    p.kinds = std::move(kinds);
+    BuiltSparse out;
+    out.tiled = true;
+    out.rebrick = true;
+    out.tilesSampled = std::int64_t(tiles.size());
+    out.grid = std::make_shared<const SparseGrid>(SparseGrid::fromParts(std::move(p)));
+    out.sampleRange = prevBuilt.sampleRange;
+    out.histogram = prevBuilt.histogram;
+    return out;
+}
+
 } // namespace
 
 BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const RangeOfInterest& roi,
@@ -613,6 +725,45 @@ BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const 
         ti.exactFaces = resampler->definedOutside();
         out = buildTiled(ti, roi, sopt, bopt.tileCells, intr, nullptr, nullptr);
     }
+    out.buildMs = msSince(t0);
+    return out;
+}
+
+} // namespace polyiso
+
+namespace polyiso {
+
+BuiltSparse rebrickSparse(const FieldInput& input, const BuildOptions& opt, const BuiltSparse& previous, const RangeOfInterest& roi,
+                          const SparseOptions& sopt, const SparseBuildOptions& bopt, Interrupter* intr)
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!previous.grid || (!input.source && !input.isVolume()) || (!input.isVolume() && opt.cellsLongest <= 0)
+        || sopt.brickCells != previous.grid->brickCells())
+        return buildSparse(input, opt, roi, sopt, bopt, intr);
+    for (const SlicePlaneWS& s : roi.slices)
+        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
+            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
+            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
+    const bool native = input.isVolume()
+        && (opt.cellsLongest <= 0 || opt.cellsLongest == std::max({input.nativeGrid().dims.x, input.nativeGrid().dims.y,
+                                                                     input.nativeGrid().dims.z}));
+    if (input.isVolume() && !native)
+        return buildSparse(input, opt, roi, sopt, bopt, intr); // resampled: the previous build's resampler is gone
+    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest, kMaxSparseCells);
+    const GridSpec& pg = previous.grid->grid();
+    if (pg.dims != grid.dims || pg.box.lo != grid.box.lo || pg.box.hi != grid.box.hi)
+        return buildSparse(input, opt, roi, sopt, bopt, intr);
+    TileInput ti;
+    ti.grid = grid;
+    if (input.volume) {
+        ti.volume = input.volume.get();
+    } else if (input.blocks) {
+        ti.blocks = input.blocks.get();
+    } else {
+        ti.source = input.source.get();
+        ti.exactFaces = input.source->definedOutside();
+    }
+    BuiltSparse out = rebrickTiled(ti, previous, roi, sopt, bopt.tileCells, intr);
     out.buildMs = msSince(t0);
     return out;
 }

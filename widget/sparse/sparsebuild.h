@@ -44,6 +44,7 @@ struct BuiltSparse {
     /// so a sample may land one bin off when it lies within 1/8192 of that range of a bin edge.
     std::vector<std::int64_t> histogram;
     bool tiled = false;                   ///< built by tiles (false: dense grid, then bricked)
+    bool rebrick = false;                 ///< made by rebrickSparse from a previous grid
     std::int64_t tilesSampled = 0;        ///< tiles sampled and prefiltered
     std::int64_t tilesUniform = 0;        ///< tiles the input reported uniform (not sampled)
     double buildMs = 0.0;
@@ -56,5 +57,15 @@ struct BuiltSparse {
 /// InputError, BuildCancelled.
 BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const RangeOfInterest& roi,
                         const SparseOptions& sopt = {}, const SparseBuildOptions& bopt = {}, Interrupter* intr = nullptr);
+
+/// Re-bricks `previous` (built by buildSparse or rebrickSparse from the same `input` and
+/// `opt`) for a new range of interest without building it again: the brick bounds found before
+/// (valid for every isovalue) decide which bricks are needed now; bricks kept before are copied,
+/// and only the tiles holding bricks that are needed now but were not kept are sampled and
+/// prefiltered again. Narrowing the range samples nothing. sampleRange and histogram are
+/// previous's. Falls back to buildSparse when `previous` does not match the grid `opt` asks for
+/// or the input is a volume resampled to another resolution. Throws as buildSparse.
+BuiltSparse rebrickSparse(const FieldInput& input, const BuildOptions& opt, const BuiltSparse& previous, const RangeOfInterest& roi,
+                          const SparseOptions& sopt = {}, const SparseBuildOptions& bopt = {}, Interrupter* intr = nullptr);
 
 } // namespace polyiso
