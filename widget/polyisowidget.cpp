@@ -67,53 +67,6 @@ private:
     std::string m_name;
 };
 
-/// First crossing of g = iso along a world ray through the stored bricks of a sparse grid (the
-/// dense tracer's cell walk and root isolation, reading the sparse grid's coefficients, which
-/// equal the dense ones). Empty bricks cannot hold a covered isovalue; constant bricks have no
-/// defined normal and are skipped.
-std::optional<Hit> traceSparseFirstHit(const SparseGrid& g, const Ray& rayWS, double iso)
-{
-    const GridSpec& spec = g.grid();
-    double t0, t1;
-    if (!intersectBox(rayWS, spec.box, 0.0, std::numeric_limits<double>::infinity(), t0, t1))
-        return std::nullopt;
-    const glm::dvec3 h = spec.cellSizeWS();
-    Ray rayGS{spec.worldToGrid(rayWS.origin), rayWS.dir / h};
-    CellDDA dda(rayGS, spec.dims, t0, t1);
-    CellSpan span;
-    double c[27], bern[27], poly[7];
-    while (dda.next(span)) {
-        if (!(span.tOut > span.tIn))
-            continue;
-        const glm::dvec2 r = g.brickBounds(g.brickOfCell(span.cell));
-        if (iso < r.x || iso > r.y || !g.cellCoefficients(span.cell, c))
-            continue;
-        cellBernstein27(c, bern);
-        const auto mm = std::minmax_element(bern, bern + 27);
-        if (iso < *mm.first || iso > *mm.second)
-            continue;
-        const glm::dvec3 cell(span.cell);
-        const glm::dvec3 uIn = rayGS.at(span.tIn) - cell;
-        const glm::dvec3 uOut = rayGS.at(span.tOut) - cell;
-        rayCellBernstein(c, uIn, uOut, poly);
-        for (double& v : poly)
-            v -= iso;
-        const double tau = firstRootBernstein(poly, kRayPolyDegree, RootOptions{});
-        if (tau < 0.0)
-            continue;
-        Hit hit;
-        hit.t = span.tIn + tau * (span.tOut - span.tIn);
-        hit.positionWS = rayWS.at(hit.t);
-        const glm::dvec3 u = uIn + tau * (uOut - uIn);
-        hit.value = evalCell27(c, u);
-        hit.gradientWS = gradCell27<double>(c, u) / h;
-        const double len = glm::length(hit.gradientWS);
-        hit.normalWS = len > 0.0 ? hit.gradientWS / len : -glm::normalize(rayWS.dir);
-        return hit;
-    }
-    return std::nullopt;
-}
-
 /// The grid on screen: dense (coefficients + bounds pyramid) or sparse bricks.
 struct GridOnScreen {
     std::shared_ptr<const CoefficientGrid> dense;
@@ -1078,7 +1031,7 @@ PolyIsoPick PolyIsoWidget::pickAt(const QPoint& pos) const
     const Camera cam = d->coreCamera(w, h);
     const Ray ray = cam.rayForPixel(pos.x() * dpr, pos.y() * dpr, w, h);
     // The surface on screen: the drawn isovalue (it lags the property while a re-brick runs).
-    const auto hit = d->shown.sparse ? traceSparseFirstHit(*d->shown.sparse, ray, d->drawn.isovalue)
+    const auto hit = d->shown.sparse ? traceFirstHit(*d->shown.sparse, ray, d->drawn.isovalue)
                                      : traceFirstHit(*d->shown.dense, d->shown.pyramid.get(), ray, d->drawn.isovalue);
     if (!hit)
         return pick;

@@ -11,43 +11,6 @@ namespace polyiso {
 
 namespace {
 
-// Thomas factors of the (N+2)x(N+2) collocation matrix of one axis: rows are the face s=0,
-// the N cell centres, and the face s=N.
-struct Tridiagonal {
-    std::vector<double> lower, upperPrime, invDenom;
-
-    explicit Tridiagonal(int n)
-    {
-        const int m = n + 2;
-        std::vector<double> a(static_cast<std::size_t>(m)), b(static_cast<std::size_t>(m)), c(static_cast<std::size_t>(m));
-        a[0] = 0.0, b[0] = 0.5, c[0] = 0.5;
-        for (int r = 1; r <= n; ++r)
-            a[std::size_t(r)] = 0.125, b[std::size_t(r)] = 0.75, c[std::size_t(r)] = 0.125;
-        a[std::size_t(m - 1)] = 0.5, b[std::size_t(m - 1)] = 0.5, c[std::size_t(m - 1)] = 0.0;
-        lower = a;
-        upperPrime.resize(std::size_t(m));
-        invDenom.resize(std::size_t(m));
-        double prevC = 0.0;
-        for (int r = 0; r < m; ++r) {
-            const double denom = b[std::size_t(r)] - a[std::size_t(r)] * prevC;
-            invDenom[std::size_t(r)] = 1.0 / denom;
-            upperPrime[std::size_t(r)] = c[std::size_t(r)] / denom;
-            prevC = upperPrime[std::size_t(r)];
-        }
-    }
-
-    void solve(double* x, int m) const
-    {
-        double prev = 0.0;
-        for (int r = 0; r < m; ++r) {
-            prev = (x[r] - lower[std::size_t(r)] * prev) * invDenom[std::size_t(r)];
-            x[r] = prev;
-        }
-        for (int r = m - 2; r >= 0; --r)
-            x[r] -= upperPrime[std::size_t(r)] * x[r + 1];
-    }
-};
-
 // Calls fn(line pointer base offset) for every line along `axis` of an e-sized array.
 template <class Fn>
 void forEachLine(const glm::ivec3& e, int axis, Interrupter* intr, const char* stage, Fn&& fn)
@@ -68,6 +31,50 @@ void forEachLine(const glm::ivec3& e, int axis, Interrupter* intr, const char* s
 
 } // namespace
 
+CollocationSolver::CollocationSolver(int w0, int w1, int n)
+{
+    const int m = w1 - w0;
+    m_lower.resize(std::size_t(m));
+    m_upperPrime.resize(std::size_t(m));
+    m_invDenom.resize(std::size_t(m));
+    double prevC = 0.0;
+    for (int i = 0; i < m; ++i) {
+        const int r = w0 + i;
+        double a = 0.125, b = 0.75, c = 0.125;
+        if (r == 0) {
+            a = 0.0, b = 0.5, c = 0.5;
+        } else if (r == n + 1) {
+            a = 0.5, b = 0.5, c = 0.0;
+        } else {
+            if (i == 0)
+                a = 0.0, b += 0.125;
+            if (i == m - 1)
+                c = 0.0, b += 0.125;
+        }
+        const double denom = b - a * prevC;
+        m_lower[std::size_t(i)] = a;
+        m_invDenom[std::size_t(i)] = 1.0 / denom;
+        m_upperPrime[std::size_t(i)] = c / denom;
+        prevC = m_upperPrime[std::size_t(i)];
+    }
+}
+
+void CollocationSolver::solve(double* x, std::size_t stride, double* tmp) const
+{
+    const int m = rows();
+    for (int i = 0; i < m; ++i)
+        tmp[i] = x[std::size_t(i) * stride];
+    double prev = 0.0;
+    for (int i = 0; i < m; ++i) {
+        prev = (tmp[i] - m_lower[std::size_t(i)] * prev) * m_invDenom[std::size_t(i)];
+        tmp[i] = prev;
+    }
+    for (int i = m - 2; i >= 0; --i)
+        tmp[i] -= m_upperPrime[std::size_t(i)] * tmp[i + 1];
+    for (int i = 0; i < m; ++i)
+        x[std::size_t(i) * stride] = tmp[i];
+}
+
 void solveCollocation(std::vector<double>& ext, const glm::ivec3& dims, Interrupter* intr)
 {
     const glm::ivec3 e = dims + 2;
@@ -75,15 +82,10 @@ void solveCollocation(std::vector<double>& ext, const glm::ivec3& dims, Interrup
         throw InputError("collocation samples do not match the grid");
     static const char* stages[3] = {"prefilter x", "prefilter y", "prefilter z"};
     for (int axis = 0; axis < 3; ++axis) {
-        const Tridiagonal tri(dims[axis]);
-        const int m = e[axis];
+        const CollocationSolver solver(0, e[axis], dims[axis]);
         forEachLine(e, axis, intr, stages[axis], [&](std::size_t base, std::size_t stride) {
-            std::vector<double> line(static_cast<std::size_t>(m));
-            for (int i = 0; i < m; ++i)
-                line[std::size_t(i)] = ext[base + std::size_t(i) * stride];
-            tri.solve(line.data(), m);
-            for (int i = 0; i < m; ++i)
-                ext[base + std::size_t(i) * stride] = line[std::size_t(i)];
+            std::vector<double> tmp(static_cast<std::size_t>(e[axis]));
+            solver.solve(ext.data() + base, stride, tmp.data());
         });
     }
 }
@@ -101,18 +103,7 @@ std::vector<double> extendByExtrapolation(const SampledField& samples)
         const int n = d[axis];
         forEachLine(e, axis, nullptr, "", [&](std::size_t base, std::size_t stride) {
             double* p = ext.data() + base;
-            auto at = [&](int idx) -> double& { return p[std::size_t(idx) * stride]; };
-            // Face value from the nearest samples: exact for quadratics when n >= 3.
-            if (n >= 3) {
-                at(0) = (15.0 * at(1) - 10.0 * at(2) + 3.0 * at(3)) / 8.0;
-                at(n + 1) = (15.0 * at(n) - 10.0 * at(n - 1) + 3.0 * at(n - 2)) / 8.0;
-            } else if (n == 2) {
-                at(0) = 1.5 * at(1) - 0.5 * at(2);
-                at(3) = 1.5 * at(2) - 0.5 * at(1);
-            } else {
-                at(0) = at(1);
-                at(2) = at(1);
-            }
+            extrapolateLineFaces([&](int idx) -> double& { return p[std::size_t(idx) * stride]; }, n, true, true);
         });
     }
     return ext;

@@ -198,6 +198,46 @@ private:
     std::vector<double> m_c;
 };
 
+/// Grid coordinate of collocation row r on an axis of n cells: row 0 is the face s = 0, row r
+/// the centre of cell r - 1, row n + 1 the face s = n.
+inline double collocationCoord(int r, int n) { return r == 0 ? 0.0 : r == n + 1 ? double(n) : r - 0.5; }
+
+/// Thomas factors of the collocation rows [w0, w1) of one axis of n cells: the face rows
+/// g = f (1/2, 1/2), the centre rows (1/8, 6/8, 1/8). A window that stops short of a face ends
+/// in a row that takes the coefficient beyond it as equal to the last one inside (6/8 + 1/8);
+/// the error that makes decays by 3 - 2 sqrt 2 per row. The whole axis, [0, n + 2), is the
+/// dense solve.
+class CollocationSolver {
+public:
+    CollocationSolver(int w0, int w1, int n);
+    int rows() const { return int(m_lower.size()); }
+    /// Solves rows() values x[0], x[stride], ... in place; `tmp` holds rows() doubles.
+    void solve(double* x, std::size_t stride, double* tmp) const;
+
+private:
+    std::vector<double> m_lower, m_upperPrime, m_invDenom;
+};
+
+/// Face values of one line of collocation samples along an axis of n cells (`p(r)` is row r):
+/// quadratic extrapolation of the three nearest centre samples to row 0 (`low`) and row n + 1
+/// (`high`), linear for n = 2, constant for n = 1 (both faces then). Exact for quadratics.
+template <class P>
+void extrapolateLineFaces(P&& p, int n, bool low, bool high)
+{
+    if (n >= 3) {
+        if (low)
+            p(0) = (15.0 * p(1) - 10.0 * p(2) + 3.0 * p(3)) / 8.0;
+        if (high)
+            p(n + 1) = (15.0 * p(n) - 10.0 * p(n - 1) + 3.0 * p(n - 2)) / 8.0;
+    } else if (n == 2) {
+        p(0) = 1.5 * p(1) - 0.5 * p(2);
+        p(3) = 1.5 * p(2) - 0.5 * p(1);
+    } else {
+        p(0) = p(1);
+        p(2) = p(1);
+    }
+}
+
 /// Solve the tensor-product collocation in place: `ext` holds (dims+2)^3 samples at the
 /// collocation points {0, 1/2, 3/2, ..., N-1/2, N} per axis (faces included) and becomes the
 /// coefficients. Exposed for tests.

@@ -1,5 +1,6 @@
 #include "core/field.h"
 
+#include "core/bspline.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -152,14 +153,13 @@ SampledField sampleSource(const FieldSource& source, const GridSpec& grid, Inter
         // Collocation points per axis: 0 (face), i + 1/2, N (face), in grid coordinates.
         const glm::ivec3 e = d + 2;
         out.extendedValues.resize(std::size_t(e.x) * e.y * e.z);
-        auto coord = [](int idx, int n) { return idx == 0 ? 0.0 : idx == n + 1 ? double(n) : idx - 0.5; };
         parallelFor(
             std::int64_t(e.y) * e.z,
             [&](std::int64_t b, std::int64_t en) {
                 for (std::int64_t row = b; row < en; ++row) {
                     const int j = int(row % e.y), k = int(row / e.y);
                     for (int i = 0; i < e.x; ++i) {
-                        const glm::dvec3 s(coord(i, d.x), coord(j, d.y), coord(k, d.z));
+                        const glm::dvec3 s(collocationCoord(i, d.x), collocationCoord(j, d.y), collocationCoord(k, d.z));
                         out.extendedValues[std::size_t(i) + std::size_t(e.x) * std::size_t(row)] = source.value(grid.gridToWorld(s));
                     }
                 }

@@ -10,45 +10,12 @@ namespace polyiso {
 std::optional<Hit> traceFirstHit(const CoefficientGrid& grid, const BoundsPyramid* pyramid, const Ray& rayWS, double iso,
                                  double tMin, double tMax, const RootOptions& opt)
 {
-    const GridSpec& spec = grid.grid();
-    double t0, t1;
-    if (!intersectBox(rayWS, spec.box, tMin, tMax, t0, t1))
-        return std::nullopt;
-    const glm::dvec3 h = spec.cellSizeWS();
-    Ray rayGS{spec.worldToGrid(rayWS.origin), rayWS.dir / h};
-    CellDDA dda(rayGS, spec.dims, t0, t1);
-    CellSpan span;
-    double c[27], bern[27], poly[7];
-    while (dda.next(span)) {
-        if (!(span.tOut > span.tIn))
-            continue;
-        if (pyramid && !BoundsPyramid::mayContain(pyramid->brickRangeOfCell(0, span.cell), iso))
-            continue;
-        grid.cellCoefficients(span.cell, c);
-        cellBernstein27(c, bern);
-        const auto mm = std::minmax_element(bern, bern + 27);
-        if (iso < *mm.first || iso > *mm.second)
-            continue;
-        const glm::dvec3 cell(span.cell);
-        const glm::dvec3 uIn = rayGS.at(span.tIn) - cell;
-        const glm::dvec3 uOut = rayGS.at(span.tOut) - cell;
-        rayCellBernstein(c, uIn, uOut, poly);
-        for (double& v : poly)
-            v -= iso;
-        const double tau = firstRootBernstein(poly, kRayPolyDegree, opt);
-        if (tau < 0.0)
-            continue;
-        Hit hit;
-        hit.t = span.tIn + tau * (span.tOut - span.tIn);
-        hit.positionWS = rayWS.at(hit.t);
-        const glm::dvec3 u = uIn + tau * (uOut - uIn);
-        hit.value = evalCell27(c, u);
-        hit.gradientWS = gradCell27<double>(c, u) / h;
-        const double len = glm::length(hit.gradientWS);
-        hit.normalWS = len > 0.0 ? hit.gradientWS / len : -glm::normalize(rayWS.dir);
-        return hit;
-    }
-    return std::nullopt;
+    return traceFirstHitCells(grid.grid(), rayWS, iso, tMin, tMax, opt, [&](const glm::ivec3& cell, double c[27]) {
+        if (pyramid && !BoundsPyramid::mayContain(pyramid->brickRangeOfCell(0, cell), iso))
+            return false;
+        grid.cellCoefficients(cell, c);
+        return true;
+    });
 }
 
 glm::dvec3 shadeBlinnPhong(const Shading& s, const Camera& cam, const glm::dvec3& normalWS, const glm::dvec3& viewDirWS)

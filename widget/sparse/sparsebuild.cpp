@@ -57,61 +57,6 @@ struct TileInput {
     const BlockVolume* blocks = nullptr;
 };
 
-/// Thomas factors of one axis of a window [w0, w1) of collocation rows of an axis with n cells
-/// (rows 0 and n+1 are the faces). Rows at an artificial window end assume the coefficient
-/// beyond equals the last one inside: b = 7/8, c (or a) = 1/8.
-struct WindowSolver {
-    std::vector<double> lower, upperPrime, invDenom;
-
-    WindowSolver(int w0, int w1, int n)
-    {
-        const int m = w1 - w0;
-        lower.resize(std::size_t(m));
-        upperPrime.resize(std::size_t(m));
-        invDenom.resize(std::size_t(m));
-        double prevC = 0.0;
-        for (int i = 0; i < m; ++i) {
-            const int r = w0 + i;
-            double a = 0.125, b = 0.75, c = 0.125;
-            if (r == 0) {
-                a = 0.0, b = 0.5, c = 0.5;
-            } else if (r == n + 1) {
-                a = 0.5, b = 0.5, c = 0.0;
-            } else {
-                if (i == 0)
-                    a = 0.0, b += 0.125;
-                if (i == m - 1)
-                    c = 0.0, b += 0.125;
-            }
-            const double denom = b - a * prevC;
-            lower[std::size_t(i)] = a;
-            invDenom[std::size_t(i)] = 1.0 / denom;
-            upperPrime[std::size_t(i)] = c / denom;
-            prevC = upperPrime[std::size_t(i)];
-        }
-    }
-
-    // Same arithmetic as the dense solver (bspline.cpp), so a window that spans the whole axis
-    // gives the dense coefficients bit for bit.
-    void solve(double* x, std::size_t stride, int m, double* tmp) const
-    {
-        for (int i = 0; i < m; ++i)
-            tmp[i] = x[std::size_t(i) * stride];
-        double prev = 0.0;
-        for (int i = 0; i < m; ++i) {
-            prev = (tmp[i] - lower[std::size_t(i)] * prev) * invDenom[std::size_t(i)];
-            tmp[i] = prev;
-        }
-        for (int i = m - 2; i >= 0; --i)
-            tmp[i] -= upperPrime[std::size_t(i)] * tmp[i + 1];
-        for (int i = 0; i < m; ++i)
-            x[std::size_t(i) * stride] = tmp[i];
-    }
-};
-
-/// The collocation grid coordinate of row r on an axis of n cells.
-double collocationCoord(int r, int n) { return r == 0 ? 0.0 : r == n + 1 ? double(n) : r - 0.5; }
-
 struct TileResult {
     std::vector<std::int64_t> stored; ///< brick indices, increasing
     std::vector<double> coeffs;       ///< slotEdge^3 per stored brick
@@ -297,14 +242,13 @@ private:
         if (!m_in.exactFaces)
             extrapolateFaces(w0, w1, at);
         for (int axis = 0; axis < 3; ++axis) {
-            const WindowSolver solver(w0[axis], w1[axis], m_d[axis]);
+            const CollocationSolver solver(w0[axis], w1[axis], m_d[axis]);
             const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
             const std::size_t strides[3] = {1, std::size_t(we.x), std::size_t(we.x) * std::size_t(we.y)};
             std::vector<double> tmp(std::size_t(we[axis]));
             for (int q2 = 0; q2 < we[a2]; ++q2)
                 for (int q1 = 0; q1 < we[a1]; ++q1)
-                    solver.solve(ext.data() + std::size_t(q1) * strides[a1] + std::size_t(q2) * strides[a2], strides[axis], we[axis],
-                                 tmp.data());
+                    solver.solve(ext.data() + std::size_t(q1) * strides[a1] + std::size_t(q2) * strides[a2], strides[axis], tmp.data());
         }
 
         // Brick the tile.
@@ -455,18 +399,7 @@ private:
                         q[a2] = q2;
                         return at(q.x, q.y, q.z);
                     };
-                    if (n >= 3) {
-                        if (lowFace)
-                            p(0) = (15.0 * p(1) - 10.0 * p(2) + 3.0 * p(3)) / 8.0;
-                        if (highFace)
-                            p(n + 1) = (15.0 * p(n) - 10.0 * p(n - 1) + 3.0 * p(n - 2)) / 8.0;
-                    } else if (n == 2) {
-                        p(0) = 1.5 * p(1) - 0.5 * p(2);
-                        p(3) = 1.5 * p(2) - 0.5 * p(1);
-                    } else {
-                        p(0) = p(1);
-                        p(2) = p(1);
-                    }
+                    extrapolateLineFaces(p, n, lowFace, highFace);
                 }
         }
     }

@@ -261,6 +261,15 @@ glm::dvec3 SparseGrid::gradGS(const glm::dvec3& sGS) const
                                                            : glm::dvec3(std::numeric_limits<double>::quiet_NaN());
 }
 
+std::optional<Hit> traceFirstHit(const SparseGrid& g, const Ray& rayWS, double iso)
+{
+    return traceFirstHitCells(g.grid(), rayWS, iso, 0.0, std::numeric_limits<double>::infinity(), RootOptions{},
+                              [&](const glm::ivec3& cell, double c[27]) {
+                                  const glm::dvec2 r = g.brickBounds(g.brickOfCell(cell));
+                                  return r.x <= iso && iso <= r.y && g.cellCoefficients(cell, c);
+                              });
+}
+
 std::int64_t cellRangeBytesPerSlot(int B)
 {
     int levels = 0; // as the renderer: up to two halvings while B stays divisible

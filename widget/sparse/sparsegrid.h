@@ -19,6 +19,7 @@
 #pragma once
 
 #include "core/bspline.h"
+#include "core/tracer.h"
 #include "core/types.h"
 
 #include <glm/glm.hpp>
@@ -166,6 +167,12 @@ private:
     std::vector<std::int64_t> m_slotBrick;
     std::vector<double> m_atlas;
 };
+
+/// First crossing of g = iso along a world ray through the stored bricks of `grid` (the
+/// reference tracer's cell walk, reading the stored coefficients, which equal the dense ones).
+/// Empty bricks cannot hold a covered isovalue; constant bricks have no defined normal and are
+/// skipped. For picking on a sparse grid.
+std::optional<Hit> traceFirstHit(const SparseGrid& grid, const Ray& rayWS, double iso);
 
 /// Bytes of the cell ranges the Exact renderer keeps per stored brick of `brickCells`^3 cells:
 /// RG16F per cell, plus the 2^3- and 4^3-cell sub-brick levels where the brick size allows.
