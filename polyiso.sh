@@ -65,9 +65,26 @@ case "${1:-}" in
     install_missing
     build
     cd "$BUILD_DIR"
+    # GL tests may skip only where POLYISO_ALLOW_NO_GL=1 marks a machine without GL; here a
+    # missing GL context fails them unless you set it on purpose.
+    if [ "${POLYISO_ALLOW_NO_GL:-}" = 1 ]; then
+      echo "polyiso.sh: POLYISO_ALLOW_NO_GL=1: GL tests skip if there is no GL 4.5 context"
+    fi
     # Widget tests need a display: run the suite under Xvfb with the xcb platform.
     QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1280x1024x24" \
       ctest --output-on-failure -j 2 --timeout 900
+    # Say what was skipped (Qt Test's QSKIP passes in ctest): nothing, unless allowed above.
+    skipped=$(grep -E '^SKIP   : ' Testing/Temporary/LastTest.log || true)
+    if [ -n "$skipped" ]; then
+      echo "polyiso.sh: skipped test functions:"
+      echo "$skipped"
+      if [ "${POLYISO_ALLOW_NO_GL:-}" != 1 ]; then
+        echo "polyiso.sh: tests were skipped although POLYISO_ALLOW_NO_GL is not set" >&2
+        exit 1
+      fi
+    else
+      echo "polyiso.sh: every test function ran (none skipped)"
+    fi
     ;;
   *)
     echo "usage: $0 run|test" >&2

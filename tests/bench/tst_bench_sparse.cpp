@@ -17,7 +17,7 @@ private slots:
         QDir(out).removeRecursively();
         const auto r = polyiso::test::runTool(QStringLiteral(POLYISO_BENCH_SPARSE_EXE),
                                               {"--cases", "shell128", "--size", "48", "--frames", "1", "--out", out});
-        if (qgetenv("POLYISO_ALLOW_NO_GL") == "1" && r.code != 0 && r.err.contains("no offscreen GL 4.5 context"))
+        if (polyiso::test::noGlAllowed(r))
             QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(r.code == 0, r.err.constData());
         QFile jf(out + QStringLiteral("/sparse.json"));

@@ -2,9 +2,13 @@
 #pragma once
 
 #include <QByteArray>
+#include <QFile>
 #include <QProcess>
 #include <QString>
 #include <QStringList>
+
+#include <cstring>
+#include <vector>
 
 namespace polyiso::test {
 
@@ -28,6 +32,29 @@ inline ToolResult runTool(const QString& exe, const QStringList& args, int timeo
     r.out = p.readAllStandardOutput();
     r.err = p.readAllStandardError();
     return r;
+}
+
+/// CI must have GL; POLYISO_ALLOW_NO_GL=1 marks a machine that cannot. Then, and only then, a
+/// tool that found no GL 4.5 context may make its test skip.
+inline bool noGlAllowed(const ToolResult& r)
+{
+    return qgetenv("POLYISO_ALLOW_NO_GL") == "1" && r.code != 0 && r.err.contains("no offscreen GL");
+}
+
+/// A 1-channel PFM as polyiso-render writes it (little endian, bottom row first) of w x h
+/// pixels; empty if the file is missing or not that.
+inline std::vector<float> readPfm(const QString& path, int w, int h)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly) || f.readLine() != "Pf\n" || f.readLine() != QByteArray::number(w) + ' ' + QByteArray::number(h) + '\n')
+        return {};
+    f.readLine();
+    const QByteArray data = f.readAll();
+    if (data.size() != qsizetype(w) * h * 4)
+        return {};
+    std::vector<float> v(std::size_t(w) * std::size_t(h));
+    std::memcpy(v.data(), data.constData(), std::size_t(data.size()));
+    return v;
 }
 
 } // namespace polyiso::test

@@ -24,6 +24,15 @@ bool makeContext(gl::OffscreenContext& ctx, std::string& why)
     return true;
 }
 
+bool renderFrame(gl::Renderer& renderer, const gl::FrameParams& p, RenderImage& out)
+{
+    if (!renderer.draw(p)) {
+        qWarning("draw failed: %s", renderer.errorString().c_str());
+        return false;
+    }
+    return renderer.readback(out);
+}
+
 BuiltGrid analyticGrid(const std::string& name, int cells)
 {
     FieldInput in;

@@ -23,6 +23,10 @@ bool makeContext(gl::OffscreenContext& ctx, std::string& why);
 /// True if POLYISO_ALLOW_NO_GL=1 is set.
 bool allowNoGl();
 
+/// Draws `p` and reads the frame back; false (with a warning naming the renderer's error) on a
+/// GL failure.
+bool renderFrame(gl::Renderer& renderer, const gl::FrameParams& p, RenderImage& out);
+
 /// Grid of `cells` along the longest axis for analytic field `name` (with its pyramid).
 BuiltGrid analyticGrid(const std::string& name, int cells);
 

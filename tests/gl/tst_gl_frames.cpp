@@ -55,14 +55,7 @@ private:
     Renderer m_renderer;
     bool m_ok = false;
 
-    bool render(const FrameParams& p, RenderImage& out)
-    {
-        if (!m_renderer.draw(p)) {
-            qWarning("draw failed: %s", m_renderer.errorString().c_str());
-            return false;
-        }
-        return m_renderer.readback(out);
-    }
+    bool render(const FrameParams& p, RenderImage& out) { return renderFrame(m_renderer, p, out); }
     FrameParams frame(const BuiltGrid& g, int size, double iso) const
     {
         FrameParams p;

@@ -26,14 +26,7 @@ private:
     Renderer m_renderer;
     bool m_ok = false;
 
-    bool render(const FrameParams& p, RenderImage& out)
-    {
-        if (!m_renderer.draw(p)) {
-            qWarning("draw failed: %s", m_renderer.errorString().c_str());
-            return false;
-        }
-        return m_renderer.readback(out);
-    }
+    bool render(const FrameParams& p, RenderImage& out) { return renderFrame(m_renderer, p, out); }
 
 private slots:
     void initTestCase()

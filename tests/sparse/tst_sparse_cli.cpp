@@ -17,23 +17,8 @@
 namespace {
 using Result = polyiso::test::ToolResult;
 Result runTool(const QStringList& args) { return polyiso::test::runTool(QStringLiteral(POLYISO_RENDER_EXE), args); }
-std::vector<float> readPfm(const QString& path, int w, int h)
-{
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly) || f.readLine() != "Pf\n" || f.readLine() != QByteArray::number(w) + ' ' + QByteArray::number(h) + '\n')
-        return {};
-    f.readLine();
-    const QByteArray data = f.readAll();
-    if (data.size() != w * h * 4)
-        return {};
-    std::vector<float> v(std::size_t(w) * h);
-    std::memcpy(v.data(), data.constData(), std::size_t(data.size()));
-    return v;
-}
-bool noGlAllowed(const Result& r)
-{
-    return qgetenv("POLYISO_ALLOW_NO_GL") == "1" && r.code != 0 && r.err.contains("no offscreen GL 4.5 context");
-}
+using polyiso::test::noGlAllowed;
+using polyiso::test::readPfm;
 QString out(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
 } // namespace
 

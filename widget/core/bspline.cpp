@@ -153,9 +153,10 @@ glm::dvec2 CoefficientGrid::coefficientRange() const
     return {*mm.first, *mm.second};
 }
 
-glm::ivec3 CoefficientGrid::cellOfGS(const glm::dvec3& sGS, glm::dvec3& local) const
+glm::ivec3 CoefficientGrid::cellOfGS(const glm::dvec3& sGS, glm::dvec3& local) const { return cellOfGridPoint(m_grid.dims, sGS, local); }
+
+glm::ivec3 cellOfGridPoint(const glm::ivec3& d, const glm::dvec3& sGS, glm::dvec3& local)
 {
-    const glm::ivec3 d = m_grid.dims;
     glm::ivec3 cell;
     for (int a = 0; a < 3; ++a) {
         const double s = std::clamp(sGS[a], 0.0, double(d[a]));

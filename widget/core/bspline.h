@@ -198,6 +198,10 @@ private:
     std::vector<double> m_c;
 };
 
+/// Cell of a grid-space point of a grid with `dims` cells, the point clamped into the domain
+/// (faces belong to the last cell), and its local coordinates in [0, 1]^3.
+glm::ivec3 cellOfGridPoint(const glm::ivec3& dims, const glm::dvec3& sGS, glm::dvec3& local);
+
 /// Grid coordinate of collocation row r on an axis of n cells: row 0 is the face s = 0, row r
 /// the centre of cell r - 1, row n + 1 the face s = n.
 inline double collocationCoord(int r, int n) { return r == 0 ? 0.0 : r == n + 1 ? double(n) : r - 0.5; }

@@ -369,30 +369,17 @@ private:
         if (std::size_t(m_in.gcount()) != n)
             bad("it ends early");
     }
-    std::uint8_t u8()
+    template <class T>
+    T value()
     {
-        std::uint8_t v;
-        read(&v, 1);
+        T v;
+        read(&v, sizeof v);
         return v;
     }
-    std::uint32_t u32()
-    {
-        std::uint32_t v;
-        read(&v, 4);
-        return v;
-    }
-    std::int32_t i32()
-    {
-        std::int32_t v;
-        read(&v, 4);
-        return v;
-    }
-    std::int64_t i64()
-    {
-        std::int64_t v;
-        read(&v, 8);
-        return v;
-    }
+    std::uint8_t u8() { return value<std::uint8_t>(); }
+    std::uint32_t u32() { return value<std::uint32_t>(); }
+    std::int32_t i32() { return value<std::int32_t>(); }
+    std::int64_t i64() { return value<std::int64_t>(); }
     void skip(std::int64_t n)
     {
         if (n < 0 || n > remaining())

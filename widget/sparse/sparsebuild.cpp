@@ -488,6 +488,23 @@ BuiltSparse buildTiled(const TileInput& in, const RangeOfInterest& roi, const Sp
     return out;
 }
 
+/// True for a volume built at its own resolution (no resampling).
+bool atNativeResolution(const FieldInput& input, const BuildOptions& opt)
+{
+    if (!input.isVolume())
+        return false;
+    const glm::ivec3 d = input.nativeGrid().dims;
+    return opt.cellsLongest <= 0 || opt.cellsLongest == std::max({d.x, d.y, d.z});
+}
+
+/// The grid a sparse build of `input` has (up to kMaxSparseCells cells).
+GridSpec sparseGridSpec(const FieldInput& input, const BuildOptions& opt, bool native)
+{
+    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest, kMaxSparseCells);
+    grid.validate(kMaxSparseCells);
+    return grid;
+}
+
 /// The incremental re-brick of `prev` for `roi` (see rebrickSparse).
 BuiltSparse rebrickTiled(const TileInput& in, const BuiltSparse& prevBuilt, const RangeOfInterest& roi, const SparseOptions& sopt,
                          int tileCells, Interrupter* intr)
@@ -590,23 +607,15 @@ BuiltSparse buildSparse(const FieldInput& input, const BuildOptions& opt, const 
                         const SparseOptions& sopt, const SparseBuildOptions& bopt, Interrupter* intr)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    if (sopt.brickCells < 1 || sopt.brickCells > 64)
-        throw InputError("sparse grid: brick size " + std::to_string(sopt.brickCells) + " is outside [1, 64] cells");
-    for (const SlicePlaneWS& s : roi.slices)
-        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
-            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
-            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
+    validateSparseRequest(roi, sopt.brickCells);
     if (!input.source && !input.isVolume())
         throw InputError("no field to build");
 
     // The grid the spline is built on.
-    const bool native = input.isVolume()
-        && (opt.cellsLongest <= 0 || opt.cellsLongest == std::max({input.nativeGrid().dims.x, input.nativeGrid().dims.y,
-                                                                     input.nativeGrid().dims.z}));
+    const bool native = atNativeResolution(input, opt);
     if (!input.isVolume() && opt.cellsLongest <= 0)
         throw InputError("a grid resolution is needed for " + input.source->description());
-    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest, kMaxSparseCells);
-    grid.validate(kMaxSparseCells);
+    const GridSpec grid = sparseGridSpec(input, opt, native);
 
     bool tiled = bopt.method == SparseBuildOptions::Method::Tiled || (input.blocks && bopt.method != SparseBuildOptions::Method::Dense);
     if (bopt.method == SparseBuildOptions::Method::Auto && !tiled)
@@ -673,16 +682,11 @@ BuiltSparse rebrickSparse(const FieldInput& input, const BuildOptions& opt, cons
     if (!previous.grid || (!input.source && !input.isVolume()) || (!input.isVolume() && opt.cellsLongest <= 0)
         || sopt.brickCells != previous.grid->brickCells())
         return buildSparse(input, opt, roi, sopt, bopt, intr);
-    for (const SlicePlaneWS& s : roi.slices)
-        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
-            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
-            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
-    const bool native = input.isVolume()
-        && (opt.cellsLongest <= 0 || opt.cellsLongest == std::max({input.nativeGrid().dims.x, input.nativeGrid().dims.y,
-                                                                     input.nativeGrid().dims.z}));
+    validateSparseRequest(roi, sopt.brickCells);
+    const bool native = atNativeResolution(input, opt);
     if (input.isVolume() && !native)
         return buildSparse(input, opt, roi, sopt, bopt, intr); // resampled: the previous build's resampler is gone
-    const GridSpec grid = native ? input.nativeGrid() : GridSpec::fromLongestAxis(input.domain(), opt.cellsLongest, kMaxSparseCells);
+    const GridSpec grid = sparseGridSpec(input, opt, native);
     const GridSpec& pg = previous.grid->grid();
     if (pg.dims != grid.dims || pg.box.lo != grid.box.lo || pg.box.hi != grid.box.hi)
         return buildSparse(input, opt, roi, sopt, bopt, intr);

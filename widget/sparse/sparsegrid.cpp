@@ -67,11 +67,20 @@ bool sliceCrossesBox(const SlicePlaneWS& p, const glm::dvec3& lo, const glm::dve
     return dmin <= 0.0 && dmax >= 0.0;
 }
 
+void validateSparseRequest(const RangeOfInterest& roi, int brickCells)
+{
+    if (brickCells < 1 || brickCells > 64)
+        throw InputError("sparse grid: brick size " + std::to_string(brickCells) + " is outside [1, 64] cells");
+    for (const SlicePlaneWS& s : roi.slices)
+        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
+            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
+            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
+}
+
 SparseGrid SparseGrid::fromParts(Parts p)
 {
     p.grid.validate(kMaxSparseCells);
-    if (p.brickCells < 1 || p.brickCells > 64)
-        throw InputError("sparse grid: brick size " + std::to_string(p.brickCells) + " is outside [1, 64] cells");
+    validateSparseRequest(RangeOfInterest{}, p.brickCells);
     SparseGrid g;
     g.m_grid = p.grid;
     g.m_brick = p.brickCells;
@@ -108,15 +117,10 @@ SparseGrid SparseGrid::fromParts(Parts p)
 SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest& roi, const SparseOptions& opt,
                              Interrupter* intr)
 {
-    if (opt.brickCells < 1 || opt.brickCells > 64)
-        throw InputError("sparse grid: brick size " + std::to_string(opt.brickCells) + " is outside [1, 64] cells");
+    validateSparseRequest(roi, opt.brickCells);
     const glm::ivec3 cd = dense.coeffDims();
     if (dense.coefficients().empty() || dense.coefficients().size() != std::size_t(cd.x) * cd.y * cd.z)
         throw InputError("sparse grid: the dense coefficient grid is empty or inconsistent");
-    for (const SlicePlaneWS& s : roi.slices)
-        if (!std::isfinite(s.offset) || !std::isfinite(s.normalWS.x) || !std::isfinite(s.normalWS.y)
-            || !std::isfinite(s.normalWS.z) || glm::length(s.normalWS) == 0.0)
-            throw InputError("sparse grid: a slice plane has a zero or non-finite normal or offset");
 
     SparseGrid g;
     g.m_grid = dense.grid();
@@ -225,24 +229,10 @@ bool SparseGrid::cellCoefficients(const glm::ivec3& cell, double c[27]) const
     return true;
 }
 
-namespace {
-// Same clamping as CoefficientGrid::cellOfGS.
-glm::ivec3 cellOf(const glm::ivec3& d, const glm::dvec3& sGS, glm::dvec3& local)
-{
-    glm::ivec3 cell;
-    for (int a = 0; a < 3; ++a) {
-        const double s = std::clamp(sGS[a], 0.0, double(d[a]));
-        cell[a] = std::clamp(int(std::floor(s)), 0, d[a] - 1);
-        local[a] = s - cell[a];
-    }
-    return cell;
-}
-} // namespace
-
 double SparseGrid::evalGS(const glm::dvec3& sGS) const
 {
     glm::dvec3 u;
-    const glm::ivec3 cell = cellOf(m_grid.dims, sGS, u);
+    const glm::ivec3 cell = cellOfGridPoint(m_grid.dims, sGS, u);
     double c[27];
     if (cellCoefficients(cell, c))
         return evalCell27(c, u);
@@ -253,7 +243,7 @@ double SparseGrid::evalGS(const glm::dvec3& sGS) const
 glm::dvec3 SparseGrid::gradGS(const glm::dvec3& sGS) const
 {
     glm::dvec3 u;
-    const glm::ivec3 cell = cellOf(m_grid.dims, sGS, u);
+    const glm::ivec3 cell = cellOfGridPoint(m_grid.dims, sGS, u);
     double c[27];
     if (cellCoefficients(cell, c))
         return gradCell27<double>(c, u);

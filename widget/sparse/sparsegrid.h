@@ -178,6 +178,10 @@ std::optional<Hit> traceFirstHit(const SparseGrid& grid, const Ray& rayWS, doubl
 /// RG16F per cell, plus the 2^3- and 4^3-cell sub-brick levels where the brick size allows.
 std::int64_t cellRangeBytesPerSlot(int brickCells);
 
+/// Throws InputError for a brick size outside [1, 64] cells or a slice of `roi` with a zero or
+/// non-finite normal or offset.
+void validateSparseRequest(const RangeOfInterest& roi, int brickCells);
+
 /// True if the plane crosses (or touches) the world box [lo, hi]: the rule by which a visible
 /// slice keeps a brick.
 bool sliceCrossesBox(const SlicePlaneWS& plane, const glm::dvec3& lo, const glm::dvec3& hi);
