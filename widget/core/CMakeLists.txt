@@ -8,6 +8,7 @@ add_library(polyiso_core STATIC
   field.cpp field.h
   fielderror.cpp fielderror.h
   parallel.cpp parallel.h
+  reconstruct.cpp reconstruct.h
   ray.cpp ray.h
   roots.cpp roots.h
   tracer.cpp tracer.h
