@@ -17,6 +17,7 @@ PACKAGES=(
   libglm-dev libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libosmesa6-dev libegl-dev libgl1-mesa-dri mesa-utils xvfb xauth
   libteem-dev libniftiio-dev libnifti2-dev libmuparser-dev libeigen3-dev libnanoflann-dev zlib1g-dev libbz2-dev
+  libcgal-dev
   clang libclang-rt-14-dev
   doxygen
 )

@@ -1,3 +1,4 @@
 polyiso_add_test(tst_scattered_readers SOURCES tst_scattered_readers.cpp LIBS polyiso_scattered TIMEOUT 120)
 polyiso_add_test(tst_scattered_fit SOURCES tst_scattered_fit.cpp LIBS polyiso_scattered TIMEOUT 300)
 polyiso_add_test(tst_scattered_surface SOURCES tst_scattered_surface.cpp LIBS polyiso_scattered TIMEOUT 300)
+polyiso_add_test(tst_scattered_poisson SOURCES tst_scattered_poisson.cpp LIBS polyiso_scattered TIMEOUT 180)

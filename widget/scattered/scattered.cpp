@@ -1,6 +1,7 @@
 #include "scattered/scattered.h"
 
 #include "scattered/ply.h"
+#include "scattered/poisson.h"
 
 #include <algorithm>
 #include <cctype>
@@ -57,6 +58,7 @@ const char* methodName(ScatteredMethod m)
     case ScatteredMethod::RbfThinPlate: return "thin-plate";
     case ScatteredMethod::Mls: return "mls";
     case ScatteredMethod::PartitionOfUnity: return "pu";
+    case ScatteredMethod::Poisson: return "poisson";
     }
     return "auto";
 }
@@ -74,7 +76,9 @@ ScatteredMethod parseScatteredMethod(const std::string& name)
         return ScatteredMethod::Mls;
     if (n == "pu" || n == "mpu" || n == "partition-of-unity" || n == "partitionofunity")
         return ScatteredMethod::PartitionOfUnity;
-    throw InputError("unknown scattered-data method '" + name + "' (known: auto, wendland, thin-plate, mls, pu)");
+    if (n == "poisson" || n == "cgal-poisson")
+        return ScatteredMethod::Poisson;
+    throw InputError("unknown scattered-data method '" + name + "' (known: auto, wendland, thin-plate, mls, pu, poisson)");
 }
 
 std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOptions& opt, Interrupter* intr)
@@ -164,6 +168,11 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
             result = std::make_shared<WendlandRbf>(cons.positions, cons.values, o, intr);
             break;
         }
+        case ScatteredMethod::Poisson:
+            if (!oriented)
+                throw InputError("Poisson reconstruction needs oriented points (x y z nx ny nz), not values");
+            result = std::make_shared<PoissonSource>(set.positions, set.normals, intr);
+            break;
         case ScatteredMethod::Mls: {
             MlsSource::Options o;
             o.basis = opt.mlsBasis;

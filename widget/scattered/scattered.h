@@ -23,6 +23,7 @@ enum class ScatteredMethod {
     RbfThinPlate,
     Mls,
     PartitionOfUnity,
+    Poisson,          ///< CGAL's Poisson reconstruction (oriented points only; poisson.h), the peer method
 };
 
 enum class NormalOrientation {
@@ -72,7 +73,7 @@ inline constexpr std::size_t kMinScatteredPoints = 4;
 bool isScatteredPath(const std::string& path);
 
 const char* methodName(ScatteredMethod m);
-/// Parses "auto", "wendland", "thin-plate", "mls", "pu" (and the enum names); throws InputError.
+/// Parses "auto", "wendland", "thin-plate", "mls", "pu", "poisson" (and the enum names); throws InputError.
 ScatteredMethod parseScatteredMethod(const std::string& name);
 
 /// Fits `set` (which is validated, merged and, if oriented, checked and maybe re-oriented in
