@@ -6,6 +6,7 @@
 // budget stops the build with a clear message.
 #include "core/analytic.h"
 #include "core/build.h"
+#include "core/reconstruct.h"
 #include "sparse/sparsebuild.h"
 
 #include <QtTest>
@@ -203,6 +204,49 @@ private slots:
         QCOMPARE(total, t.grid->grid().cellCount());
         // The same histogram as the dense build, but for samples right at a bin edge.
         QVERIFY2(moved <= total / 200, qPrintable(QString("%1 of %2 samples in other bins").arg(moved).arg(total)));
+    }
+
+    void reconstructionsTiledMatchDense_data()
+    {
+        QTest::addColumn<QString>("mode");
+        for (const char* m : {"interpolate", "approximate", "smooth:1.5", "labels", "auto"})
+            QTest::newRow(m) << QString(m);
+    }
+    /// Every reconstruction gives the same coefficients by tiles as by the dense path (issue 15:
+    /// within 1e-9 of max|c|): it rewrites the samples once, before any build path.
+    void reconstructionsTiledMatchDense()
+    {
+        QFETCH(QString, mode);
+        auto v = std::make_shared<SampledField>();
+        const int n = 40;
+        v->grid.dims = glm::ivec3(n, n - 3, n - 6);
+        v->grid.box = Box3{glm::dvec3(0.0), glm::dvec3(v->grid.dims)};
+        v->values.resize(std::size_t(v->grid.cellCount()));
+        for (int k = 0; k < v->grid.dims.z; ++k)
+            for (int j = 0; j < v->grid.dims.y; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const glm::dvec3 p = glm::dvec3(i, j, k) + 0.5;
+                    const bool in = glm::length(p - glm::dvec3(20.3, 17.9, 16.2)) < 12.5 || std::abs(p.x + 0.4 * p.y - 30.0) < 0.6;
+                    v->values[std::size_t(i) + std::size_t(n) * (std::size_t(j) + std::size_t(v->grid.dims.y) * k)] = in ? 100.0f : 0.0f;
+                }
+        FieldInput raw;
+        raw.volume = v;
+        raw.description = "mask";
+        ReconstructOptions o;
+        parseReconstruction(mode.toStdString(), o);
+        const FieldInput in = reconstructInput(raw, o);
+        RangeOfInterest roi;
+        roi.isovalues = {50.0};
+        const BuildOptions bo{0, 4};
+        const BuiltSparse t = buildSparse(in, bo, roi, {}, method(SparseBuildOptions::Method::Tiled));
+        const BuiltSparse d = buildSparse(in, bo, roi, {}, method(SparseBuildOptions::Method::Dense));
+        QVERIFY(t.tiled && !d.tiled && t.tilesSampled > 1);
+        const double scale = coeffScale(*d.grid);
+        const Diff diff = compare(*t.grid, *d.grid, 1e-9 * scale);
+        qInfo("%s: stored %lld, max |dc| %.3g of max|c|", qPrintable(mode), (long long)t.grid->storedCount(), diff.coeff / scale);
+        QCOMPARE(diff.kindMismatches, 0);
+        QVERIFY2(diff.coeff <= 1e-9 * scale, qPrintable(QString::number(diff.coeff / scale)));
+        QVERIFY(t.grid->storedCount() > 0);
     }
 
     void singleTileIsBitIdentical()

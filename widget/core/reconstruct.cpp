@@ -171,7 +171,11 @@ void restoreConstraints(Volume& u, const std::vector<char>& inside, double margi
                     for (int a = std::max(i - r, 0); a <= std::min(i + r, d.x - 1); ++a)
                         if (mark[u.at(a, bb, c)])
                             overlap += k[std::size_t(a - i + r)] * k[std::size_t(bb - j + r)] * k[std::size_t(c - kk + r)];
-            const double target = inside[p] ? 2.0 * margin : -2.0 * margin;
+            // A voxel far on the wrong side (a part thinner than the smoothing) goes back as far
+            // on its own side, halved, so that thin parts keep about their thickness instead of
+            // shrinking onto their voxel centres; one near the isovalue just crosses it.
+            const double depth = std::max(2.0 * margin, 0.5 * std::abs(u.v[p]));
+            const double target = inside[p] ? depth : -depth;
             amp[b] = (target - u.v[p]) / overlap; // overlap >= k0 > 0 (the voxel itself)
         }
         for (std::size_t b = 0; b < bad.size(); ++b) {
@@ -201,8 +205,8 @@ Volume constrainedIndicator(const std::vector<char>& inside, const glm::ivec3& d
         u.v[p] = inside[p] ? 1.0 : -1.0;
     std::vector<char> touched(inside.size(), 0);
     constexpr int kSteps = 12;
-    const double sigmas[2] = {kLabelSigma, kLabelSecondSigma};
-    for (double s : sigmas) {
+    for (int round = 0; round <= kLabelExtraRounds; ++round) {
+        const double s = round == 0 ? kLabelSigma : kLabelSecondSigma;
         filterAll(u, gaussianKernel(s, 3.5), intr);
         compensateCurvature(u, 0.5 * s * s, 1.0, intr);
         restoreConstraints(u, inside, kLabelMargin, kSteps, touched);
@@ -219,6 +223,38 @@ Volume constrainedIndicator(const std::vector<char>& inside, const glm::ivec3& d
     for (char t : touched)
         moved += t;
     return u;
+}
+
+/// With three or more values each boundary was restored on its own; where two boundaries come
+/// near each other the tail of one indicator can push a voxel of the other across. Restores
+/// each boundary again on the summed field (scaled so that the margin means the same), then
+/// clamps what is left into the interval between the voxel's two neighbouring midpoints.
+void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const std::vector<double>& levels, std::int64_t& moved)
+{
+    std::vector<char> touched(acc.v.size(), 0);
+    for (int pass = 0; pass < 2; ++pass)
+        for (std::size_t j = 0; j + 1 < levels.size(); ++j) {
+            const double cut = 0.5 * (levels[j] + levels[j + 1]), half = 0.5 * (levels[j + 1] - levels[j]);
+            std::vector<char> inside(acc.v.size());
+            for (std::size_t p = 0; p < inside.size(); ++p)
+                inside[p] = values[p] > cut;
+            for (double& v : acc.v)
+                v = (v - cut) / half;
+            restoreConstraints(acc, inside, kLabelMargin, 12, touched);
+            for (double& v : acc.v)
+                v = cut + half * v;
+        }
+    for (std::size_t p = 0; p < acc.v.size(); ++p) {
+        const std::size_t L = std::size_t(std::lower_bound(levels.begin(), levels.end(), double(values[p])) - levels.begin());
+        const double lo = L > 0 ? 0.5 * (levels[L - 1] + levels[L]) + kLabelMargin * 0.5 * (levels[L] - levels[L - 1]) : -HUGE_VAL;
+        const double hi = L + 1 < levels.size() ? 0.5 * (levels[L] + levels[L + 1]) - kLabelMargin * 0.5 * (levels[L + 1] - levels[L]) : HUGE_VAL;
+        if (acc.v[p] < lo || acc.v[p] > hi) {
+            acc.v[p] = std::clamp(acc.v[p], lo, hi);
+            touched[p] = 1;
+        }
+    }
+    for (char t : touched)
+        moved += t;
 }
 
 Volume toVolume(const SampledField& in)
@@ -312,12 +348,12 @@ std::string ReconstructReport::summary() const
     return os.str();
 }
 
-std::optional<std::vector<double>> labelLevels(const std::vector<float>& values, int maxLevels)
+std::optional<std::vector<double>> labelLevels(const std::vector<float>& values, int maxLevels, bool integersOnly)
 {
     std::vector<double> levels;
     for (float f : values) {
         const double v = f;
-        if (!std::isfinite(v) || v != std::round(v))
+        if (!std::isfinite(v) || (integersOnly && v != std::round(v)))
             return std::nullopt;
         if (std::find(levels.begin(), levels.end(), v) == levels.end()) {
             if (int(levels.size()) >= maxLevels)
@@ -372,9 +408,9 @@ SampledField reconstructSamples(const SampledField& in, Reconstruction mode, dou
     }
     case Reconstruction::Labels: {
         if (levels.empty()) {
-            auto found = labelLevels(in.values, 256);
+            auto found = labelLevels(in.values, kMaxLabelValues, false);
             if (!found)
-                throw InputError(in.description + ": labels need a volume of integer values with at most 256 distinct ones");
+                throw InputError(in.description + ": labels need a volume of at most " + std::to_string(kMaxLabelValues) + " distinct values");
             levels = *found;
         }
         Volume acc;
@@ -399,6 +435,8 @@ SampledField reconstructSamples(const SampledField& in, Reconstruction mode, dou
             if (intr)
                 intr->progress("reconstruct", double(j + 1) / double(levels.size() - 1));
         }
+        if (levels.size() > 2)
+            restoreAllBoundaries(acc, in.values, levels, moved);
         out = withValues(in, acc);
         break;
     }
@@ -424,10 +462,11 @@ void decide(const SampledField& src, const ReconstructOptions& opt, const std::s
         rep.reason = "indicator of label " + number(*opt.label);
     } else if (mode == Reconstruction::Auto || mode == Reconstruction::Labels) {
         const std::int64_t voxels = src.grid.cellCount();
-        auto lv = labelLevels(src.values, mode == Reconstruction::Auto ? kAutoLabelMaxValues : 256);
+        auto lv = mode == Reconstruction::Auto ? labelLevels(src.values) : labelLevels(src.values, kMaxLabelValues, false);
         if (mode == Reconstruction::Labels) {
             if (!lv)
-                throw InputError(name + ": labels need a volume of integer values with at most 256 distinct ones");
+                throw InputError(name + ": labels need a volume of at most " + std::to_string(kMaxLabelValues)
+                                 + " distinct values (a mask or a label map)");
             rep.reason = "as asked";
         } else if (voxels < kAutoLabelMinVoxels) {
             mode = Reconstruction::Interpolate;

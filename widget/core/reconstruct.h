@@ -17,7 +17,7 @@
 //               S voxels of displacement.
 //  Labels       for masks and label maps (a few integer values): per boundary between
 //               consecutive values, the signed indicator (+1 inside, -1 outside) is smoothed as
-//               in Smooth (Gaussian 2 voxels, then 1 voxel), and after each smoothing the voxel
+//               in Smooth (a Gaussian of 2 voxels, then three of 1.5), and after each smoothing the voxel
 //               constraints are restored -- every inside voxel stays inside the isosurface, every
 //               outside voxel outside, as in Whitaker's constrained anti-aliasing (ITK's
 //               AntiAliasBinaryImageFilter) -- by smooth Gaussian bumps (1.5 voxels) at the
@@ -49,9 +49,14 @@ inline constexpr int kAutoLabelMaxValues = 16;
 inline constexpr double kDefaultSmoothing = 1.0;
 /// Largest smoothing accepted, voxels.
 inline constexpr double kMaxSmoothing = 16.0;
-/// Labels: sigma of the first and second smoothing, of the constraint bumps (voxels).
+/// Labels: sigma of the first smoothing, of the kLabelExtraRounds smoothings after it, and of
+/// the constraint bumps (voxels). Each smoothing is followed by the curvature step and the
+/// constraint restoration. Chosen on voxelised spheres, ellipsoids, tori and rounded boxes
+/// (mean normal error 0.9-1.8 degrees, p95 1.9-4.6, against 1.5-2.5 / 3-6.7 for one Gaussian
+/// of 1.5 voxels, which also shrinks them by 0.1 voxel).
 inline constexpr double kLabelSigma = 2.0;
-inline constexpr double kLabelSecondSigma = 1.0;
+inline constexpr double kLabelSecondSigma = 1.5;
+inline constexpr int kLabelExtraRounds = 3;
 inline constexpr double kLabelBumpSigma = 1.5;
 /// Labels: margin (in units of the half step between two values) by which a constrained voxel is
 /// kept on its side of the isovalue.
@@ -86,13 +91,17 @@ const char* reconstructionName(Reconstruction r);
 /// "smooth:S" sets opt.smoothing. Throws InputError naming the text and what is accepted.
 void parseReconstruction(const std::string& text, ReconstructOptions& opt);
 
-/// The distinct values of `values` if there are at most maxLevels and all are integers;
-/// nothing otherwise. Ascending.
-std::optional<std::vector<double>> labelLevels(const std::vector<float>& values, int maxLevels = kAutoLabelMaxValues);
+/// Labels asked for explicitly accept at most this many distinct values (integers or not).
+inline constexpr int kMaxLabelValues = 256;
+
+/// The distinct values of `values` if there are at most maxLevels (and, with integersOnly, all
+/// are integers); nothing otherwise. Ascending.
+std::optional<std::vector<double>> labelLevels(const std::vector<float>& values, int maxLevels = kAutoLabelMaxValues,
+                                               bool integersOnly = true);
 
 /// Rewrites the samples of `in` as `mode` says (mode is not Auto; Interpolate returns a copy).
 /// `levels` are the label values for Labels (from labelLevels; empty = find them, and throw
-/// InputError if there are more than 256 or they are not integers). Parallel; cancellable;
+/// InputError if there are more than kMaxLabelValues). Parallel; cancellable;
 /// progress stage "reconstruct". `constrained` receives Labels' constrained voxel count.
 SampledField reconstructSamples(const SampledField& in, Reconstruction mode, double smoothing,
                                 std::vector<double> levels = {}, Interrupter* intr = nullptr,
