@@ -142,7 +142,8 @@ void compensateCurvature(Volume& u, double t, double maxDisp, Interrupter* intr)
 /// each sized to bring its voxel to 2 margin on its side, divided by the overlap of the bumps
 /// around it so that neighbouring bumps do not add up to an overshoot. Returns how many
 /// distinct voxels it moved; `moved` marks them.
-void restoreConstraints(Volume& u, const std::vector<char>& inside, double margin, int steps, std::vector<char>& moved)
+void restoreConstraints(Volume& u, const std::vector<char>& inside, double margin, int steps, std::vector<char>& moved,
+                        double maxFix = HUGE_VAL)
 {
     const glm::ivec3 d = u.d;
     const std::vector<double> k = gaussianKernel(kLabelBumpSigma, 3.0);
@@ -154,7 +155,7 @@ void restoreConstraints(Volume& u, const std::vector<char>& inside, double margi
     for (int step = 0; step < steps; ++step) {
         bad.clear();
         for (std::size_t p = 0; p < u.v.size(); ++p)
-            if (inside[p] ? u.v[p] < margin : u.v[p] > -margin)
+            if ((inside[p] ? u.v[p] < margin : u.v[p] > -margin) && std::abs(u.v[p]) <= maxFix)
                 bad.push_back(p);
         if (bad.empty())
             return;
@@ -227,8 +228,11 @@ Volume constrainedIndicator(const std::vector<char>& inside, const glm::ivec3& d
 
 /// With three or more values each boundary was restored on its own; where two boundaries come
 /// near each other the tail of one indicator can push a voxel of the other across. Restores
-/// each boundary again on the summed field (scaled so that the margin means the same), then
-/// clamps what is left into the interval between the voxel's two neighbouring midpoints.
+/// each boundary again on the summed field (scaled so that the margin means the same), for
+/// voxels that are less than half a step across. Where two values that are not neighbours
+/// touch (0 next to 4) every boundary between them lies on the same voxel face, and keeping all
+/// of them would need a cliff of several steps within one voxel, whose spline rings: there the
+/// sum of the smooth indicators is kept, and the middle isovalues may put such a voxel across.
 void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const std::vector<double>& levels, std::int64_t& moved)
 {
     std::vector<char> touched(acc.v.size(), 0);
@@ -240,19 +244,10 @@ void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const s
                 inside[p] = values[p] > cut;
             for (double& v : acc.v)
                 v = (v - cut) / half;
-            restoreConstraints(acc, inside, kLabelMargin, 12, touched);
+            restoreConstraints(acc, inside, kLabelMargin, 12, touched, 0.5);
             for (double& v : acc.v)
                 v = cut + half * v;
         }
-    for (std::size_t p = 0; p < acc.v.size(); ++p) {
-        const std::size_t L = std::size_t(std::lower_bound(levels.begin(), levels.end(), double(values[p])) - levels.begin());
-        const double lo = L > 0 ? 0.5 * (levels[L - 1] + levels[L]) + kLabelMargin * 0.5 * (levels[L] - levels[L - 1]) : -HUGE_VAL;
-        const double hi = L + 1 < levels.size() ? 0.5 * (levels[L] + levels[L + 1]) - kLabelMargin * 0.5 * (levels[L + 1] - levels[L]) : HUGE_VAL;
-        if (acc.v[p] < lo || acc.v[p] > hi) {
-            acc.v[p] = std::clamp(acc.v[p], lo, hi);
-            touched[p] = 1;
-        }
-    }
     for (char t : touched)
         moved += t;
 }
@@ -335,7 +330,8 @@ std::string ReconstructReport::summary() const
         if (levels.size() > 8)
             l << ", ...";
         parts.push_back(l.str());
-        parts.push_back(std::to_string(constrainedVoxels) + " voxels constrained");
+        if (constrainedVoxels >= 0)
+            parts.push_back(std::to_string(constrainedVoxels) + " voxels constrained");
     }
     if (!reason.empty())
         parts.push_back(reason);
@@ -596,6 +592,7 @@ FieldInput reconstructInput(const FieldInput& in, const ReconstructOptions& opt,
 ReconstructReport planReconstruction(const FieldInput& in, const ReconstructOptions& opt)
 {
     ReconstructReport rep;
+    rep.constrainedVoxels = -1; // not run
     rep.requested = opt.mode;
     rep.label = opt.label;
     if (!in.volume) {

@@ -79,7 +79,7 @@ struct ReconstructReport {
     std::string reason;              ///< why `used` (auto's choice, "not a sampled volume" ...)
     std::vector<double> levels;      ///< Labels: the distinct values, ascending
     std::optional<double> label;     ///< the label rendered alone, if any
-    std::int64_t constrainedVoxels = 0; ///< Labels: voxels the constraint stage moved back
+    std::int64_t constrainedVoxels = 0; ///< Labels: voxels the constraint stage moved back (-1: a plan, not run)
     double ms = 0.0;                 ///< time it took
     /// One line, e.g. "labels (2 values: 0, 100; 37 voxels constrained)".
     std::string summary() const;
