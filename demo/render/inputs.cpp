@@ -7,7 +7,7 @@ namespace polyiso::tool {
 namespace {
 const QString kRaw = QStringLiteral("raw"), kVdb = QStringLiteral("vdb-grid"), kOrbital = QStringLiteral("orbital"),
               kBox = QStringLiteral("expr-box"), kMethod = QStringLiteral("method"), kRadius = QStringLiteral("support-radius"),
-              kK = QStringLiteral("neighbours"), kTol = QStringLiteral("tolerance");
+              kK = QStringLiteral("neighbours"), kTol = QStringLiteral("tolerance"), kBand = QStringLiteral("band");
 
 double positive(const QString& text, const char* what, bool allowZero)
 {
@@ -30,6 +30,7 @@ QList<QCommandLineOption> sourceOptionList()
         {kRadius, QStringLiteral("point sets: Wendland support radius in world units (default: from the point spacing)"), QStringLiteral("R")},
         {kK, QStringLiteral("point sets: neighbours per MLS fit / PU cell / Wendland support (default: per method)"), QStringLiteral("K")},
         {kTol, QStringLiteral("point sets: fit tolerance (PU subdivision, Wendland solver; default: per method)"), QStringLiteral("T")},
+        {kBand, QStringLiteral("oriented point sets: clamp the field to outside beyond K point spacings from the data (default 3; 0 = off)"), QStringLiteral("K")},
     };
 }
 
@@ -69,6 +70,12 @@ SourceOptions parseSourceOptions(const QCommandLineParser& p)
     }
     if (p.isSet(kTol))
         o.scattered.tolerance = positive(p.value(kTol), "tolerance", false);
+    if (p.isSet(kBand)) {
+        const double band = positive(p.value(kBand), "band", true);
+        if (band > 1000.0)
+            throw InputError("bad --band '" + p.value(kBand).toStdString() + "' (expected 0..1000 point spacings)");
+        o.scattered.band = band == 0.0 ? -1.0 : band;
+    }
     return o;
 }
 

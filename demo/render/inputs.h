@@ -11,7 +11,7 @@
 namespace polyiso::tool {
 
 /// The reader and interpolant options polyiso-render accepts (--raw, --vdb-grid, --orbital,
-/// --expr-box, --method, --support-radius, --neighbours, --tolerance).
+/// --expr-box, --method, --support-radius, --neighbours, --tolerance, --band).
 QList<QCommandLineOption> sourceOptionList();
 /// Reads those options; throws InputError with a one-line message for bad values.
 SourceOptions parseSourceOptions(const QCommandLineParser& p);

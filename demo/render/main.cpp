@@ -403,6 +403,23 @@ int run(const Options& o)
         j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
     }
     j[QStringLiteral("threads")] = workerCount();
+    if (const auto* sc = dynamic_cast<const ScatteredSource*>(input.source.get())) {
+        // Which scattered-data method ran (auto's choice), its parameters and its own residual.
+        const FitStats& st = sc->stats();
+        QJsonObject params;
+        for (const auto& kv : st.parameters)
+            params[QString::fromStdString(kv.first)] = kv.second;
+        QJsonObject s{{QStringLiteral("method"), QString::fromStdString(st.method)},
+                      {QStringLiteral("parameters"), params},
+                      {QStringLiteral("detail"), QString::fromStdString(st.detail)},
+                      {QStringLiteral("constraints"), double(st.constraints)},
+                      {QStringLiteral("fit_ms"), st.fitMs}};
+        if (st.residual >= 0.0) {
+            s[QStringLiteral("residual")] = st.residual;
+            s[QStringLiteral("residual_tolerance")] = st.residualTolerance;
+        }
+        j[QStringLiteral("scattered")] = s;
+    }
     if (chosen) {
         j[QStringLiteral("error_target")] = o.errorTarget;
         j[QStringLiteral("chosen_n")] = chosen->cellsLongest;

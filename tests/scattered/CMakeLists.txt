@@ -2,3 +2,4 @@ polyiso_add_test(tst_scattered_readers SOURCES tst_scattered_readers.cpp LIBS po
 polyiso_add_test(tst_scattered_fit SOURCES tst_scattered_fit.cpp LIBS polyiso_scattered TIMEOUT 300)
 polyiso_add_test(tst_scattered_surface SOURCES tst_scattered_surface.cpp LIBS polyiso_scattered TIMEOUT 300)
 polyiso_add_test(tst_scattered_poisson SOURCES tst_scattered_poisson.cpp LIBS polyiso_scattered TIMEOUT 180)
+polyiso_add_test(tst_scattered_quality SOURCES tst_scattered_quality.cpp LIBS polyiso_scattered TIMEOUT 300)

@@ -374,6 +374,9 @@ private slots:
         }
         ScatteredOptions opt;
         opt.method = ScatteredMethod(method);
+        // The method's own field (the data band, on by default, makes the field "outside"
+        // beyond ~1.7 point spacings, here ~0.07: tested in tst_scattered_quality).
+        opt.band = -1.0;
         const auto src = fitScattered(s, opt);
         QCOMPARE(src->defaultIsovalue(), 0.0);
         QVERIFY(src->domain().valid());

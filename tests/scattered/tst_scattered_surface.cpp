@@ -150,7 +150,7 @@ private slots:
         int signOk = 0;
         for (std::size_t i = 0; i < fixed.size(); ++i) {
             onSurface.push_back(std::abs(f.value(fixed.positions[i])));
-            const double e = 0.005 * diag;
+            const double e = 0.003 * diag; // 1 point spacing: inside the data band (it clamps beyond ~1.7 spacings)
             if (f.value(fixed.positions[i] + e * fixed.normals[i]) > 0.0 && f.value(fixed.positions[i] - e * fixed.normals[i]) < 0.0)
                 ++signOk;
         }

@@ -15,7 +15,7 @@ polyiso_warnings(polyiso_scattered_poisson)
 
 add_library(polyiso_scattered STATIC
   scattered.cpp scattered.h
-  interpolants.h rbf.cpp mls.cpp pu.cpp
+  interpolants.h rbf.cpp mls.cpp pu.cpp band.cpp
   pointset.cpp pointset.h
   ply.cpp ply.h
   kdtree.h

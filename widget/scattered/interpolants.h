@@ -32,6 +32,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace polyiso {
@@ -42,6 +43,13 @@ struct FitStats {
     double fitMs = 0.0;          ///< time to fit (not to evaluate)
     std::int64_t bytes = 0;      ///< memory it holds (approximate)
     std::string detail;          ///< method-specific summary (support radius, iterations, leaves)
+    /// Set by fitScattered: the method that ran ("mls", "pu", ...), its main parameters, and the
+    /// fit's own residual: the share of data points where |g| <= residualTolerance (oriented
+    /// points: world units; values: |g - value|); residual < 0 = not measured.
+    std::string method;
+    std::vector<std::pair<std::string, double>> parameters;
+    double residual = -1.0;
+    double residualTolerance = 0.0;
 };
 
 /// Base class: domain, default isovalue and description are set by the code that fits it.
@@ -60,6 +68,8 @@ public:
     virtual bool hasAnalyticGradient() const { return false; }
 
     const FitStats& stats() const { return m_stats; }
+    void setStats(FitStats s) { m_stats = std::move(s); }
+    void setDetail(std::string d) { m_stats.detail = std::move(d); }
     void setDomain(const Box3& box) { m_domain = box; }
     void setDefaultIsovalue(double iso) { m_iso = iso; }
     void setDescription(std::string d) { m_description = std::move(d); }
@@ -160,6 +170,15 @@ public:
         Basis basis = Basis::Linear;
         Weight weight = Weight::Wendland;
         int k = 0; ///< neighbours with positive weight; 0 = auto (20 linear, 40 quadratic)
+        /// Oriented points: robust implicit MLS (RIMLS, Oztireli, Guennebaud and Gross 2009):
+        /// iteratively reweighted, each point's weight scaled by exp(-(r_i / sigmaR)^2) for its
+        /// residual r_i = n_i.(x - p_i) - f and exp(-(|n_i - grad f| / sigmaN)^2) for its normal
+        /// against the current gradient, so outliers and the far side of a sharp edge lose
+        /// their pull.
+        bool robust = false;
+        double sigmaR = 0.5; ///< residual scale, relative to the support radius
+        double sigmaN = 0.8; ///< normal scale
+        int iterations = 4;  ///< at most; stops earlier when f changes by < 1e-4 of the support
     };
     /// Values. Throws InputError if there are fewer points than the basis needs.
     MlsSource(std::vector<glm::dvec3> points, std::vector<double> values, const Options& opt, Interrupter* intr = nullptr);
@@ -189,6 +208,13 @@ public:
         double tolerance = 0.0;
         int maxDepth = 10;      ///< octree depth limit
         double supportFactor = 0.75; ///< support radius = factor x cell diagonal (MPU's alpha)
+        /// Oriented points (optional, read during the fit only): the surface points and their
+        /// unit normals. Then every local fit also matches MPU's auxiliary points (the cell's
+        /// centre and corners, valued by the signed distance to the nearest points' tangent
+        /// planes where those agree), so no local quadric invents a zero set in the cell where
+        /// there are no data.
+        const std::vector<glm::dvec3>* surfacePoints = nullptr;
+        const std::vector<glm::dvec3>* normals = nullptr;
     };
     /// `box` is covered by the octree's root cube (enlarged by 1% so the faces are inside).
     PartitionOfUnity(std::vector<glm::dvec3> points, std::vector<double> values, const Box3& box, const Options& opt,
@@ -208,10 +234,12 @@ private:
         glm::dvec3 reachLo{0.0}, reachHi{0.0}; // box of all leaf supports below
         std::int32_t firstChild = -1; // 8 consecutive children, or -1 for a leaf
         std::int32_t degree = 2;
+        double weight = 1.0;     // blend weight factor: lower for fits extrapolated from far data
         std::array<double, 10> q{}; // polynomial in y = (x - center) / radius
     };
     void evaluate(const glm::dvec3& p, double& sumW, double& sumWF, glm::dvec3* gW, glm::dvec3* gWF) const;
-    void fitNode(Node& node, const PointIndex& index, std::vector<PointIndex::Match>& scratch, bool& subdivide) const;
+    void fitNode(Node& node, const PointIndex& index, const PointIndex* surface, std::vector<PointIndex::Match>& scratch,
+                 bool& subdivide) const;
 
     std::vector<glm::dvec3> m_points;
     std::vector<double> m_values;

@@ -95,7 +95,7 @@ void MlsSource::init(Interrupter* intr)
         + std::int64_t(m_normals.size() * sizeof(glm::dvec3)) + m_index->bytes();
     m_stats.fitMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::ostringstream d;
-    d << "MLS " << (oriented ? "of tangent planes" : opt.basis == Basis::Linear ? "linear basis" : "quadratic basis") << ", "
+    d << (oriented && opt.robust ? "robust " : "") << "MLS " << (oriented ? "of tangent planes" : opt.basis == Basis::Linear ? "linear basis" : "quadratic basis") << ", "
       << (opt.weight == Weight::Wendland ? "Wendland" : "Gaussian") << " weights, k = " << m_k << ", "
       << m_points.size() << " points";
     m_stats.detail = d.str();
@@ -115,15 +115,82 @@ double MlsSource::value(const glm::dvec3& p) const
     if (!(h > 0.0))
         return m_normals.empty() ? m_values[idx[0]] : 0.0;
     if (!m_normals.empty()) {
+        double wBase[kMaxMlsK + 1];
+        glm::dvec3 dwBase[kMaxMlsK + 1];
+        double fx[kMaxMlsK + 1];
         double sw = 0.0, swf = 0.0;
         for (std::size_t i = 0; i < m; ++i) {
+            const glm::dvec3 px = p - m_points[idx[i]];
             const double r = std::sqrt(d2[i]) / h;
             const double w = m_opt.weight == Weight::Wendland ? WendlandRbf::phi(r)
                                                               : std::max(0.0, std::exp(-9.0 * r * r) - std::exp(-9.0));
+            wBase[i] = w;
+            fx[i] = glm::dot(m_normals[idx[i]], px);
+            // d/dx of the weight (Wendland: -20 (1 - r)^3 (x - p) / h^2; Gaussian: -18 e^(-9 r^2) (x - p) / h^2)
+            const double om = 1.0 - r;
+            dwBase[i] = (m_opt.weight == Weight::Wendland ? (r < 1.0 ? -20.0 * om * om * om : 0.0)
+                                                           : (r < 1.0 ? -18.0 * std::exp(-9.0 * r * r) : 0.0))
+                / (h * h) * px;
             sw += w;
-            swf += w * glm::dot(m_normals[idx[i]], p - m_points[idx[i]]);
+            swf += w * fx[i];
         }
-        return sw > 0.0 ? swf / sw : glm::dot(m_normals[idx[0]], p - m_points[idx[0]]);
+        if (!(sw > 0.0))
+            return glm::dot(m_normals[idx[0]], p - m_points[idx[0]]);
+        double f = swf / sw;
+        if (!m_opt.robust)
+            return f;
+        // RIMLS (Oztireli et al. 2009, Algorithm 1): iteratively reweighted by the residuals and
+        // by the normals' agreement with the current gradient. The first estimate uses the flat
+        // weight 1 - r^8 (C1, zero at r = 1; nearly the plain mean of the k neighbours): with the
+        // peaked Wendland weight a single point near x (an outlier off the surface) would set it
+        // alone, and the reweighting would then lock onto that point's plane instead of dropping it.
+        const double sigmaR = m_opt.sigmaR * h, sigmaN = m_opt.sigmaN;
+        glm::dvec3 grad(0.0);
+        {
+            double s0 = 0.0, sf0 = 0.0;
+            glm::dvec3 sgw(0.0), sgf(0.0), sn(0.0);
+            for (std::size_t i = 0; i < m; ++i) {
+                const double r2 = d2[i] / (h * h);
+                if (r2 >= 1.0)
+                    continue;
+                const double r6 = r2 * r2 * r2;
+                const double w = 1.0 - r6 * r2;
+                const glm::dvec3 dw = (-8.0 * r6 / (h * h)) * (p - m_points[idx[i]]);
+                s0 += w;
+                sf0 += w * fx[i];
+                sgw += dw;
+                sgf += dw * fx[i];
+                sn += w * m_normals[idx[i]];
+            }
+            if (s0 > 0.0) {
+                f = sf0 / s0;
+                grad = (sgf - f * sgw + sn) / s0;
+            }
+        }
+        for (int it = 1; it < m_opt.iterations; ++it) {
+            double sW = 0.0, sF = 0.0;
+            glm::dvec3 sGw(0.0), sGF(0.0), sN(0.0);
+            for (std::size_t i = 0; i < m; ++i) {
+                const double er = (fx[i] - f) / sigmaR;
+                const glm::dvec3 dn = m_normals[idx[i]] - grad;
+                const double alpha = std::exp(-er * er - glm::dot(dn, dn) / (sigmaN * sigmaN));
+                const double w = alpha * wBase[i];
+                sW += w;
+                sF += w * fx[i];
+                sGw += alpha * dwBase[i];
+                sGF += alpha * dwBase[i] * fx[i];
+                sN += w * m_normals[idx[i]];
+            }
+            if (!(sW > 1e-12 * sw))
+                break;
+            const double fNew = sF / sW;
+            grad = (sGF - fNew * sGw + sN) / sW;
+            const bool converged = std::abs(fNew - f) < 1e-4 * h;
+            f = fNew;
+            if (converged)
+                break;
+        }
+        return f;
     }
     glm::dvec3 y[kMaxMlsK + 1];
     double f[kMaxMlsK + 1], w[kMaxMlsK + 1];

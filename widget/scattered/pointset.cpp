@@ -3,6 +3,8 @@
 #include "scattered/kdtree.h"
 #include "scattered/ply.h"
 
+#include "core/parallel.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -12,6 +14,7 @@
 #include <cstring>
 #include <numeric>
 #include <queue>
+#include <random>
 #include <sstream>
 
 namespace polyiso {
@@ -550,6 +553,161 @@ std::size_t orientNormals(PointSet& set, int k, Interrupter* intr)
     if (intr)
         intr->progress("orienting normals", 1.0);
     return flipped;
+}
+
+GlobalOrientation repairGlobalOrientation(PointSet& set, Interrupter* intr)
+{
+    GlobalOrientation r;
+    constexpr std::size_t kMinPatch = 30, kRaysPerPatch = 48, kMaxPatches = 300;
+    if (set.kind != PointSet::Kind::Oriented || set.size() < kMinPatch)
+        return r;
+    const std::size_t n = set.size();
+    const PointIndex index(set.positions);
+    constexpr std::size_t kk = 11;
+    // Smooth patches by region growing over the kNN graph; the median nearest-neighbour
+    // distance on the way.
+    std::vector<std::int32_t> label(n, -1);
+    std::vector<std::vector<std::uint32_t>> patches;
+    std::vector<double> nn;
+    nn.reserve(n);
+    {
+        std::uint32_t idx[kk];
+        double d2[kk];
+        std::vector<std::uint32_t> queue;
+        for (std::size_t seed = 0; seed < n; ++seed) {
+            if (label[seed] >= 0)
+                continue;
+            const std::int32_t id = std::int32_t(patches.size());
+            patches.emplace_back();
+            auto& patch = patches.back();
+            label[seed] = id;
+            queue.assign(1, std::uint32_t(seed));
+            while (!queue.empty()) {
+                const std::uint32_t i = queue.back();
+                queue.pop_back();
+                patch.push_back(i);
+                const std::size_t m = index.knn(set.positions[i], std::min(kk, n), idx, d2);
+                if (m > 1)
+                    nn.push_back(std::sqrt(d2[1]));
+                for (std::size_t a = 1; a < m; ++a) {
+                    const std::uint32_t j = idx[a];
+                    if (label[j] < 0 && glm::dot(set.normals[i], set.normals[j]) > 0.7071) {
+                        label[j] = id;
+                        queue.push_back(j);
+                    }
+                }
+            }
+            if (intr && (seed & 0xffff) == 0 && intr->cancelled())
+                throw BuildCancelled();
+        }
+    }
+    r.patches = patches.size();
+    std::nth_element(nn.begin(), nn.begin() + std::ptrdiff_t(nn.size() / 2), nn.end());
+    const double h = nn.empty() ? 0.0 : nn[nn.size() / 2];
+    if (!(h > 0.0))
+        return r;
+    const double rs = 2.0 * h;       // ray radius: a sheet crossed by the ray shows several points
+    const double minT = 3.0 * h;     // the ray's own sheet is behind this
+    const double gap = 4.0 * h;      // points farther apart than this along the ray: two crossings
+    Box3 box = set.bounds();
+    box.lo -= glm::dvec3(rs);
+    box.hi += glm::dvec3(rs);
+
+    std::vector<std::uint32_t> order(patches.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return patches[a].size() > patches[b].size(); });
+    std::vector<std::uint32_t> test;
+    for (std::uint32_t p : order)
+        if (patches[p].size() >= kMinPatch && test.size() < kMaxPatches)
+            test.push_back(p);
+    r.tested = test.size();
+
+    // Crossings of the ray o + t d (t > minT) with the cloud.
+    auto crossings = [&](const glm::dvec3& o, const glm::dvec3& d, std::vector<PointIndex::Match>& near, std::vector<double>& ts) {
+        double tEnd = 0.0; // where the ray leaves the box
+        {
+            double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
+            for (int a = 0; a < 3; ++a) {
+                if (std::abs(d[a]) < 1e-300)
+                    continue;
+                double ta = (box.lo[a] - o[a]) / d[a], tb = (box.hi[a] - o[a]) / d[a];
+                if (ta > tb)
+                    std::swap(ta, tb);
+                t0 = std::max(t0, ta);
+                t1 = std::min(t1, tb);
+            }
+            tEnd = t1 > t0 ? t1 : 0.0;
+        }
+        ts.clear();
+        for (double t = minT; t <= tEnd + rs; t += rs) {
+            index.radius(o + t * d, 1.12 * rs, near);
+            for (const auto& m : near) {
+                const glm::dvec3 q = set.positions[m.first] - o;
+                const double tq = glm::dot(q, d);
+                if (tq <= minT || glm::dot(q - tq * d, q - tq * d) > rs * rs)
+                    continue;
+                ts.push_back(tq);
+            }
+        }
+        std::sort(ts.begin(), ts.end());
+        int count = 0;
+        for (std::size_t i = 0; i < ts.size(); ++i)
+            if (i == 0 || ts[i] - ts[i - 1] > gap)
+                ++count;
+        return count;
+    };
+    std::vector<char> flip(test.size(), 0);
+    parallelFor(std::int64_t(test.size()), [&](std::int64_t b, std::int64_t e) {
+        std::vector<PointIndex::Match> near;
+        std::vector<double> ts;
+        for (std::int64_t ti = b; ti < e; ++ti) {
+            const auto& patch = patches[test[std::size_t(ti)]];
+            std::mt19937 rng(std::uint32_t(1234 + ti));
+            std::uniform_real_distribution<double> uni(-1.0, 1.0);
+            int in = 0, out = 0;
+            const std::size_t rays = std::min(kRaysPerPatch, patch.size());
+            for (std::size_t k = 0; k < rays; ++k) {
+                const std::uint32_t i = patch[(k * patch.size()) / rays];
+                const glm::dvec3 nrm = set.normals[i];
+                glm::dvec3 tilt(uni(rng), uni(rng), uni(rng));
+                tilt -= glm::dot(tilt, nrm) * nrm;
+                const double tl = glm::length(tilt);
+                const glm::dvec3 d = glm::normalize(nrm + (tl > 1e-9 ? 0.36 * tilt / tl * std::abs(uni(rng)) : glm::dvec3(0.0)));
+                const glm::dvec3& p = set.positions[i];
+                const int fwd = crossings(p, d, near, ts);
+                const int back = crossings(p, -d, near, ts);
+                (fwd % 2 == 0 ? out : in) += 1;
+                (back % 2 == 1 ? out : in) += 1;
+            }
+            flip[std::size_t(ti)] = in >= 8 + out && double(in) >= 0.7 * double(in + out);
+        }
+    }, intr, "orienting normals", 1);
+    std::vector<std::pair<std::size_t, glm::dvec3>> flipped;
+    for (std::size_t ti = 0; ti < test.size(); ++ti) {
+        if (!flip[ti])
+            continue;
+        glm::dvec3 mean(0.0);
+        for (std::uint32_t i : patches[test[ti]]) {
+            set.normals[i] = -set.normals[i];
+            mean += set.normals[i];
+        }
+        ++r.flippedPatches;
+        r.flippedPoints += patches[test[ti]].size();
+        flipped.emplace_back(patches[test[ti]].size(), mean / double(patches[test[ti]].size()));
+    }
+    if (!flipped.empty()) {
+        std::ostringstream o;
+        o.precision(2);
+        o << std::fixed << r.flippedPatches << " of " << r.patches << " patches (" << r.flippedPoints
+          << " points) pointed inward and were flipped:";
+        for (std::size_t i = 0; i < std::min<std::size_t>(flipped.size(), 6); ++i)
+            o << (i ? "," : "") << ' ' << flipped[i].first << " points now facing (" << flipped[i].second.x << ' '
+              << flipped[i].second.y << ' ' << flipped[i].second.z << ')';
+        if (flipped.size() > 6)
+            o << ", ...";
+        r.summary = o.str();
+    }
+    return r;
 }
 
 Constraints valueConstraints(const PointSet& set)

@@ -86,6 +86,27 @@ OrientationCheck checkOrientation(const PointSet& set, int k = 10);
 /// plane (a convex edge looks convex from both faces). Returns how many normals were flipped.
 std::size_t orientNormals(PointSet& set, int k = 10, Interrupter* intr = nullptr);
 
+/// What repairGlobalOrientation found and did.
+struct GlobalOrientation {
+    std::size_t patches = 0;        ///< smooth patches (normals within 45 degrees of their neighbours')
+    std::size_t tested = 0;         ///< patches large enough to test (at least 30 points)
+    std::size_t flippedPatches = 0; ///< patches whose rays said "inward" and were flipped
+    std::size_t flippedPoints = 0;
+    /// "faces/patches flipped" summary for descriptions: the largest flipped patches with their
+    /// point count and mean normal after the flip; empty when nothing was flipped.
+    std::string summary;
+};
+/// Global orientation by ray parity: normals that agree locally can still all point inward
+/// over a whole face (cube.pwn: three faces). The cloud is split into smooth patches (region
+/// growing over the kNN graph, neighbours whose normals differ by less than 45 degrees); from
+/// up to 48 points of every patch of at least 30 points, rays leave along +n and along -n (each
+/// tilted by up to 20 degrees to avoid grazing a face) and count how often they cross the
+/// cloud (points within 1.5 spacings of the ray, grouped along it). On a closed surface an
+/// outward normal's ray crosses an even number of times, the opposite ray an odd number. A
+/// patch is flipped when at least 70% of its decided rays say inward, so open sheets (both rays
+/// even) and rays escaping through holes leave it alone. Honours cancellation.
+GlobalOrientation repairGlobalOrientation(PointSet& set, Interrupter* intr = nullptr);
+
 /// Value constraints of an implicit surface (Carr et al. 2001): 0 at every point, +d at
 /// p + d n and -d at p - d n (positive outside). d starts at `offset` and is halved (at most
 /// 6 times) until the point's nearest data point is p itself, so that offsets never cross

@@ -7,8 +7,13 @@
 // data from driving every cell to the depth limit) is split into 8, as long as its ball holds at
 // least 2 x minPoints constraints and the depth limit allows; otherwise it is a leaf. A ball
 // with fewer than minPoints constraints grows to the minPoints-th nearest one and then gets a
-// linear fit (a quadratic extrapolated from far-away data makes spurious surfaces). The field
-// is the Wendland-weighted blend of the leaf fits: f = sum w_i q_i / sum w_i. Every point of the
+// linear fit (a quadratic extrapolated from far-away data makes spurious surfaces), and its blend
+// weight drops with the share of its points that it had to fetch from afar, so fits that saw
+// data win wherever they reach. For oriented points every fit also matches MPU's auxiliary
+// points (cell centre and corners, valued by the signed distance to the nearest tangent planes
+// where those agree), which keeps a local quadric from closing into a spurious zero set inside a
+// cell without data. The field is the weighted blend of the leaf fits: f = sum c_i w_i q_i /
+// sum c_i w_i (c_i the leaf's confidence). Every point of the
 // root cube lies inside its own leaf's ball (ball radius 0.75 x diagonal > half diagonal), so
 // the blend is defined everywhere in the domain; it is C1 (C2 weights, polynomial fits).
 #include "scattered/interpolants.h"
@@ -51,9 +56,17 @@ inline glm::dvec3 gradQuad(const std::array<double, 10>& q, const glm::dvec3& y)
             q[3] + 2.0 * q[6] * y.z + q[8] * y.x + q[9] * y.y};
 }
 
+// MPU's auxiliary point: a value the local fit must also match where the cell has no data.
+struct Aux {
+    glm::dvec3 p;
+    double value;
+    double weight;
+};
+
 template <int Terms>
 bool solveFit(const std::vector<glm::dvec3>& pts, const std::vector<double>& vals,
-              const std::vector<PointIndex::Match>& near, const glm::dvec3& c, double R, std::array<double, 10>& q)
+              const std::vector<PointIndex::Match>& near, const std::vector<Aux>& aux, const glm::dvec3& c, double R,
+              std::array<double, 10>& q)
 {
     using Mat = Eigen::Matrix<double, Terms, Terms>;
     using Vec = Eigen::Matrix<double, Terms, 1>;
@@ -68,6 +81,12 @@ bool solveFit(const std::vector<glm::dvec3>& pts, const std::vector<double>& val
         const Eigen::Map<const Vec> vv(v);
         A.noalias() += w * vv * vv.transpose();
         b.noalias() += (w * vals[m.first]) * vv;
+    }
+    for (const Aux& a : aux) {
+        quadBasis((a.p - c) / R, v);
+        const Eigen::Map<const Vec> vv(v);
+        A.noalias() += a.weight * vv * vv.transpose();
+        b.noalias() += (a.weight * a.value) * vv;
     }
     Eigen::FullPivLU<Mat> lu(A);
     lu.setThreshold(1e-9);
@@ -84,8 +103,8 @@ bool solveFit(const std::vector<glm::dvec3>& pts, const std::vector<double>& val
 
 } // namespace
 
-void PartitionOfUnity::fitNode(Node& node, const PointIndex& index, std::vector<PointIndex::Match>& near,
-                               bool& subdivide) const
+void PartitionOfUnity::fitNode(Node& node, const PointIndex& index, const PointIndex* surface,
+                               std::vector<PointIndex::Match>& near, bool& subdivide) const
 {
     const double R0 = m_opt.supportFactor * 2.0 * std::sqrt(3.0) * node.half;
     index.radius(node.center, R0, near);
@@ -102,11 +121,62 @@ void PartitionOfUnity::fitNode(Node& node, const PointIndex& index, std::vector<
         index.radius(node.center, R, near);
     }
     node.radius = R;
+    // Blend weight: a leaf fitted from data in its own ball has full weight; one whose ball
+    // had to grow extrapolates, so it yields to those (squared share of its points, at least
+    // 1e-3), and the field far from the data follows the nearest fits that saw data.
+    node.weight = count0 >= minPts ? 1.0 : std::max(1e-3, double(count0) * double(count0) / double(minPts * minPts));
+    // Oriented points: MPU's auxiliary points at the cell's centre and corners, valued by the
+    // signed distance to the tangent planes of their 6 nearest surface points where all 6 agree
+    // in sign (a point between sheets gets none).
+    std::vector<Aux> aux;
+    if (surface) {
+        double sw = 0.0;
+        for (const auto& m : near)
+            sw += WendlandRbf::phi(std::sqrt(m.second) / R);
+        const double auxWeight = std::max(sw, 1.0) / 27.0;
+        std::uint32_t idx[6];
+        double d2[6];
+        for (int c = 0; c < 9; ++c) {
+            const glm::dvec3 q = c == 8 ? node.center
+                                        : node.center + node.half * glm::dvec3((c & 1) ? 1 : -1, (c & 2) ? 1 : -1, (c & 4) ? 1 : -1);
+            const std::size_t k = surface->knn(q, 6, idx, d2);
+            double sum = 0.0;
+            int pos = 0, neg = 0;
+            for (std::size_t a = 0; a < k; ++a) {
+                const double d = glm::dot((*m_opt.normals)[idx[a]], q - (*m_opt.surfacePoints)[idx[a]]);
+                sum += d;
+                (d > 0.0 ? pos : neg) += 1;
+            }
+            if (k == 0 || (pos > 0 && neg > 0))
+                continue;
+            const double w = WendlandRbf::phi(glm::length(q - node.center) / R);
+            if (w > 0.0)
+                aux.push_back({q, sum / double(k), auxWeight * w});
+        }
+    }
+    // Fit the data alone first; only a fit that disagrees in sign with an auxiliary point (a
+    // zero set the data do not support, between the data and that point) is fitted again with
+    // the auxiliary points. A fit the data determine well (one quadric for a sphere) stays.
+    auto signOk = [&] {
+        for (const Aux& a : aux)
+            if (evalQuad(node.q, (a.p - node.center) / R) * a.value < 0.0)
+                return false;
+        return true;
+    };
+    static const std::vector<Aux> none;
     node.degree = count0 >= minPts ? 2 : 1;
-    bool ok = node.degree == 2 && solveFit<10>(m_points, m_values, near, node.center, R, node.q);
-    if (!ok) {
-        node.degree = 1;
-        ok = solveFit<4>(m_points, m_values, near, node.center, R, node.q);
+    bool ok = false;
+    for (const std::vector<Aux>* extra : {&none, static_cast<const std::vector<Aux>*>(&aux)}) {
+        if (extra == &aux && (ok && signOk()))
+            break;
+        node.degree = count0 >= minPts ? 2 : 1;
+        ok = node.degree == 2 && solveFit<10>(m_points, m_values, near, *extra, node.center, R, node.q);
+        if (!ok) {
+            node.degree = 1;
+            ok = solveFit<4>(m_points, m_values, near, *extra, node.center, R, node.q);
+        }
+        if (aux.empty())
+            break;
     }
     if (!ok) {
         // Degenerate neighbourhood: weighted mean.
@@ -156,6 +226,12 @@ PartitionOfUnity::PartitionOfUnity(std::vector<glm::dvec3> points, std::vector<d
     }
     m_opt.maxDepth = std::clamp(m_opt.maxDepth, 0, 20);
     const PointIndex index(m_points);
+    if ((m_opt.normals == nullptr) != (m_opt.surfacePoints == nullptr)
+        || (m_opt.normals && m_opt.normals->size() != m_opt.surfacePoints->size()))
+        throw InputError("partition of unity: surface points and normals must be given together, one normal per point");
+    std::unique_ptr<PointIndex> surface;
+    if (m_opt.surfacePoints && !m_opt.surfacePoints->empty())
+        surface = std::make_unique<PointIndex>(*m_opt.surfacePoints);
 
     Node root;
     root.center = box.center();
@@ -172,7 +248,7 @@ PartitionOfUnity::PartitionOfUnity(std::vector<glm::dvec3> points, std::vector<d
                 std::vector<PointIndex::Match> near;
                 for (std::int64_t i = b; i < e; ++i) {
                     bool s = false;
-                    fitNode(m_nodes[std::size_t(level[std::size_t(i)])], index, near, s);
+                    fitNode(m_nodes[std::size_t(level[std::size_t(i)])], index, surface.get(), near, s);
                     split[std::size_t(i)] = s && depth < m_opt.maxDepth;
                 }
             },
@@ -217,6 +293,7 @@ PartitionOfUnity::PartitionOfUnity(std::vector<glm::dvec3> points, std::vector<d
             }
         }
     }
+    m_opt.surfacePoints = m_opt.normals = nullptr; // read during the fit only
     m_stats.constraints = m_points.size();
     m_stats.bytes = std::int64_t(m_nodes.size() * sizeof(Node))
         + std::int64_t(m_points.size()) * std::int64_t(sizeof(glm::dvec3) + sizeof(double));
@@ -252,14 +329,14 @@ void PartitionOfUnity::evaluate(const glm::dvec3& p, double& sumW, double& sumWF
         const double r = dist / n.radius;
         if (r >= 1.0)
             continue;
-        const double w = WendlandRbf::phi(r);
+        const double w = n.weight * WendlandRbf::phi(r);
         const glm::dvec3 y = d / n.radius;
         const double f = evalQuad(n.q, y);
         sumW += w;
         sumWF += w * f;
         if (gW) {
             const double om = 1.0 - r;
-            const glm::dvec3 dw = (-20.0 * om * om * om / (n.radius * n.radius)) * d;
+            const glm::dvec3 dw = (-20.0 * n.weight * om * om * om / (n.radius * n.radius)) * d;
             *gW += dw;
             *gWF += dw * f + w * gradQuad(n.q, y) / n.radius;
         }

@@ -1,6 +1,8 @@
 #include "scattered/scattered.h"
 
 #include "scattered/ply.h"
+
+#include "core/parallel.h"
 #include "scattered/poisson.h"
 
 #include <algorithm>
@@ -81,6 +83,47 @@ ScatteredMethod parseScatteredMethod(const std::string& name)
     throw InputError("unknown scattered-data method '" + name + "' (known: auto, wendland, thin-plate, mls, pu, poisson)");
 }
 
+FitQuality measureOrientedFit(const FieldSource& fit, const PointSet& set, double tolerance)
+{
+    FitQuality q;
+    q.tolerance = tolerance;
+    const std::size_t n = set.size(), m = std::min<std::size_t>(n, 2000);
+    if (m == 0)
+        return q;
+    std::vector<char> near(m), sign(m);
+    parallelFor(std::int64_t(m), [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t s = b; s < e; ++s) {
+            const std::size_t i = std::size_t(s) * n / m;
+            const glm::dvec3& p = set.positions[i];
+            const glm::dvec3 d = 2.0 * tolerance * set.normals[i];
+            near[std::size_t(s)] = std::abs(fit.value(p)) <= tolerance;
+            sign[std::size_t(s)] = fit.value(p + d) > 0.0 && fit.value(p - d) < 0.0;
+        }
+    }, nullptr, "", 16);
+    q.residual = double(std::count(near.begin(), near.end(), 1)) / double(m);
+    q.signShare = double(std::count(sign.begin(), sign.end(), 1)) / double(m);
+    return q;
+}
+
+FitQuality measureValueFit(const FieldSource& fit, const PointSet& set)
+{
+    FitQuality q;
+    const std::size_t n = set.size(), m = std::min<std::size_t>(n, 2000);
+    if (m == 0)
+        return q;
+    const auto mm = std::minmax_element(set.values.begin(), set.values.end());
+    q.tolerance = 1e-3 * std::max(*mm.second - *mm.first, 1e-300);
+    std::vector<char> ok(m);
+    parallelFor(std::int64_t(m), [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t s = b; s < e; ++s) {
+            const std::size_t i = std::size_t(s) * n / m;
+            ok[std::size_t(s)] = std::abs(fit.value(set.positions[i]) - set.values[i]) <= q.tolerance;
+        }
+    }, nullptr, "", 16);
+    q.residual = double(std::count(ok.begin(), ok.end(), 1)) / double(m);
+    return q;
+}
+
 std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOptions& opt, Interrupter* intr)
 {
     const auto t0 = std::chrono::steady_clock::now();
@@ -135,25 +178,24 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
         } else if (check.opposedFraction() > 0.01) {
             notes << ", warning: " << 100.0 * check.opposedFraction() << "% of neighbouring normals are opposed";
         }
+        if (opt.orientation != NormalOrientation::Keep) {
+            const GlobalOrientation global = repairGlobalOrientation(set, intr);
+            if (global.flippedPatches > 0)
+                notes << ", normals re-oriented globally (ray parity: " << global.summary << ")";
+        }
         cons = implicitConstraints(set, opt.offSurface * diag0, intr);
     } else {
         cons = valueConstraints(set);
     }
 
-    ScatteredMethod method = opt.method;
-    if (method == ScatteredMethod::Auto) {
-        if (cons.positions.size() <= kAutoThinPlateMax)
-            method = ScatteredMethod::RbfThinPlate;
-        else
-            method = oriented ? ScatteredMethod::PartitionOfUnity : ScatteredMethod::RbfWendland;
-    }
-
-    std::shared_ptr<ScatteredSource> result;
-    try {
+    // Oriented points: the tolerance the fit is judged by (and PU subdivides to), world units.
+    const double orientedTol = oriented ? (opt.tolerance > 0 ? opt.tolerance * diag
+                                                             : std::max(2e-3 * diag, 2.0 * estimateSurfaceNoise(set.positions)))
+                                        : 0.0;
+    auto fitWith = [&](ScatteredMethod method) -> std::shared_ptr<ScatteredSource> {
         switch (method) {
         case ScatteredMethod::RbfThinPlate:
-            result = std::make_shared<ThinPlateRbf>(cons.positions, cons.values, intr);
-            break;
+            return std::make_shared<ThinPlateRbf>(cons.positions, cons.values, intr);
         case ScatteredMethod::RbfWendland: {
             WendlandRbf::Options o;
             o.supportRadius = opt.supportRadius;
@@ -165,24 +207,17 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
                 // from the surface: the implicit MLS of the tangent planes.
                 o.base = std::make_shared<MlsSource>(set.positions, set.normals, MlsSource::Options{}, nullptr);
             }
-            result = std::make_shared<WendlandRbf>(cons.positions, cons.values, o, intr);
-            break;
+            return std::make_shared<WendlandRbf>(cons.positions, cons.values, o, intr);
         }
-        case ScatteredMethod::Poisson:
-            if (!oriented)
-                throw InputError("Poisson reconstruction needs oriented points (x y z nx ny nz), not values");
-            result = std::make_shared<PoissonSource>(set.positions, set.normals, intr);
-            break;
         case ScatteredMethod::Mls: {
             MlsSource::Options o;
             o.basis = opt.mlsBasis;
             o.weight = opt.mlsWeight;
             o.k = opt.k;
+            o.robust = opt.robustMls;
             if (oriented)
-                result = std::make_shared<MlsSource>(set.positions, set.normals, o, intr);
-            else
-                result = std::make_shared<MlsSource>(cons.positions, cons.values, o, intr);
-            break;
+                return std::make_shared<MlsSource>(set.positions, set.normals, o, intr);
+            return std::make_shared<MlsSource>(cons.positions, cons.values, o, intr);
         }
         case ScatteredMethod::PartitionOfUnity:
         case ScatteredMethod::Auto: {
@@ -193,19 +228,87 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
                 lo = std::min(lo, v);
                 hi = std::max(hi, v);
             }
-            if (opt.tolerance > 0)
-                o.tolerance = opt.tolerance * (oriented ? diag : std::max(hi - lo, 1e-300));
-            else if (oriented) // noisy scans must not be fitted down to their noise
-                o.tolerance = std::max(2e-3 * diag, 2.0 * estimateSurfaceNoise(set.positions));
-            else
-                o.tolerance = 1e-3 * std::max(hi - lo, 1e-300);
-            result = std::make_shared<PartitionOfUnity>(cons.positions, cons.values, domain, o, intr);
-            break;
+            if (oriented) {
+                o.tolerance = orientedTol; // noisy scans must not be fitted down to their noise
+                o.normals = &set.normals;
+                o.surfacePoints = &set.positions;
+            } else {
+                o.tolerance = (opt.tolerance > 0 ? opt.tolerance : 1e-3) * std::max(hi - lo, 1e-300);
+            }
+            return std::make_shared<PartitionOfUnity>(cons.positions, cons.values, domain, o, intr);
         }
+        case ScatteredMethod::Poisson:
+            if (!oriented)
+                throw InputError("Poisson reconstruction needs oriented points (x y z nx ny nz), not values");
+            return std::make_shared<PoissonSource>(set.positions, set.normals, intr);
+        }
+        return nullptr;
+    };
+
+    std::shared_ptr<ScatteredSource> result;
+    FitQuality quality;
+    std::ostringstream autoNote;
+    try {
+        if (opt.method != ScatteredMethod::Auto) {
+            result = fitWith(opt.method);
+            quality = oriented ? measureOrientedFit(*result, set, orientedTol) : measureValueFit(*result, set);
+            result->setStats([&] { FitStats st = result->stats(); st.method = methodName(opt.method); return st; }());
+        } else if (!oriented) {
+            const ScatteredMethod m =
+                cons.positions.size() <= kAutoThinPlateMax ? ScatteredMethod::RbfThinPlate : ScatteredMethod::RbfWendland;
+            result = fitWith(m);
+            quality = measureValueFit(*result, set);
+            FitStats st = result->stats();
+            st.method = methodName(m);
+            result->setStats(st);
+        } else {
+            // Oriented points: fit the candidates and keep the one whose own fit is best (the
+            // share of points on the zero set within the tolerance and with the right sign
+            // across their normal); ties (within 1%) go to the earlier, cheaper candidate.
+            std::vector<ScatteredMethod> candidates{ScatteredMethod::Mls, ScatteredMethod::PartitionOfUnity};
+            double best = -1.0;
+            for (ScatteredMethod m : candidates) {
+                std::shared_ptr<ScatteredSource> fit = fitWith(m);
+                const FitQuality q = measureOrientedFit(*fit, set, orientedTol);
+                autoNote << (autoNote.tellp() > 0 ? ", " : "") << methodName(m) << ' ' << std::llround(1000.0 * q.score()) / 10.0
+                         << '%';
+                if (q.score() > best + 0.01) {
+                    best = q.score();
+                    result = fit;
+                    quality = q;
+                    FitStats st = result->stats();
+                    st.method = methodName(m);
+                    result->setStats(st);
+                }
+                if (intr && intr->cancelled())
+                    throw BuildCancelled();
+            }
+        }
+        if (oriented && opt.band >= 0.0) {
+            result = applyDataBand(result, set.positions, opt.band, intr);
+            const auto* banded = static_cast<const BandedSource*>(result.get());
+            FitStats st = result->stats();
+            st.parameters.emplace_back("band", banded->band());
+            st.parameters.emplace_back("spacing", banded->spacing());
+            result->setStats(st);
         }
     } catch (const InputError& e) {
         throw InputError(src + ": " + e.what());
     }
+    {
+        FitStats st = result->stats();
+        st.residual = quality.residual;
+        st.residualTolerance = quality.tolerance;
+        if (oriented)
+            st.parameters.emplace_back("sign_share", quality.signShare);
+        st.parameters.emplace_back("tolerance", oriented ? orientedTol : quality.tolerance);
+        if (opt.k > 0)
+            st.parameters.emplace_back("neighbours", double(opt.k));
+        result->setStats(st);
+    }
+    if (autoNote.tellp() > 0)
+        notes << ", auto chose " << result->stats().method << " by fit quality (" << autoNote.str() << ")";
+    notes << ", residual " << std::llround(1000.0 * quality.residual) / 10.0 << "% of points within " << quality.tolerance;
     result->setDomain(domain);
     double iso = 0.0;
     if (!oriented) {

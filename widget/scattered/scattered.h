@@ -18,7 +18,8 @@
 namespace polyiso {
 
 enum class ScatteredMethod {
-    Auto,             ///< ThinPlate up to kAutoThinPlateMax constraints; above: Wendland for values, PU for oriented points
+    Auto,             ///< values: ThinPlate up to kAutoThinPlateMax constraints, Wendland above; oriented points:
+                      ///< robust MLS and PU are both fitted and the one with the better FitQuality::score() is kept
     RbfWendland,
     RbfThinPlate,
     Mls,
@@ -61,7 +62,73 @@ struct ScatteredOptions {
     double mergeDistance = 1e-9;
     /// PLY/CSV: the scalar property or column to read as values (empty = guess, see ply.h).
     std::string valueName;
+    /// Data band for oriented points, in point spacings h (median nearest-neighbour distance),
+    /// scaled locally by the spacing of the scan (applyDataBand): beyond it every oriented
+    /// method's field is clamped smoothly to "outside"; 0 = auto (kDefaultBand); < 0 = off.
+    double band = 0.0;
+    /// MLS of oriented points: robust weights (RIMLS, Oztireli et al. 2009), so outliers and
+    /// sharp edges do not bend the surface; false = the plain implicit MLS of tangent planes.
+    bool robustMls = true;
 };
+
+/// How well a fit matches its own data (fitScattered measures it on up to 2000 points).
+struct FitQuality {
+    double residual = 0.0;  ///< share of points with |g(p)| <= tolerance (values: |g - value|)
+    double signShare = 1.0; ///< oriented: share with g(p + 2 tol n) > 0 > g(p - 2 tol n)
+    double tolerance = 0.0; ///< world units (oriented) or value units
+    double score() const { return residual * signShare; }
+};
+/// Oriented points: residual within `tolerance` (world units) and sign share across the normals.
+FitQuality measureOrientedFit(const FieldSource& fit, const PointSet& set, double tolerance);
+/// Values: share of points with |g - value| <= 1e-3 of the value range.
+FitQuality measureValueFit(const FieldSource& fit, const PointSet& set);
+
+/// Default data band in point spacings: a surface may appear up to about 3 h from the points,
+/// holes narrower than about 3.4 h across close, wider ones stay open.
+inline constexpr double kDefaultBand = 3.0;
+
+/// A fit of oriented points clamped to "outside" beyond a band around the data (band.cpp
+/// explains the smooth, density-independent closeness measure). value(p) = c + s (f(p) / g - c)
+/// with g the fit's median gradient length at the points (so the field reads like a distance
+/// near the data; the zero set is the fit's), c = band x spacing > 0 and s in [0, 1] a C1
+/// function of the data's closeness: 1 within about 0.57 band of the points, 0 beyond one band;
+/// f is not evaluated where s = 0.
+/// Thread-safe like the fit it wraps.
+class BandedSource : public ScatteredSource {
+public:
+    /// `band` in point spacings (<= 0: kDefaultBand). Throws InputError for fewer than 2 points
+    /// or points without spacing.
+    BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points, double band,
+                 Interrupter* intr = nullptr);
+    double value(const glm::dvec3& pWS) const override;
+    /// s(p): 1 where the fit is kept unchanged, 0 where the field is clamped to outside.
+    double keep(const glm::dvec3& pWS) const;
+    double band() const { return m_band; }
+    /// Median nearest-neighbour spacing h of the points (world units).
+    double spacing() const { return m_spacing; }
+    /// The value beyond the band (band x spacing, world units).
+    double outsideValue() const { return m_outside; }
+    const ScatteredSource& fit() const { return *m_fit; }
+    /// 1 / the fit's median gradient length at the points (value() uses f x scale).
+    double scale() const { return m_scale; }
+
+private:
+    std::shared_ptr<const ScatteredSource> m_fit;
+    std::vector<glm::dvec3> m_points;
+    std::vector<double> m_radii, m_psi;
+    std::unique_ptr<PointIndex> m_index;
+    double m_band = kDefaultBand, m_spacing = 0.0, m_maxRadius = 0.0, m_outside = 0.0, m_scale = 1.0;
+};
+
+/// Wraps an oriented fit in the data band (BandedSource), keeping its domain, isovalue,
+/// description and stats (the detail gains "data band K spacings"). fitScattered applies it to
+/// every oriented method; a method fitted elsewhere (e.g. a Poisson reconstruction) calls it
+/// with the same points to get the same band. Honours cancellation.
+std::shared_ptr<ScatteredSource> applyDataBand(std::shared_ptr<const ScatteredSource> fit,
+                                               const std::vector<glm::dvec3>& points, double band = 0.0,
+                                               Interrupter* intr = nullptr);
+/// Median distance from each point to its nearest other point (0 for fewer than 2 points).
+double medianSpacing(const std::vector<glm::dvec3>& points);
 
 /// Up to this many constraints Auto picks the exact global thin-plate spline.
 inline constexpr std::size_t kAutoThinPlateMax = 2000;
