@@ -11,6 +11,9 @@
 //   max/rms err error against the exact field at 4000 random points in the inner 80% of the
 //               box, relative to the field's maximum (1)
 // Usage: polyiso-bench-scattered [--max N] [--grid G] [--methods wendland,thin-plate,mls,pu]
+//        polyiso-bench-scattered --fidelity [...]   surface fidelity per method (scattered_fidelity.cpp)
+#include "scattered_fidelity.h"
+
 #include "core/analytic.h"
 #include "core/field.h"
 #include "scattered/scattered.h"
@@ -83,6 +86,8 @@ Result runOne(ScatteredMethod method, std::size_t n, int grid)
 
 int main(int argc, char** argv)
 {
+    if (argc > 1 && std::strcmp(argv[1], "--fidelity") == 0)
+        return runScatteredFidelity(argc, argv);
     std::size_t maxN = 1000000;
     int grid = 64;
     std::vector<ScatteredMethod> methods = {ScatteredMethod::RbfThinPlate, ScatteredMethod::RbfWendland,

@@ -26,7 +26,7 @@ QList<QCommandLineOption> sourceOptionList()
         {kVdb, QStringLiteral("OpenVDB: the grid to read (default: the first float/double grid; --info lists them)"), QStringLiteral("NAME")},
         {kOrbital, QStringLiteral("Gaussian cube: which of the values stored per point (default 0)"), QStringLiteral("K")},
         {kBox, QStringLiteral("domain of expr: inputs (default -1,-1,-1,1,1,1)"), QStringLiteral("xmin,ymin,zmin,xmax,ymax,zmax")},
-        {kMethod, QStringLiteral("point sets: auto, wendland, thin-plate, mls or pu (default auto)"), QStringLiteral("METHOD")},
+        {kMethod, QStringLiteral("point sets: auto, wendland, thin-plate, mls, pu or poisson (CGAL; oriented points) (default auto)"), QStringLiteral("METHOD")},
         {kRadius, QStringLiteral("point sets: Wendland support radius in world units (default: from the point spacing)"), QStringLiteral("R")},
         {kK, QStringLiteral("point sets: neighbours per MLS fit / PU cell / Wendland support (default: per method)"), QStringLiteral("K")},
         {kTol, QStringLiteral("point sets: fit tolerance (PU subdivision, Wendland solver; default: per method)"), QStringLiteral("T")},
