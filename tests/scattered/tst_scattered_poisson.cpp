@@ -133,6 +133,9 @@ private slots:
         const auto src = fitScattered(s, opt);
         qInfo("%s", src->description().c_str());
         QVERIFY2(src->description().find("CGAL") != std::string::npos, src->description().c_str());
+        // Poisson goes through the same data band as every oriented method.
+        QVERIFY2(src->description().find("data band") != std::string::npos, src->description().c_str());
+        QVERIFY(dynamic_cast<const BandedSource*>(src.get()) != nullptr);
         QCOMPARE(src->defaultIsovalue(), 0.0);
         QVERIFY(src->value(glm::dvec3(0.57, 0.0, 0.0)) < 0.0);
         QVERIFY(src->value(src->domain().lo) > 0.0);
