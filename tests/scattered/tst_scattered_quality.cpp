@@ -183,7 +183,8 @@ private slots:
         QVERIFY2(c.farthest < band + 2.0 * h, qPrintable(QString::number(c.farthest / h)));
     }
 
-    // A hole smaller than the band closes smoothly; one larger than the band stays open.
+    // A hole smaller than the band closes smoothly; one larger than the band stays open, and
+    // then the inside is outside too (the flood fill of the band's side grid gets in).
     void holesCloseOnlyBelowTheBand()
     {
         PointSet full = spherePoints(20000, -1.0, "sphere");
@@ -212,6 +213,14 @@ private slots:
               1.0 * h * kDefaultBand / 2.0, zs, 3.0 * h * kDefaultBand, zl);
         QVERIFY(std::abs(zs - 1.0) < 2.0 * h);
         QVERIFY(zl < 1.0 - 3.0 * h);
+        // Far from the data inside: the closed sphere is solid (inside, no inner shell a band
+        // below its surface), the one with the wide hole is open (outside).
+        const auto* bs = dynamic_cast<const BandedSource*>(fs.get());
+        QVERIFY(bs && bs->enclosedCells() > 0);
+        QVERIFY(fs->value(glm::dvec3(0.0)) < 0.0);
+        QVERIFY(fs->value(glm::dvec3(0.0, 0.0, 0.7)) < 0.0);
+        QVERIFY(fl->value(glm::dvec3(0.0)) > 0.0);
+        QCOMPARE(dynamic_cast<const BandedSource*>(fl.get())->enclosedCells(), std::size_t(0));
     }
 
     // The partition of unity on its own (band off) puts no zero set far from the data: on the

@@ -3,7 +3,7 @@
 //
 // Closeness to the data is measured by a smooth, density-independent ratio. Every point i gets
 // a radius R_i = K h s_i / (kFullAt s) (h = median nearest-neighbour spacing, s_i = distance to
-// its 8th neighbour, s = the median of s_i, the ratio s_i / s clamped to [0.5, 3]; so the band
+// its 8th neighbour, s = the median of s_i, the ratio s_i / s clamped to [0.67, 1.5]; so the band
 // follows the local spacing of the scan, also across scan lines). With the Wendland C2 weights
 // phi_i(x) = phi(|x - p_i| / R_i), psi(x) = sum_i phi_i(x) and psi_i = psi(p_i):
 //
@@ -17,7 +17,15 @@
 // (d <= 0.4 R), is the constant c = K h beyond rho <= kClampRho (d >= 0.7 R = K h), and in
 // between F = c + s(t) (f / slope - c) with the C1 smoothstep s. rho is C2 where psi > 0, so F is as smooth as f. A round hole of radius a in a
 // sheet has rho = I(a / R) / I(0) at its centre: holes up to 0.4 R (0.57 of the band) keep the
-// fit and close as the method closes them, holes wider than the band stay open.
+// fit and close as the method closes them.
+//
+// What "outside" means beyond the band: a closed scan's interior is inside. On cells of half the
+// band, the cells within the band of a point are "surface"; a flood fill from the domain's faces
+// through the other cells reaches everything outside, also through holes wider than about two
+// bands; cells it cannot reach are enclosed. The target t is +c outside, -c enclosed and the
+// fit's own sign near the data, box-blurred once and interpolated trilinearly; F = t + s (f - t).
+// So an open scan stays open (its back is closed by a thin shell about a band behind it), and a
+// closed one is solid, with no inner shell that a coarse spline grid could not resolve.
 #include "scattered/scattered.h"
 
 #include "core/parallel.h"
@@ -35,6 +43,9 @@ constexpr double kKeepRho = 0.33;  // rho above: the fit unchanged (d <= 0.4 R o
 constexpr double kClampRho = 0.02; // rho below: clamped to outside (d >= 0.7 R)
 constexpr double kFullAt = 0.7;    // the clamp is complete at this fraction of R
 constexpr int kSpacingNeighbour = 8;
+// Local spacing relative to the median, clamped: every query gathers the points within the
+// largest radius, so wider clamps cost time quadratically (and let a few isolated points spread).
+constexpr double kMinRel = 0.67, kMaxRel = 2.5;
 
 double median(std::vector<double> v)
 {
@@ -93,7 +104,7 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
         throw InputError("data band: the points have no spacing (all duplicates?)");
     m_radii.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        const double rel = std::clamp(s[i] / sMed, 0.5, 3.0);
+        const double rel = std::clamp(s[i] / sMed, kMinRel, kMaxRel);
         m_radii[i] = m_band * m_spacing * rel / kFullAt;
     }
     m_maxRadius = *std::max_element(m_radii.begin(), m_radii.end());
@@ -134,6 +145,7 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
         const double slope = median(g);
         m_scale = std::isfinite(slope) && slope > 0.0 ? 1.0 / slope : 1.0;
     }
+    buildSides(intr);
     m_stats = m_fit->stats();
     m_stats.bytes += std::int64_t(n) * std::int64_t(sizeof(glm::dvec3) + 2 * sizeof(double)) + m_index->bytes();
     m_stats.fitMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -164,13 +176,138 @@ double BandedSource::keep(const glm::dvec3& p) const
     return t * t * (3.0 - 2.0 * t);
 }
 
+void BandedSource::buildSides(Interrupter* intr)
+{
+    // Cells of half the band (at most 256 along the longest axis of the domain), one extra
+    // layer around it so the flood fill can start on every face.
+    Box3 dom = m_fit->domain();
+    if (!dom.valid()) { // a fit without a domain yet: the points' box padded by two bands
+        dom.lo = dom.hi = m_points[0];
+        for (const glm::dvec3& p : m_points) {
+            dom.lo = glm::min(dom.lo, p);
+            dom.hi = glm::max(dom.hi, p);
+        }
+        dom.lo -= glm::dvec3(2.0 * m_outside);
+        dom.hi += glm::dvec3(2.0 * m_outside);
+    }
+    const glm::dvec3 ext = dom.extent();
+    const double longest = std::max({ext.x, ext.y, ext.z});
+    m_cell = std::max(0.5 * m_outside, longest / 254.0);
+    m_gridLo = dom.lo - glm::dvec3(m_cell);
+    for (int a = 0; a < 3; ++a)
+        m_dims[a] = std::max(3, int(std::ceil(ext[a] / m_cell)) + 2);
+    const std::size_t nx = std::size_t(m_dims.x), ny = std::size_t(m_dims.y), nz = std::size_t(m_dims.z);
+    const std::size_t cells = nx * ny * nz;
+    auto id = [&](int i, int j, int k) { return std::size_t(i) + nx * (std::size_t(j) + ny * std::size_t(k)); };
+    // 1: within the band of a point ("surface"), 0: not yet reached, 2: outside (reached).
+    std::vector<std::uint8_t> state(cells, 0);
+    const int r = int(std::ceil(m_outside / m_cell));
+    for (const glm::dvec3& p : m_points) {
+        const glm::ivec3 c = glm::ivec3(glm::floor((p - m_gridLo) / m_cell));
+        for (int dk = -r; dk <= r; ++dk)
+            for (int dj = -r; dj <= r; ++dj)
+                for (int di = -r; di <= r; ++di) {
+                    const glm::ivec3 q = c + glm::ivec3(di, dj, dk);
+                    if (glm::any(glm::lessThan(q, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(q, m_dims)))
+                        continue;
+                    const glm::dvec3 centre = m_gridLo + (glm::dvec3(q) + 0.5) * m_cell;
+                    if (glm::length(centre - p) <= m_outside + 0.5 * m_cell)
+                        state[id(q.x, q.y, q.z)] = 1;
+                }
+    }
+    if (intr && intr->cancelled())
+        throw BuildCancelled();
+    // Flood fill from the faces through cells away from the data.
+    std::vector<std::size_t> stack;
+    for (int k = 0; k < m_dims.z; ++k)
+        for (int j = 0; j < m_dims.y; ++j)
+            for (int i = 0; i < m_dims.x; ++i)
+                if ((i == 0 || j == 0 || k == 0 || i == m_dims.x - 1 || j == m_dims.y - 1 || k == m_dims.z - 1)
+                    && state[id(i, j, k)] == 0) {
+                    state[id(i, j, k)] = 2;
+                    stack.push_back(id(i, j, k));
+                }
+    while (!stack.empty()) {
+        const std::size_t c = stack.back();
+        stack.pop_back();
+        const int i = int(c % nx), j = int((c / nx) % ny), k = int(c / (nx * ny));
+        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+        for (const auto& q : nb) {
+            if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= m_dims.x || q[1] >= m_dims.y || q[2] >= m_dims.z)
+                continue;
+            const std::size_t d = id(q[0], q[1], q[2]);
+            if (state[d] == 0) {
+                state[d] = 2;
+                stack.push_back(d);
+            }
+        }
+    }
+    // Sides: outside +1, enclosed -1, near the data the fit's own sign at the cell centre.
+    std::vector<float> side(cells);
+    parallelFor(std::int64_t(cells), [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t c = b; c < e; ++c) {
+            const std::uint8_t st = state[std::size_t(c)];
+            if (st == 2) {
+                side[std::size_t(c)] = 1.0f;
+            } else if (st == 0) {
+                side[std::size_t(c)] = -1.0f;
+            } else {
+                const std::size_t cc = std::size_t(c);
+                const glm::dvec3 centre = m_gridLo + (glm::dvec3(double(cc % nx), double((cc / nx) % ny), double(cc / (nx * ny))) + 0.5) * m_cell;
+                side[cc] = m_fit->value(centre) < 0.0 ? -1.0f : 1.0f;
+            }
+        }
+    }, intr, "data band", 4096);
+    // One 3x3x3 box blur, so that the target changes over cells, not at a cell face.
+    m_side.assign(cells, 0);
+    for (int k = 0; k < m_dims.z; ++k)
+        for (int j = 0; j < m_dims.y; ++j)
+            for (int i = 0; i < m_dims.x; ++i) {
+                double sum = 0.0;
+                int cnt = 0;
+                for (int dk = -1; dk <= 1; ++dk)
+                    for (int dj = -1; dj <= 1; ++dj)
+                        for (int di = -1; di <= 1; ++di) {
+                            const int a = i + di, b = j + dj, c = k + dk;
+                            if (a < 0 || b < 0 || c < 0 || a >= m_dims.x || b >= m_dims.y || c >= m_dims.z)
+                                continue;
+                            sum += side[id(a, b, c)];
+                            ++cnt;
+                        }
+                m_side[id(i, j, k)] = std::int8_t(std::lround(127.0 * sum / cnt));
+            }
+    m_enclosed = std::size_t(std::count(state.begin(), state.end(), std::uint8_t(0)));
+}
+
+double BandedSource::target(const glm::dvec3& p) const
+{
+    // Trilinear interpolation of the blurred sides between cell centres.
+    const glm::dvec3 s = (p - m_gridLo) / m_cell - 0.5;
+    glm::ivec3 i0;
+    glm::dvec3 t;
+    for (int a = 0; a < 3; ++a) {
+        const double c = std::clamp(s[a], 0.0, double(m_dims[a] - 1) - 1e-9);
+        i0[a] = std::min(int(c), m_dims[a] - 2);
+        t[a] = c - i0[a];
+    }
+    const std::size_t nx = std::size_t(m_dims.x), ny = std::size_t(m_dims.y);
+    double v = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        const int a = i0.x + (c & 1), b = i0.y + ((c >> 1) & 1), d = i0.z + ((c >> 2) & 1);
+        const double w = ((c & 1) ? t.x : 1.0 - t.x) * (((c >> 1) & 1) ? t.y : 1.0 - t.y) * (((c >> 2) & 1) ? t.z : 1.0 - t.z);
+        v += w * double(m_side[std::size_t(a) + nx * (std::size_t(b) + ny * std::size_t(d))]);
+    }
+    return m_outside * v / 127.0;
+}
+
 double BandedSource::value(const glm::dvec3& p) const
 {
     const double k = keep(p);
+    const double t = target(p);
     if (k <= 0.0)
-        return m_outside;
+        return t;
     const double f = m_scale * m_fit->value(p);
-    return m_outside + k * (f - m_outside);
+    return t + k * (f - t);
 }
 
 std::shared_ptr<ScatteredSource> applyDataBand(std::shared_ptr<const ScatteredSource> fit,

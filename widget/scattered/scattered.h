@@ -12,6 +12,7 @@
 #include "scattered/interpolants.h"
 #include "scattered/pointset.h"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -87,12 +88,14 @@ FitQuality measureValueFit(const FieldSource& fit, const PointSet& set);
 /// holes narrower than about 3.4 h across close, wider ones stay open.
 inline constexpr double kDefaultBand = 3.0;
 
-/// A fit of oriented points clamped to "outside" beyond a band around the data (band.cpp
-/// explains the smooth, density-independent closeness measure). value(p) = c + s (f(p) / g - c)
-/// with g the fit's median gradient length at the points (so the field reads like a distance
-/// near the data; the zero set is the fit's), c = band x spacing > 0 and s in [0, 1] a C1
-/// function of the data's closeness: 1 within about 0.57 band of the points, 0 beyond one band;
-/// f is not evaluated where s = 0.
+/// A fit of oriented points clamped beyond a band around the data (band.cpp explains the
+/// smooth, density-independent closeness measure): value(p) = t + s (f(p) / g - t) with g the
+/// fit's median gradient length at the points (so the field reads like a distance near the
+/// data; the zero set is the fit's), s in [0, 1] a C1 function of the data's closeness (1 within
+/// about 0.57 band of the points, 0 beyond one band; f is not evaluated where s = 0), and t the
+/// side: +c = band x spacing outside, -c in regions the data enclose (a flood fill on cells of
+/// half a band, so a closed scan stays solid while an open scan and holes wider than about two
+/// bands are outside).
 /// Thread-safe like the fit it wraps.
 class BandedSource : public ScatteredSource {
 public:
@@ -106,8 +109,11 @@ public:
     double band() const { return m_band; }
     /// Median nearest-neighbour spacing h of the points (world units).
     double spacing() const { return m_spacing; }
-    /// The value beyond the band (band x spacing, world units).
+    /// The value beyond the band outside (band x spacing, world units); enclosed regions (a
+    /// closed scan's interior) take minus that.
     double outsideValue() const { return m_outside; }
+    /// Cells of the side grid (half a band each) that are enclosed by the data.
+    std::size_t enclosedCells() const { return m_enclosed; }
     const ScatteredSource& fit() const { return *m_fit; }
     /// 1 / the fit's median gradient length at the points (value() uses f x scale).
     double scale() const { return m_scale; }
@@ -117,7 +123,15 @@ private:
     std::vector<glm::dvec3> m_points;
     std::vector<double> m_radii, m_psi;
     std::unique_ptr<PointIndex> m_index;
+    void buildSides(Interrupter* intr);
+    double target(const glm::dvec3& pWS) const;
     double m_band = kDefaultBand, m_spacing = 0.0, m_maxRadius = 0.0, m_outside = 0.0, m_scale = 1.0;
+    // Which side the field takes beyond the band: cells of half the band, blurred sides x 127.
+    glm::dvec3 m_gridLo{0.0};
+    double m_cell = 1.0;
+    glm::ivec3 m_dims{0};
+    std::vector<std::int8_t> m_side;
+    std::size_t m_enclosed = 0;
 };
 
 /// Wraps an oriented fit in the data band (BandedSource), keeping its domain, isovalue,
