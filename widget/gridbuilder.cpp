@@ -23,7 +23,8 @@ public:
             double lo, hi;
         };
         static const Range ranges[] = {{"sampling", 10, 60}, {"prefilter x", 60, 70}, {"prefilter y", 70, 80},
-                                       {"prefilter z", 80, 90}, {"bounds", 90, 99}, {"bricks", 90, 99}};
+                                       {"prefilter z", 80, 90}, {"bounds", 90, 99}, {"bricks", 90, 99},
+                                       {"reconstruct", 5, 10}};
         // Opening the input (reading, fitting scattered data) is 0..10; other stages after it
         // (reading blocks, tiles of a sparse build) share 10..90.
         double lo = m_opened ? 10 : 0, hi = m_opened ? 90 : 10;
@@ -77,6 +78,10 @@ void BuildWorker::run(std::shared_ptr<BuildJob> job)
         if (job->cancel.load())
             throw BuildCancelled();
         job->input = job->open(&intr);
+        if (!job->reconstructed) {
+            job->rawInput = job->input;
+            job->input = reconstructInput(job->rawInput, job->reconstruct, &job->reconstructReport, &intr);
+        }
         intr.setOpened();
         if (job->cancel.load())
             throw BuildCancelled();

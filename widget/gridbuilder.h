@@ -5,6 +5,7 @@
 
 #include "core/build.h"
 #include "core/field.h"
+#include "core/reconstruct.h"
 #include "sparse/sparsebuild.h"
 
 #include <QObject>
@@ -27,6 +28,11 @@ struct BuildJob {
     quint64 generation = 0;
     OpenFn open;            ///< produces the input (reads the file ...); runs on the worker
     int cellsLongest = 0;   ///< 0 = native for volumes
+    /// How a sampled volume becomes the field (core/reconstruct.h), applied on the worker after
+    /// `open` unless `reconstructed`: then `open` returns the input already reconstructed (a
+    /// rebuild of the data on screen) and rawInput / reconstructReport are carried over.
+    ReconstructOptions reconstruct;
+    bool reconstructed = false;
     bool newSource = true;  ///< new data (adopt its default isovalue) or a rebuild of the same
     QString label;          ///< becomes PolyIsoWidget::source() when the build succeeds
     std::atomic<bool> cancel{false};
@@ -51,7 +57,9 @@ struct BuildJob {
     bool ok = false;
     bool cancelled = false;
     QString error;
-    FieldInput input;
+    FieldInput input;       ///< what the grid is built from (reconstructed)
+    FieldInput rawInput;    ///< what `open` gave, before the reconstruction
+    ReconstructReport reconstructReport;
     BuiltGrid built;        ///< dense builds
     BuiltSparse sparseBuilt; ///< sparse builds
     double totalMs = 0.0;

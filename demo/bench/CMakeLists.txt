@@ -18,6 +18,13 @@ target_compile_definitions(polyiso-bench-sparse PRIVATE POLYISO_SOURCE_DIR="${PR
 target_link_libraries(polyiso-bench-sparse PRIVATE polyiso_core polyiso_sparse polyiso_gl_osmesa polyiso_sources OpenVDB::openvdb Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-bench-sparse)
 
+# polyiso-bench-reconstruct: every reconstruction of a sampled volume (issue 15), speed against
+# error (CPU only).
+add_executable(polyiso-bench-reconstruct reconstruct_bench.cpp)
+target_compile_definitions(polyiso-bench-reconstruct PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(polyiso-bench-reconstruct PRIVATE polyiso_core polyiso_sources Qt6::Core)
+polyiso_warnings(polyiso-bench-reconstruct)
+
 # Its smoke test lives in tests/bench (tests/CMakeLists.txt has no entry for it, so it is
 # added from here, into its own binary folder so that a later add_subdirectory(bench) in
 # tests/ stays harmless; enable_testing() has already run at the top level).
@@ -25,3 +32,4 @@ if(POLYISO_BUILD_TESTS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/bench/CMakeLists.
   include(PolyIsoTesting)
   add_subdirectory("${PROJECT_SOURCE_DIR}/tests/bench" "${CMAKE_CURRENT_BINARY_DIR}/tests")
 endif()
+

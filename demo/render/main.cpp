@@ -7,6 +7,7 @@
 #include "core/build.h"
 #include "core/fielderror.h"
 #include "core/parallel.h"
+#include "core/reconstruct.h"
 #include "core/tracer.h"
 #include "gl/offscreencontext.h"
 #include "gl/renderer.h"
@@ -75,6 +76,7 @@ struct Options {
     bool half = false;                // --half: the sparse atlas in half floats
     std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
     double errorTarget = 0.0;         // --error-target: choose N from a relative field error (0 = off)
+    ReconstructOptions reconstruct;   // --reconstruct, --label (sampled volumes)
 };
 
 double parseNumber(const QString& text, const char* what)
@@ -130,9 +132,12 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption halfOpt(QStringLiteral("half"), QStringLiteral("with --sparse: store the brick atlas in half floats (the JSON reports the error bound |g - g_half|; refused with a message if a coefficient overflows half)"));
     const QCommandLineOption isoRange(QStringLiteral("iso-range"), QStringLiteral("with --sparse: isovalue range the kept bricks must cover, besides the isovalues"), QStringLiteral("LO:HI"));
     const QCommandLineOption errorTarget(QStringLiteral("error-target"), QStringLiteral("choose the smallest N whose estimated relative field error (N vs 2N at random points) is at most E, instead of --grid"), QStringLiteral("E"));
+    const QCommandLineOption reconstructOpt(QStringLiteral("reconstruct"), QStringLiteral("volumes: the field the spline represents: auto (default: labels for masks and label maps of at most 16 integer values, interpolate otherwise), interpolate (exact at the samples), approximate (B-spline approximation), smooth[:S] (Gaussian of S voxels, default 1, without shrinking shapes), labels (smooth surface that keeps inside voxels inside and outside voxels outside)"), QStringLiteral("MODE"));
+    const QCommandLineOption labelOpt(QStringLiteral("label"), QStringLiteral("label maps: render label K alone (its indicator, isovalue 0.5)"), QStringLiteral("K"));
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
-                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt});
+                  slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt,
+                  reconstructOpt, labelOpt});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -149,6 +154,15 @@ Options parseOptions(const QCoreApplication& app)
     o.input = pos.front();
     o.info = p.isSet(info);
     o.sources = tool::parseSourceOptions(p);
+    if (p.isSet(reconstructOpt)) {
+        try {
+            parseReconstruction(p.value(reconstructOpt).toStdString(), o.reconstruct);
+        } catch (const InputError& e) {
+            throw UsageError(e.what());
+        }
+    }
+    if (p.isSet(labelOpt))
+        o.reconstruct.label = parseNumber(p.value(labelOpt), "--label");
     for (const QString& v : p.values(iso)) {
         const QStringList parts = v.split(QLatin1Char(':'));
         if (parts.size() > 3)
@@ -313,10 +327,15 @@ double msSince(std::chrono::steady_clock::time_point t0)
 int run(const Options& o)
 {
     if (o.info) {
-        QTextStream(stdout) << QString::fromStdString(formatInfo(inspectInput(o.input.toStdString(), o.sources.open)));
+        QTextStream out(stdout);
+        out << QString::fromStdString(formatInfo(inspectInput(o.input.toStdString(), o.sources.open)));
+        // Which reconstruction a build would use, and why (reads the volume, builds nothing).
+        const FieldInput opened = tool::openRenderInput(o.input.toStdString(), o.sources);
+        out << "reconstruction: " << QString::fromStdString(planReconstruction(opened, o.reconstruct).summary()) << "\n";
         return 0;
     }
-    const FieldInput input = tool::openRenderInput(o.input.toStdString(), o.sources);
+    ReconstructReport reconstructed;
+    const FieldInput input = reconstructInput(tool::openRenderInput(o.input.toStdString(), o.sources), o.reconstruct, &reconstructed);
     BuildOptions bopt;
     bopt.cellsLongest = o.grid > 0 ? o.grid : (input.isVolume() ? 0 : 64);
     std::optional<ResolutionChoice> chosen;
@@ -403,6 +422,25 @@ int run(const Options& o)
         j[QStringLiteral("half_float_error_bound")] = sg.halfFloatError();
     }
     j[QStringLiteral("threads")] = workerCount();
+    {
+        QJsonObject r{{QStringLiteral("requested"), QString::fromLatin1(reconstructionName(reconstructed.requested))},
+                      {QStringLiteral("used"), QString::fromLatin1(reconstructionName(reconstructed.used))},
+                      {QStringLiteral("reason"), QString::fromStdString(reconstructed.reason)},
+                      {QStringLiteral("summary"), QString::fromStdString(reconstructed.summary())},
+                      {QStringLiteral("ms"), reconstructed.ms}};
+        if (reconstructed.used == Reconstruction::Smooth)
+            r[QStringLiteral("smoothing")] = reconstructed.smoothing;
+        if (reconstructed.label)
+            r[QStringLiteral("label")] = *reconstructed.label;
+        if (reconstructed.used == Reconstruction::Labels) {
+            QJsonArray lv;
+            for (double v : reconstructed.levels)
+                lv.append(v);
+            r[QStringLiteral("levels")] = lv;
+            r[QStringLiteral("constrained_voxels")] = double(reconstructed.constrainedVoxels);
+        }
+        j[QStringLiteral("reconstruction")] = r;
+    }
     if (const auto* sc = dynamic_cast<const ScatteredSource*>(input.source.get())) {
         // Which scattered-data method ran (auto's choice), its parameters and its own residual.
         const FitStats& st = sc->stats();

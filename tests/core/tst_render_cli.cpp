@@ -42,6 +42,9 @@ private slots:
         QTest::newRow("missing volume") << QStringList{"/nonexistent/head.nii.gz", "--info"} << "head.nii.gz";
         QTest::newRow("bad raw layout") << QStringList{POLYISO_TEST_DATA "/volumes/skull_2.9.inr", "--raw", "12x3:float"} << "raw layout";
         QTest::newRow("bad method") << QStringList{POLYISO_TEST_DATA "/points/sphere_20k_normal.xyz", "--method", "magic"} << "magic";
+        QTest::newRow("bad reconstruction") << QStringList{"analytic:sphere", "--reconstruct", "blur"} << "blur";
+        QTest::newRow("bad smoothing") << QStringList{"analytic:sphere", "--reconstruct", "smooth:-2"} << "smooth:-2";
+        QTest::newRow("label of a source") << QStringList{"analytic:sphere", "--label", "3"} << "label";
         QTest::newRow("bad expr box") << QStringList{"expr:x+y", "--expr-box", "1,1,1,0,0,0"} << "--expr-box";
     }
     void badInputExitsTwoWithOneLine()
@@ -53,6 +56,51 @@ private slots:
         const QByteArray err = r.err.trimmed();
         QVERIFY2(!err.isEmpty() && !err.contains('\n'), err.constData());
         QVERIFY2(err.contains(mentions.toUtf8()), err.constData());
+    }
+
+    /// A mask file: --json and --info say that auto smoothed it as a label map, and why;
+    /// --reconstruct interpolate keeps it as it is; --label 7 picks the one label.
+    void reconstructionOfAMaskFile()
+    {
+        const QString path = QStringLiteral(POLYISO_TEST_OUT "/cli_mask.nrrd");
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("NRRD0004\ntype: uint8\ndimension: 3\nsizes: 20 20 20\nspacings: 1 1 1\nencoding: raw\n\n");
+            QByteArray data;
+            for (int k = 0; k < 20; ++k)
+                for (int j = 0; j < 20; ++j)
+                    for (int i = 0; i < 20; ++i) {
+                        const double r = std::sqrt((i - 9.6) * (i - 9.6) + (j - 10.1) * (j - 10.1) + (k - 9.8) * (k - 9.8));
+                        data.append(char(r < 4.0 ? 7 : r < 7.0 ? 3 : 0));
+                    }
+            f.write(data);
+        }
+        auto recon = [&](const QStringList& extra) {
+            const Result r = runTool(QStringList{path, "--reference", "--size", "32x32", "--json"} + extra);
+            if (r.code != 0)
+                qWarning("%s", r.err.constData());
+            return QJsonDocument::fromJson(r.out.trimmed().split('\n').last()).object().value("reconstruction").toObject();
+        };
+        const QJsonObject a = recon({});
+        QCOMPARE(a.value("requested").toString(), QString("auto"));
+        QCOMPARE(a.value("used").toString(), QString("labels"));
+        QVERIFY(a.value("reason").toString().contains("label map"));
+        QCOMPARE(a.value("levels").toArray().size(), 3);
+        const QJsonObject i = recon({"--reconstruct", "interpolate"});
+        QCOMPARE(i.value("used").toString(), QString("interpolate"));
+        const QJsonObject s = recon({"--reconstruct", "smooth:2"});
+        QCOMPARE(s.value("used").toString(), QString("smooth"));
+        QCOMPARE(s.value("smoothing").toDouble(), 2.0);
+        const QJsonObject l = recon({"--label", "7"});
+        QCOMPARE(l.value("label").toDouble(), 7.0);
+        QCOMPARE(l.value("used").toString(), QString("labels"));
+        const Result missing = runTool({path, "--label", "5", "--reference", "--size", "8x8"});
+        QCOMPARE(missing.code, 2);
+        QVERIFY2(missing.err.contains("label 5") && missing.err.contains("0, 3, 7"), missing.err.constData());
+        const Result info = runTool({path, "--info"});
+        QCOMPARE(info.code, 0);
+        QVERIFY2(info.out.contains("reconstruction: labels (3 values"), info.out.constData());
     }
 
     void jsonPngAndDepth()

@@ -229,15 +229,16 @@ Volume constrainedIndicator(const std::vector<char>& inside, const glm::ivec3& d
 /// With three or more values each boundary was restored on its own; where two boundaries come
 /// near each other the tail of one indicator can push a voxel of the other across. Restores
 /// each boundary again on the summed field (scaled so that the margin means the same), for
-/// voxels that are less than half a step across. Where two values that are not neighbours
+/// voxels that are less than half a step across, the lowest boundary last and then clamped. Where two values that are not neighbours
 /// touch (0 next to 4) every boundary between them lies on the same voxel face, and keeping all
 /// of them would need a cliff of several steps within one voxel, whose spline rings: there the
 /// sum of the smooth indicators is kept, and the middle isovalues may put such a voxel across.
 void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const std::vector<double>& levels, std::int64_t& moved)
 {
     std::vector<char> touched(acc.v.size(), 0);
-    for (int pass = 0; pass < 2; ++pass)
-        for (std::size_t j = 0; j + 1 < levels.size(); ++j) {
+    // The lowest boundary last: it is the one that must not move (see the gate above).
+    for (int pass = 0; pass < 1; ++pass)
+        for (std::size_t j = levels.size() - 1; j-- > 0;) {
             const double cut = 0.5 * (levels[j] + levels[j + 1]), half = 0.5 * (levels[j + 1] - levels[j]);
             std::vector<char> inside(acc.v.size());
             for (std::size_t p = 0; p < inside.size(); ++p)
@@ -248,8 +249,25 @@ void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const s
             for (double& v : acc.v)
                 v = cut + half * v;
         }
+    // What the bumps left on the wrong side of the lowest boundary is clamped onto its side.
+    const double cut0 = 0.5 * (levels[0] + levels[1]), m0 = kLabelMargin * 0.5 * (levels[1] - levels[0]);
+    for (std::size_t p = 0; p < acc.v.size(); ++p) {
+        const bool in0 = values[p] > cut0;
+        if (in0 ? acc.v[p] < cut0 + m0 : acc.v[p] > cut0 - m0) {
+            acc.v[p] = in0 ? std::max(acc.v[p], cut0 + m0) : std::min(acc.v[p], cut0 - m0);
+            touched[p] = 1;
+        }
+    }
     for (char t : touched)
         moved += t;
+}
+
+/// Labels: how much of the boundaries above one counts at its indicator value u (0 outside,
+/// rising smoothly to 1 at u = kLabelGate).
+double gate(double u)
+{
+    const double t = std::clamp(u / kLabelGate, 0.0, 1.0);
+    return t * t * (3.0 - 2.0 * t);
 }
 
 Volume toVolume(const SampledField& in)
@@ -409,10 +427,17 @@ SampledField reconstructSamples(const SampledField& in, Reconstruction mode, dou
                 throw InputError(in.description + ": labels need a volume of at most " + std::to_string(kMaxLabelValues) + " distinct values");
             levels = *found;
         }
+        // field = v_0 + step_0 s_0 + gate(u_0) sum_{j >= 1} step_j s_j, with s_j = (u_j + 1)/2
+        // from boundary j's constrained indicator u_j. The boundaries above the lowest count
+        // only where u_0 is clearly inside (gate: smoothstep of u_0 over [0, kLabelGate]): where
+        // values that are not neighbours touch (0 next to 4) all boundaries lie on one voxel
+        // face, and summing their smooth steps there would move the lowest (outermost)
+        // isosurface out by a voxel; gated, it stays on its own boundary, and the ones above
+        // give way inwards instead, by under a voxel.
         Volume acc;
         acc.d = in.grid.dims;
-        acc.v.assign(in.values.size(), levels.front());
-        for (std::size_t j = 0; j + 1 < levels.size(); ++j) {
+        acc.v.assign(in.values.size(), 0.0);
+        for (std::size_t j = levels.size() - 1; j-- > 0;) {
             // The boundary between levels j and j+1: inside = values above their midpoint.
             const double cut = 0.5 * (levels[j] + levels[j + 1]), step = levels[j + 1] - levels[j];
             std::vector<char> inside(in.values.size());
@@ -420,17 +445,19 @@ SampledField reconstructSamples(const SampledField& in, Reconstruction mode, dou
             for (std::size_t p = 0; p < inside.size(); ++p)
                 count += std::size_t(inside[p] = in.values[p] > cut);
             if (count == 0 || count == inside.size()) {
-                if (count)
-                    for (double& v : acc.v)
-                        v += step;
+                const double sj = count ? 1.0 : 0.0;
+                for (double& v : acc.v)
+                    v = step * sj + (j == 0 ? sj : 1.0) * v;
                 continue;
             }
             const Volume u = constrainedIndicator(inside, in.grid.dims, intr, moved);
             for (std::size_t p = 0; p < acc.v.size(); ++p)
-                acc.v[p] += step * 0.5 * (u.v[p] + 1.0);
+                acc.v[p] = step * 0.5 * (u.v[p] + 1.0) + (j == 0 ? gate(u.v[p]) : 1.0) * acc.v[p];
             if (intr)
-                intr->progress("reconstruct", double(j + 1) / double(levels.size() - 1));
+                intr->progress("reconstruct", double(levels.size() - 1 - j) / double(levels.size() - 1));
         }
+        for (double& v : acc.v)
+            v += levels.front();
         if (levels.size() > 2)
             restoreAllBoundaries(acc, in.values, levels, moved);
         out = withValues(in, acc);

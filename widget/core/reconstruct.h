@@ -23,7 +23,10 @@
 //               AntiAliasBinaryImageFilter) -- by smooth Gaussian bumps (1.5 voxels) at the
 //               voxels that cross, damped Jacobi steps; a voxel still on the wrong side after
 //               them is clamped. The value scale is kept: on a 0/100 mask the smoothed boundary
-//               is at 50, between values a and b at (a + b)/2.
+//               is at 50, between values a and b at (a + b)/2. With three or more values the
+//               boundaries are nested thresholds; where values that are not neighbours touch
+//               (0 next to 4) all of them lie on one voxel face: the lowest isosurface keeps
+//               its constraints there and the ones above give way inwards by under a voxel.
 //  Auto         Labels for a volume of at least kAutoLabelMinVoxels voxels whose values are at
 //               most kAutoLabelMaxValues distinct integers, Interpolate otherwise.
 //
@@ -58,6 +61,9 @@ inline constexpr double kLabelSigma = 2.0;
 inline constexpr double kLabelSecondSigma = 1.5;
 inline constexpr int kLabelExtraRounds = 3;
 inline constexpr double kLabelBumpSigma = 1.5;
+/// Labels on maps of three or more values: the boundaries above the lowest count only where
+/// the lowest one's indicator (-1 outside .. 1 inside) is above 0, fully from this value on.
+inline constexpr double kLabelGate = 0.4;
 /// Labels: margin (in units of the half step between two values) by which a constrained voxel is
 /// kept on its side of the isovalue.
 inline constexpr double kLabelMargin = 0.005;
