@@ -143,55 +143,80 @@ void compensateCurvature(Volume& u, double t, double maxDisp, Interrupter* intr)
 /// around it so that neighbouring bumps do not add up to an overshoot. Returns how many
 /// distinct voxels it moved; `moved` marks them.
 void restoreConstraints(Volume& u, const std::vector<char>& inside, double margin, int steps, std::vector<char>& moved,
-                        double maxFix = HUGE_VAL)
+                        Interrupter* intr, double maxFix = HUGE_VAL)
 {
     const glm::ivec3 d = u.d;
     const std::vector<double> k = gaussianKernel(kLabelBumpSigma, 3.0);
     const int r = int(k.size() / 2);
-    const double k0 = k[std::size_t(r)] * k[std::size_t(r)] * k[std::size_t(r)];
+    const std::size_t sliceSize = std::size_t(d.x) * std::size_t(d.y);
     std::vector<char> mark(u.v.size(), 0);
+    std::vector<std::vector<std::size_t>> perSlice(std::size_t(d.z));
     std::vector<std::size_t> bad;
     std::vector<double> amp;
     for (int step = 0; step < steps; ++step) {
+        if (intr && intr->cancelled())
+            throw BuildCancelled();
+        // The voxels on the wrong side, in index order (per slice in parallel, then joined).
+        parallelFor(d.z, [&](std::int64_t zb, std::int64_t ze) {
+            for (std::int64_t z = zb; z < ze; ++z) {
+                std::vector<std::size_t>& out = perSlice[std::size_t(z)];
+                out.clear();
+                for (std::size_t p = std::size_t(z) * sliceSize, e = p + sliceSize; p < e; ++p)
+                    if ((inside[p] ? u.v[p] < margin : u.v[p] > -margin) && std::abs(u.v[p]) <= maxFix)
+                        out.push_back(p);
+            }
+        });
         bad.clear();
-        for (std::size_t p = 0; p < u.v.size(); ++p)
-            if ((inside[p] ? u.v[p] < margin : u.v[p] > -margin) && std::abs(u.v[p]) <= maxFix)
-                bad.push_back(p);
+        for (const auto& sl : perSlice)
+            bad.insert(bad.end(), sl.begin(), sl.end());
         if (bad.empty())
             return;
         for (std::size_t p : bad)
             mark[p] = moved[p] = 1;
         amp.resize(bad.size());
-        for (std::size_t b = 0; b < bad.size(); ++b) {
-            const std::size_t p = bad[b];
-            const int i = int(p % std::size_t(d.x)), j = int((p / std::size_t(d.x)) % std::size_t(d.y)),
-                      kk = int(p / (std::size_t(d.x) * std::size_t(d.y)));
-            double overlap = 0.0;
-            for (int c = std::max(kk - r, 0); c <= std::min(kk + r, d.z - 1); ++c)
-                for (int bb = std::max(j - r, 0); bb <= std::min(j + r, d.y - 1); ++bb)
-                    for (int a = std::max(i - r, 0); a <= std::min(i + r, d.x - 1); ++a)
-                        if (mark[u.at(a, bb, c)])
-                            overlap += k[std::size_t(a - i + r)] * k[std::size_t(bb - j + r)] * k[std::size_t(c - kk + r)];
-            // A voxel far on the wrong side (a part thinner than the smoothing) goes back as far
-            // on its own side, halved, so that thin parts keep about their thickness instead of
-            // shrinking onto their voxel centres; one near the isovalue just crosses it.
-            const double depth = std::max(2.0 * margin, 0.5 * std::abs(u.v[p]));
-            const double target = inside[p] ? depth : -depth;
-            amp[b] = (target - u.v[p]) / overlap; // overlap >= k0 > 0 (the voxel itself)
-        }
-        for (std::size_t b = 0; b < bad.size(); ++b) {
-            const std::size_t p = bad[b];
+        parallelFor(std::int64_t(bad.size()), [&](std::int64_t bb0, std::int64_t bb1) {
+            for (std::int64_t b = bb0; b < bb1; ++b) {
+                const std::size_t p = bad[std::size_t(b)];
+                const int i = int(p % std::size_t(d.x)), j = int((p / std::size_t(d.x)) % std::size_t(d.y)), kk = int(p / sliceSize);
+                double overlap = 0.0;
+                for (int c = std::max(kk - r, 0); c <= std::min(kk + r, d.z - 1); ++c)
+                    for (int bb = std::max(j - r, 0); bb <= std::min(j + r, d.y - 1); ++bb) {
+                        const double wyz = k[std::size_t(bb - j + r)] * k[std::size_t(c - kk + r)];
+                        const char* row = mark.data() + u.at(0, bb, c);
+                        for (int a = std::max(i - r, 0); a <= std::min(i + r, d.x - 1); ++a)
+                            if (row[a])
+                                overlap += wyz * k[std::size_t(a - i + r)];
+                    }
+                // A voxel far on the wrong side (a part thinner than the smoothing) goes back as
+                // far on its own side, halved, so that thin parts keep about their thickness
+                // instead of shrinking onto their voxel centres; one near the isovalue just
+                // crosses it.
+                const double depth = std::max(2.0 * margin, 0.5 * std::abs(u.v[p]));
+                const double target = inside[p] ? depth : -depth;
+                amp[std::size_t(b)] = (target - u.v[p]) / overlap; // overlap >= k0 > 0 (the voxel itself)
+            }
+        }, nullptr, "", 64);
+        for (std::size_t p : bad)
             mark[p] = 0;
-            const int i = int(p % std::size_t(d.x)), j = int((p / std::size_t(d.x)) % std::size_t(d.y)),
-                      kk = int(p / (std::size_t(d.x) * std::size_t(d.y)));
-            for (int c = std::max(kk - r, 0); c <= std::min(kk + r, d.z - 1); ++c)
-                for (int bb = std::max(j - r, 0); bb <= std::min(j + r, d.y - 1); ++bb) {
-                    const double wyz = amp[b] * k[std::size_t(bb - j + r)] * k[std::size_t(c - kk + r)];
-                    for (int a = std::max(i - r, 0); a <= std::min(i + r, d.x - 1); ++a)
-                        u.v[u.at(a, bb, c)] += wyz * k[std::size_t(a - i + r)];
-                }
-        }
-        (void)k0;
+        // The bumps, added in index order to every voxel (each thread owns whole z slices, so
+        // the sums are the same whatever the threads), hence deterministic.
+        parallelFor(d.z, [&](std::int64_t zb, std::int64_t ze) {
+            const std::size_t first = std::size_t(std::lower_bound(bad.begin(), bad.end(), std::size_t(std::max<std::int64_t>(zb - r, 0)) * sliceSize) - bad.begin());
+            for (std::size_t b = first; b < bad.size(); ++b) {
+                const std::size_t p = bad[b];
+                const int kk = int(p / sliceSize);
+                if (kk - r >= ze)
+                    break;
+                const int i = int(p % std::size_t(d.x)), j = int((p / std::size_t(d.x)) % std::size_t(d.y));
+                for (int c = std::max<int>(kk - r, int(zb)); c <= std::min<int>(kk + r, int(ze) - 1); ++c)
+                    for (int bb = std::max(j - r, 0); bb <= std::min(j + r, d.y - 1); ++bb) {
+                        const double wyz = amp[b] * k[std::size_t(bb - j + r)] * k[std::size_t(c - kk + r)];
+                        double* row = u.v.data() + u.at(0, bb, c);
+                        for (int a = std::max(i - r, 0); a <= std::min(i + r, d.x - 1); ++a)
+                            row[a] += wyz * k[std::size_t(a - i + r)];
+                    }
+            }
+        });
     }
 }
 
@@ -210,7 +235,7 @@ Volume constrainedIndicator(const std::vector<char>& inside, const glm::ivec3& d
         const double s = round == 0 ? kLabelSigma : kLabelSecondSigma;
         filterAll(u, gaussianKernel(s, 3.5), intr);
         compensateCurvature(u, 0.5 * s * s, 1.0, intr);
-        restoreConstraints(u, inside, kLabelMargin, kSteps, touched);
+        restoreConstraints(u, inside, kLabelMargin, kSteps, touched, intr);
     }
     for (std::size_t p = 0; p < u.v.size(); ++p) {
         if (inside[p] && !(u.v[p] > 0.0)) {
@@ -245,7 +270,7 @@ void restoreAllBoundaries(Volume& acc, const std::vector<float>& values, const s
                 inside[p] = values[p] > cut;
             for (double& v : acc.v)
                 v = (v - cut) / half;
-            restoreConstraints(acc, inside, kLabelMargin, 12, touched, 0.5);
+            restoreConstraints(acc, inside, kLabelMargin, 12, touched, nullptr, 0.5);
             for (double& v : acc.v)
                 v = cut + half * v;
         }
