@@ -630,6 +630,110 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>bricks %1/%2</source>
         <translation>Blöcke %1/%2</translation>
     </message>
+    <message>
+        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
+        <translation>Punktwolke: die Methode, die sie angepasst hat, und der Anteil der Punkte, die sie innerhalb ihrer Toleranz trifft</translation>
+    </message>
+    <message>
+        <source>Point set fit</source>
+        <translation>Anpassung der Punktwolke</translation>
+    </message>
+    <message>
+        <source>Auto (best fit)</source>
+        <translation>Automatisch (beste Anpassung)</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland-RBF</translation>
+    </message>
+    <message>
+        <source>Thin-plate RBF</source>
+        <translation>Thin-Plate-RBF</translation>
+    </message>
+    <message>
+        <source>Robust MLS</source>
+        <translation>Robuste MLS</translation>
+    </message>
+    <message>
+        <source>Partition of unity</source>
+        <translation>Zerlegung der Eins</translation>
+    </message>
+    <message>
+        <source>Poisson (CGAL)</source>
+        <translation>Poisson (CGAL)</translation>
+    </message>
+    <message>
+        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
+        <translation>Wie aus Punktwolken ein Feld wird; Automatisch passt robuste MLS und Zerlegung der Eins an und behält die, die besser zu den Punkten passt</translation>
+    </message>
+    <message>
+        <source>Method:</source>
+        <translation>Methode:</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = off)</source>
+        <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus)</translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation>aus</translation>
+    </message>
+    <message>
+        <source>Band:</source>
+        <translation>Band:</translation>
+    </message>
+    <message>
+        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
+        <translation>Anpassungstoleranz als Anteil der Diagonale (0 = aus dem Rauschen der Daten)</translation>
+    </message>
+    <message>
+        <source>auto</source>
+        <translation>automatisch</translation>
+    </message>
+    <message>
+        <source>Tolerance:</source>
+        <translation>Toleranz:</translation>
+    </message>
+    <message>
+        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
+        <translation>Nachbarn je lokaler Anpassung (MLS, Zerlegung der Eins, Wendland; 0 = je nach Methode)</translation>
+    </message>
+    <message>
+        <source>Neighbours:</source>
+        <translation>Nachbarn:</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto), %2% of points within tolerance</source>
+        <translation>Anpassung: %1 (automatisch), %2 % der Punkte innerhalb der Toleranz</translation>
+    </message>
+    <message>
+        <source>fit: %1, %2% of points within tolerance</source>
+        <translation>Anpassung: %1, %2 % der Punkte innerhalb der Toleranz</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto)</source>
+        <translation>Anpassung: %1 (automatisch)</translation>
+    </message>
+    <message>
+        <source>fit: %1</source>
+        <translation>Anpassung: %1</translation>
+    </message>
+    <message>
+        <source>robust MLS</source>
+        <translation>robuste MLS</translation>
+    </message>
+    <message>
+        <source>partition of unity</source>
+        <translation>Zerlegung der Eins</translation>
+    </message>
+    <message>
+        <source>thin-plate RBF</source>
+        <translation>Thin-Plate-RBF</translation>
+    </message>
+    <message>
+        <source>Poisson</source>
+        <translation>Poisson</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>

@@ -630,6 +630,110 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>bricks %1/%2</source>
         <translation>ブリック %1/%2</translation>
     </message>
+    <message>
+        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
+        <translation>点群: フィットに使われた手法と、許容誤差内に収まる点の割合</translation>
+    </message>
+    <message>
+        <source>Point set fit</source>
+        <translation>点群のフィット</translation>
+    </message>
+    <message>
+        <source>Auto (best fit)</source>
+        <translation>自動（最良のフィット）</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland RBF</translation>
+    </message>
+    <message>
+        <source>Thin-plate RBF</source>
+        <translation>薄板スプライン RBF</translation>
+    </message>
+    <message>
+        <source>Robust MLS</source>
+        <translation>ロバスト MLS</translation>
+    </message>
+    <message>
+        <source>Partition of unity</source>
+        <translation>1 の分割</translation>
+    </message>
+    <message>
+        <source>Poisson (CGAL)</source>
+        <translation>Poisson（CGAL）</translation>
+    </message>
+    <message>
+        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
+        <translation>点群から場を作る方法。自動ではロバスト MLS と 1 の分割の両方をフィットし、点によく合う方を使います</translation>
+    </message>
+    <message>
+        <source>Method:</source>
+        <translation>手法:</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = off)</source>
+        <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = オフ）</translation>
+    </message>
+    <message>
+        <source>off</source>
+        <translation>オフ</translation>
+    </message>
+    <message>
+        <source>Band:</source>
+        <translation>帯域:</translation>
+    </message>
+    <message>
+        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
+        <translation>対角線に対するフィットの許容誤差（0 = データのノイズから決定）</translation>
+    </message>
+    <message>
+        <source>auto</source>
+        <translation>自動</translation>
+    </message>
+    <message>
+        <source>Tolerance:</source>
+        <translation>許容誤差:</translation>
+    </message>
+    <message>
+        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
+        <translation>局所フィットごとの近傍点数（MLS、1 の分割、Wendland。0 = 手法ごとの既定値）</translation>
+    </message>
+    <message>
+        <source>Neighbours:</source>
+        <translation>近傍点数:</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto), %2% of points within tolerance</source>
+        <translation>フィット: %1（自動）、許容誤差内の点 %2%</translation>
+    </message>
+    <message>
+        <source>fit: %1, %2% of points within tolerance</source>
+        <translation>フィット: %1、許容誤差内の点 %2%</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto)</source>
+        <translation>フィット: %1（自動）</translation>
+    </message>
+    <message>
+        <source>fit: %1</source>
+        <translation>フィット: %1</translation>
+    </message>
+    <message>
+        <source>robust MLS</source>
+        <translation>ロバスト MLS</translation>
+    </message>
+    <message>
+        <source>partition of unity</source>
+        <translation>1 の分割</translation>
+    </message>
+    <message>
+        <source>thin-plate RBF</source>
+        <translation>薄板スプライン RBF</translation>
+    </message>
+    <message>
+        <source>Poisson</source>
+        <translation>Poisson</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>

@@ -119,6 +119,13 @@ public:
     bool sparse = kSparseByDefault;
     QPointF isoRange{0.0, -1.0};
     qint64 memoryBudget = 0;
+    // Point sets
+    PolyIsoWidget::PointMethod pointMethod = PolyIsoWidget::PointMethod::Auto;
+    double pointBand = kDefaultBand;
+    double pointTolerance = 0.0;
+    int pointNeighbours = 0;
+    QString pointFitMethod;
+    double pointFitResidual = -1.0;
     QColor backgroundColor = QColor(20, 23, 28);
     QVector3D lightDirection = QVector3D(-0.4f, 0.5f, 1.0f).normalized();
     bool progressive = true;
@@ -178,6 +185,43 @@ public:
     Box3 domain() const { return shown.valid() ? shown.spec().box : Box3{glm::dvec3(-1.0), glm::dvec3(1.0)}; }
 
     bool hasInput() const { return input.source || input.isVolume(); }
+
+    SourceOptions sourceOptions() const
+    {
+        SourceOptions o;
+        static const ScatteredMethod methods[] = {ScatteredMethod::Auto, ScatteredMethod::RbfWendland,
+                                                  ScatteredMethod::RbfThinPlate, ScatteredMethod::Mls,
+                                                  ScatteredMethod::PartitionOfUnity, ScatteredMethod::Poisson};
+        o.scattered.method = methods[int(pointMethod)];
+        o.scattered.band = pointBand > 0.0 ? pointBand : -1.0;
+        o.scattered.tolerance = pointTolerance;
+        o.scattered.k = pointNeighbours;
+        return o;
+    }
+    /// A point-fit option changed: refit the point set on screen (or the one loading).
+    void refitPoints()
+    {
+        const QString spec = building && lastOpenIsNewSource ? lastLabel : source;
+        if (spec.isEmpty() || !isScatteredPath(spec.toStdString()))
+            return;
+        const std::string s = spec.toStdString();
+        const SourceOptions o = sourceOptions();
+        startBuild([s, o](Interrupter* intr) { return openSource(s, o, intr); }, true, spec);
+    }
+    void updatePointFit(const FieldInput& in)
+    {
+        QString method;
+        double residual = -1.0;
+        if (const auto* sc = dynamic_cast<const ScatteredSource*>(in.source.get())) {
+            method = QString::fromStdString(sc->stats().method);
+            residual = sc->stats().residual;
+        }
+        if (method == pointFitMethod && residual == pointFitResidual)
+            return;
+        pointFitMethod = method;
+        pointFitResidual = residual;
+        emit q->pointFitChanged();
+    }
     /// Sparse bricks are built when asked for and the mode can draw them (PaperMarch needs dense).
     bool wantSparse() const { return sparse && renderMode == PolyIsoWidget::RenderMode::Exact; }
 
@@ -509,6 +553,7 @@ public:
             emit q->sourceChanged(source);
         }
         input = job->input;
+        updatePointFit(input);
         ++buildCount;
         const glm::dvec2 sampleRange = job->sparse ? job->sparseBuilt.sampleRange : job->built.sampleRange;
         const std::vector<std::int64_t>& hist = job->sparse ? job->sparseBuilt.histogram : job->built.histogram;
@@ -639,6 +684,12 @@ int PolyIsoWidget::gridResolution() const { return d->gridResolution; }
 bool PolyIsoWidget::sparse() const { return d->sparse; }
 QPointF PolyIsoWidget::isoRange() const { return d->isoRange; }
 qint64 PolyIsoWidget::memoryBudget() const { return d->memoryBudget; }
+PolyIsoWidget::PointMethod PolyIsoWidget::pointMethod() const { return d->pointMethod; }
+double PolyIsoWidget::pointBand() const { return d->pointBand; }
+double PolyIsoWidget::pointTolerance() const { return d->pointTolerance; }
+int PolyIsoWidget::pointNeighbours() const { return d->pointNeighbours; }
+QString PolyIsoWidget::pointFitMethod() const { return d->pointFitMethod; }
+double PolyIsoWidget::pointFitResidual() const { return d->pointFitResidual; }
 QPoint PolyIsoWidget::sparseBricks() const { return d->sparseBricks; }
 QPointF PolyIsoWidget::sparseValueRange() const { return d->sparseValueRange; }
 bool PolyIsoWidget::isRebricking() const { return d->rebricking; }
@@ -889,6 +940,49 @@ void PolyIsoWidget::setMemoryBudget(qint64 bytes)
     emit memoryBudgetChanged(bytes);
 }
 
+void PolyIsoWidget::setPointMethod(PointMethod method)
+{
+    if (int(method) < int(PointMethod::Auto) || int(method) > int(PointMethod::Poisson) || method == d->pointMethod)
+        return;
+    d->pointMethod = method;
+    emit pointMethodChanged(method);
+    d->refitPoints();
+}
+
+void PolyIsoWidget::setPointBand(double spacings)
+{
+    if (!std::isfinite(spacings))
+        return;
+    spacings = std::clamp(spacings, 0.0, 100.0);
+    if (qFuzzyCompare(1.0 + spacings, 1.0 + d->pointBand))
+        return;
+    d->pointBand = spacings;
+    emit pointBandChanged(spacings);
+    d->refitPoints();
+}
+
+void PolyIsoWidget::setPointTolerance(double tolerance)
+{
+    if (!std::isfinite(tolerance))
+        return;
+    tolerance = std::clamp(tolerance, 0.0, 0.1);
+    if (qFuzzyCompare(1.0 + tolerance, 1.0 + d->pointTolerance))
+        return;
+    d->pointTolerance = tolerance;
+    emit pointToleranceChanged(tolerance);
+    d->refitPoints();
+}
+
+void PolyIsoWidget::setPointNeighbours(int neighbours)
+{
+    neighbours = std::clamp(neighbours, 0, 256);
+    if (neighbours == d->pointNeighbours)
+        return;
+    d->pointNeighbours = neighbours;
+    emit pointNeighboursChanged(neighbours);
+    d->refitPoints();
+}
+
 void PolyIsoWidget::setBackgroundColor(const QColor& c)
 {
     if (!c.isValid() || c == d->backgroundColor)
@@ -955,7 +1049,8 @@ void PolyIsoWidget::setInteractive(bool interactive)
 void PolyIsoWidget::setSource(const QString& spec)
 {
     const std::string s = spec.toStdString();
-    d->startBuild([s](Interrupter* intr) { return openSource(s, {}, intr); }, true, spec);
+    const SourceOptions o = d->sourceOptions();
+    d->startBuild([s, o](Interrupter* intr) { return openSource(s, o, intr); }, true, spec);
 }
 
 void PolyIsoWidget::setFunction(std::function<double(double, double, double)> f, const QVector3D& boxMin,

@@ -106,7 +106,11 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     m_bricksLabel = new QLabel;
     m_bricksLabel->setToolTip(tr("Sparse grid: bricks stored on the GPU / all bricks of the grid"));
     m_valueLabel = new QLabel;
+    m_fitLabel = new QLabel;
+    m_fitLabel->setToolTip(tr("Point set: the method that fitted it and the share of points it matches within its tolerance"));
+    m_fitLabel->setVisible(false);
     statusBar()->addWidget(m_valueLabel, 1);
+    statusBar()->addPermanentWidget(m_fitLabel);
     statusBar()->addPermanentWidget(m_progress);
     statusBar()->addPermanentWidget(m_cancel);
     statusBar()->addPermanentWidget(m_gridLabel);
@@ -182,6 +186,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     connect(m_view, &PolyIsoWidget::gpuBytesChanged, this, &MainWindow::updateStatus);
     connect(m_view, &PolyIsoWidget::sparseBricksChanged, this, &MainWindow::updateStatus);
     connect(m_view, &PolyIsoWidget::rebrickingChanged, this, &MainWindow::updateStatus);
+    connect(m_view, &PolyIsoWidget::pointFitChanged, this, &MainWindow::updateStatus);
     connect(m_view, &PolyIsoWidget::isoRangeChanged, this, [this](const QPointF& r) {
         const QSignalBlocker b1(m_isoRangeEnabled), b2(m_isoRangeLo), b3(m_isoRangeHi);
         m_isoRangeEnabled->setChecked(r.x() <= r.y());
@@ -355,6 +360,43 @@ QWidget* MainWindow::buildControls()
         clipForm->addRow(row == 0 ? tr("Min:") : tr("Max:"), r);
     }
     layout->addWidget(clipBox);
+
+    // Point sets: how scattered points are fitted; every change refits in the background.
+    auto* pointBox = new QGroupBox(tr("Point set fit"));
+    auto* pointForm = new QFormLayout(pointBox);
+    m_pointMethod = new QComboBox;
+    m_pointMethod->addItem(tr("Auto (best fit)"));
+    m_pointMethod->addItem(tr("Wendland RBF"));
+    m_pointMethod->addItem(tr("Thin-plate RBF"));
+    m_pointMethod->addItem(tr("Robust MLS"));
+    m_pointMethod->addItem(tr("Partition of unity"));
+    m_pointMethod->addItem(tr("Poisson (CGAL)"));
+    m_pointMethod->setToolTip(tr("How point sets are turned into a field; Auto fits robust MLS and partition of unity "
+                                 "and keeps the one that matches the points better"));
+    connect(m_pointMethod, &QComboBox::currentIndexChanged, this,
+            [this](int i) { m_view->setPointMethod(PolyIsoWidget::PointMethod(i)); });
+    pointForm->addRow(tr("Method:"), m_pointMethod);
+    m_pointBand = makeSpin(0.0, 100.0, m_view->pointBand(), 1, 0.5,
+                           tr("Oriented points: beyond this many point spacings from the data the field is outside, "
+                              "so no surface appears far from the points (0 = off)"));
+    m_pointBand->setSpecialValueText(tr("off"));
+    m_pointBand->setKeyboardTracking(false);
+    connect(m_pointBand, &QDoubleSpinBox::valueChanged, m_view, &PolyIsoWidget::setPointBand);
+    pointForm->addRow(tr("Band:"), m_pointBand);
+    m_pointTolerance = makeSpin(0.0, 0.1, 0.0, 4, 0.0005,
+                                tr("Fit tolerance as a fraction of the diagonal (0 = from the data's noise)"));
+    m_pointTolerance->setSpecialValueText(tr("auto"));
+    m_pointTolerance->setKeyboardTracking(false);
+    connect(m_pointTolerance, &QDoubleSpinBox::valueChanged, m_view, &PolyIsoWidget::setPointTolerance);
+    pointForm->addRow(tr("Tolerance:"), m_pointTolerance);
+    m_pointNeighbours = new QSpinBox;
+    m_pointNeighbours->setRange(0, 256);
+    m_pointNeighbours->setSpecialValueText(tr("auto"));
+    m_pointNeighbours->setKeyboardTracking(false);
+    m_pointNeighbours->setToolTip(tr("Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)"));
+    connect(m_pointNeighbours, &QSpinBox::valueChanged, m_view, &PolyIsoWidget::setPointNeighbours);
+    pointForm->addRow(tr("Neighbours:"), m_pointNeighbours);
+    layout->addWidget(pointBox);
 
     auto* renderBox = new QGroupBox(tr("Rendering"));
     auto* renderForm = new QFormLayout(renderBox);
@@ -736,6 +778,34 @@ void MainWindow::updateStatus()
     m_bricksLabel->setText(bricksText);
     m_bricksLabel->setVisible(!bricksText.isEmpty());
     m_frameLabel->setText(tr("%1 ms").arg(m_view->frameTimeMs(), 0, 'f', 1));
+    const QString method = m_view->pointFitMethod();
+    QString fit;
+    if (!method.isEmpty()) {
+        const QString name = pointMethodLabel(method);
+        const bool automatic = m_view->pointMethod() == PolyIsoWidget::PointMethod::Auto;
+        const double r = m_view->pointFitResidual();
+        fit = r >= 0.0 ? (automatic ? tr("fit: %1 (auto), %2% of points within tolerance") : tr("fit: %1, %2% of points within tolerance"))
+                             .arg(name)
+                             .arg(100.0 * r, 0, 'f', 1)
+                       : (automatic ? tr("fit: %1 (auto)") : tr("fit: %1")).arg(name);
+    }
+    m_fitLabel->setText(fit);
+    m_fitLabel->setVisible(!fit.isEmpty());
+}
+
+QString MainWindow::pointMethodLabel(const QString& method) const
+{
+    if (method == QLatin1String("mls"))
+        return tr("robust MLS");
+    if (method == QLatin1String("pu"))
+        return tr("partition of unity");
+    if (method == QLatin1String("wendland"))
+        return tr("Wendland RBF");
+    if (method == QLatin1String("thin-plate"))
+        return tr("thin-plate RBF");
+    if (method == QLatin1String("poisson"))
+        return tr("Poisson");
+    return method;
 }
 
 void MainWindow::updateLight()

@@ -58,6 +58,11 @@ public:
     QDoubleSpinBox* isoRangeHiSpin() const { return m_isoRangeHi; }
     QSpinBox* budgetSpin() const { return m_budgetMiB; }
     QLabel* bricksLabel() const { return m_bricksLabel; }
+    QComboBox* pointMethodCombo() const { return m_pointMethod; }
+    QDoubleSpinBox* pointBandSpin() const { return m_pointBand; }
+    QDoubleSpinBox* pointToleranceSpin() const { return m_pointTolerance; }
+    QSpinBox* pointNeighboursSpin() const { return m_pointNeighbours; }
+    QLabel* fitLabel() const { return m_fitLabel; }
 
 protected:
     void closeEvent(QCloseEvent* e) override;
@@ -77,6 +82,8 @@ private:
     void updateStatus();
     void updateLight();
     void pushIsoRange();
+    /// The status bar's name for a fitted point-set method ("mls", "pu", ...).
+    QString pointMethodLabel(const QString& method) const;
     void openFileDialog();
     void openRawDialog();
     void openExpressionDialog();
@@ -110,6 +117,11 @@ private:
     QDoubleSpinBox* m_isoRangeHi;
     QSpinBox* m_budgetMiB;
     QLabel* m_bricksLabel;
+    QComboBox* m_pointMethod;
+    QDoubleSpinBox* m_pointBand;
+    QDoubleSpinBox* m_pointTolerance;
+    QSpinBox* m_pointNeighbours;
+    QLabel* m_fitLabel;
     QDoubleSpinBox* m_surfaceOpacity;
     QPushButton* m_surfaceColor;
     QDoubleSpinBox* m_lightAz;

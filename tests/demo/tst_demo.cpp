@@ -13,6 +13,7 @@
 #include <QtTest>
 
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QLabel>
 #include <QMessageBox>
@@ -163,6 +164,41 @@ private slots:
         s->setValue(s->maximum() / 10);
         QVERIFY(v->grabFramebuffer() != frame);
         QCOMPARE(v->buildCount(), builds);
+    }
+
+    // A point set: the status bar names the method that fitted it; the method combo refits in
+    // the background (progress and Cancel shown) and the label follows.
+    void pointSetControlsRefit()
+    {
+        PolyIsoWidget* v = m_win->view();
+        v->setGridResolution(32);
+        m_win->openSource(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/points/kitten.xyz"));
+        QVERIFY(waitForBuild(v));
+        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QVERIFY(m_win->fitLabel()->isVisibleTo(m_win.get()));
+        QVERIFY2(m_win->fitLabel()->text().contains(QStringLiteral("(auto)")), qPrintable(m_win->fitLabel()->text()));
+        QSignalSpy started(v, &PolyIsoWidget::buildStarted);
+        m_win->pointMethodCombo()->setCurrentIndex(int(PolyIsoWidget::PointMethod::PartitionOfUnity));
+        QCOMPARE(v->pointMethod(), PolyIsoWidget::PointMethod::PartitionOfUnity);
+        QCOMPARE(started.count(), 1);
+        QVERIFY(m_win->cancelButton()->isVisibleTo(m_win.get()) || !v->isBuilding());
+        QVERIFY(waitForBuild(v));
+        QCOMPARE(v->pointFitMethod(), QStringLiteral("pu"));
+        QVERIFY2(m_win->fitLabel()->text().contains(QStringLiteral("partition of unity"))
+                     && !m_win->fitLabel()->text().contains(QStringLiteral("(auto)")),
+                 qPrintable(m_win->fitLabel()->text()));
+        m_win->pointBandSpin()->setValue(4.0);
+        QCOMPARE(v->pointBand(), 4.0);
+        QCOMPARE(started.count(), 2);
+        QVERIFY(waitForBuild(v));
+        m_win->pointMethodCombo()->setCurrentIndex(0);
+        m_win->pointBandSpin()->setValue(3.0);
+        QVERIFY(waitForBuild(v));
+        // Another source: no fit shown.
+        m_win->openSource(QStringLiteral("analytic:torus"));
+        QVERIFY(waitForBuild(v));
+        QVERIFY(!m_win->fitLabel()->isVisibleTo(m_win.get()));
+        v->setGridResolution(0);
     }
 
     void addAnIsosurfaceAndToggleTheSlice()

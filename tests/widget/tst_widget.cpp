@@ -395,6 +395,72 @@ private slots:
         QVERIFY(failed.at(1).at(0).toString().contains(QStringLiteral("no-such-field")));
     }
 
+    // Point sets: the four fit properties clamp, ignore invalid and equal values and emit once;
+    // changing one refits the point set on screen in the background; pointFitMethod and
+    // pointFitResidual say which method fitted it (Auto's choice); other sources clear them.
+    void pointSetFitProperties()
+    {
+        PolyIsoWidget idle;
+        QSignalSpy method(&idle, &PolyIsoWidget::pointMethodChanged), band(&idle, &PolyIsoWidget::pointBandChanged),
+            tol(&idle, &PolyIsoWidget::pointToleranceChanged), nb(&idle, &PolyIsoWidget::pointNeighboursChanged);
+        QCOMPARE(idle.pointMethod(), PolyIsoWidget::PointMethod::Auto);
+        QCOMPARE(idle.pointBand(), 3.0);
+        QCOMPARE(idle.pointTolerance(), 0.0);
+        QCOMPARE(idle.pointNeighbours(), 0);
+        QVERIFY(idle.pointFitMethod().isEmpty());
+        QCOMPARE(idle.pointFitResidual(), -1.0);
+        idle.setPointBand(3.0);
+        QCOMPARE(band.count(), 0);
+        idle.setPointBand(500.0);
+        QCOMPARE(idle.pointBand(), 100.0);
+        idle.setPointBand(qQNaN());
+        idle.setPointBand(-2.0);
+        QCOMPARE(idle.pointBand(), 0.0);
+        QCOMPARE(band.count(), 2);
+        idle.setPointTolerance(1.0);
+        QCOMPARE(idle.pointTolerance(), 0.1);
+        idle.setPointTolerance(0.1);
+        QCOMPARE(tol.count(), 1);
+        idle.setPointNeighbours(1000);
+        QCOMPARE(idle.pointNeighbours(), 256);
+        idle.setPointNeighbours(-5);
+        QCOMPARE(idle.pointNeighbours(), 0);
+        QCOMPARE(nb.count(), 2);
+        idle.setPointMethod(PolyIsoWidget::PointMethod::Mls);
+        idle.setPointMethod(PolyIsoWidget::PointMethod::Mls);
+        idle.setPointMethod(PolyIsoWidget::PointMethod(42));
+        QCOMPARE(method.count(), 1);
+        QVERIFY(!idle.isBuilding()); // nothing to refit without a point set
+
+        auto w = shownWidget(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/points/kitten.xyz"), 32);
+        QVERIFY(w);
+        QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
+        QVERIFY2(w->pointFitMethod() == QStringLiteral("mls") || w->pointFitMethod() == QStringLiteral("pu"),
+                 qPrintable(w->pointFitMethod()));
+        QVERIFY(w->pointFitResidual() > 0.9 && w->pointFitResidual() <= 1.0);
+        QSignalSpy started(w.get(), &PolyIsoWidget::buildStarted), fit(w.get(), &PolyIsoWidget::pointFitChanged);
+        const PolyIsoWidget::PointMethod other = w->pointFitMethod() == QStringLiteral("pu")
+            ? PolyIsoWidget::PointMethod::Mls : PolyIsoWidget::PointMethod::PartitionOfUnity;
+        w->setPointMethod(other);
+        QCOMPARE(started.count(), 1);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY(w->errorString().isEmpty());
+        QCOMPARE(w->pointFitMethod(), other == PolyIsoWidget::PointMethod::Mls ? QStringLiteral("mls") : QStringLiteral("pu"));
+        QCOMPARE(fit.count(), 1);
+        w->setPointNeighbours(40);
+        QCOMPARE(started.count(), 2);
+        QVERIFY(waitForBuild(*w));
+        QVERIFY(w->errorString().isEmpty());
+        // Another kind of source: no point fit.
+        w->setSource(QStringLiteral("analytic:sphere"));
+        QVERIFY(waitForBuild(*w));
+        QVERIFY(w->pointFitMethod().isEmpty());
+        QCOMPARE(w->pointFitResidual(), -1.0);
+        w->setPointBand(2.0); // not a point set: nothing to refit
+        QCOMPARE(started.count(), 3);
+        QVERIFY(!w->isBuilding());
+    }
+
     void denseGridOverTheCellLimitIsRefused()
     {
         // 2048 is accepted (a sparse grid may be that large); a dense 1100^3 grid is over the

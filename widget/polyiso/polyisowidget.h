@@ -108,6 +108,25 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// re-brick over the budget fails with errorString() naming the numbers and the grid on screen
     /// stays. Applies from the next build or re-brick: changing it rebuilds nothing. Default 0.
     Q_PROPERTY(qint64 memoryBudget READ memoryBudget WRITE setMemoryBudget NOTIFY memoryBudgetChanged)
+    /// Point sets (setSource() of a .xyz/.pwn/.ply/.csv/... file): how the scattered data are
+    /// fitted. Changing any of the four point properties while a point set is shown (or loading)
+    /// refits it in the background (progress, Cancel and errors as for any build). Default Auto.
+    Q_PROPERTY(PointMethod pointMethod READ pointMethod WRITE setPointMethod NOTIFY pointMethodChanged)
+    /// Oriented point sets: the data band in point spacings, clamped to [0, 100]; beyond it the
+    /// field is "outside", so surfaces appear only near the points; 0 = off. Default 3.
+    Q_PROPERTY(double pointBand READ pointBand WRITE setPointBand NOTIFY pointBandChanged)
+    /// Fit tolerance relative to the domain diagonal (oriented points; values: to the value
+    /// range), clamped to [0, 0.1]; 0 = chosen from the data's noise. Default 0.
+    Q_PROPERTY(double pointTolerance READ pointTolerance WRITE setPointTolerance NOTIFY pointToleranceChanged)
+    /// Neighbours per local fit (MLS k, PU points per cell, Wendland support), clamped to
+    /// [0, 256]; 0 = per method. Default 0.
+    Q_PROPERTY(int pointNeighbours READ pointNeighbours WRITE setPointNeighbours NOTIFY pointNeighboursChanged)
+    /// Read-only: the method that fitted the point set on screen ("mls", "pu", ...: Auto's
+    /// choice); empty when the source is not a point set.
+    Q_PROPERTY(QString pointFitMethod READ pointFitMethod NOTIFY pointFitChanged)
+    /// Read-only: share (0..1) of the points the fit on screen matches within its tolerance; -1
+    /// when not measured or not a point set.
+    Q_PROPERTY(double pointFitResidual READ pointFitResidual NOTIFY pointFitChanged)
     /// Colour behind the field (RGB; an invalid colour is ignored). Default (20, 23, 28).
     Q_PROPERTY(QColor backgroundColor READ backgroundColor WRITE setBackgroundColor NOTIFY backgroundColorChanged)
     /// Direction towards the light in view space (x right, y up, z towards the viewer), stored
@@ -169,6 +188,16 @@ public:
         CoolWarm   ///< Moreland's diverging blue - light grey - red
     };
     Q_ENUM(ColorMap)
+    /// How point sets are fitted (polyiso-render's --method).
+    enum class PointMethod {
+        Auto,             ///< robust MLS or partition of unity, whichever fits the points better (values: RBF)
+        Wendland,         ///< multilevel compactly supported RBF
+        ThinPlate,        ///< global polyharmonic spline (small sets)
+        Mls,              ///< (robust) moving least squares
+        PartitionOfUnity, ///< the paper's multi-level partition of unity
+        Poisson           ///< CGAL's Poisson reconstruction (oriented points)
+    };
+    Q_ENUM(PointMethod)
 
     /// Largest number of extra isosurfaces drawn (more are ignored, with an errorString note).
     static int maxSurfaces();
@@ -221,6 +250,18 @@ public:
     QPointF isoRange() const;
     /// GPU bytes a grid may take; 0 = no budget of the widget's own. Default 0.
     qint64 memoryBudget() const;
+    /// How point sets are fitted. Default PointMethod::Auto.
+    PointMethod pointMethod() const;
+    /// Data band in point spacings, [0, 100], 0 = off. Default 3.
+    double pointBand() const;
+    /// Fit tolerance relative to the diagonal, [0, 0.1], 0 = auto. Default 0.
+    double pointTolerance() const;
+    /// Neighbours per local fit, [0, 256], 0 = per method. Default 0.
+    int pointNeighbours() const;
+    /// The method that fitted the point set on screen; empty for other sources.
+    QString pointFitMethod() const;
+    /// Share of points within the fit's tolerance (0..1), -1 when unknown.
+    double pointFitResidual() const;
     /// Colour behind the field. Default (20, 23, 28).
     QColor backgroundColor() const;
     /// Direction towards the light in view space (x right, y up, z towards the viewer),
@@ -318,6 +359,10 @@ public slots:
     void setSparse(bool enabled);
     void setIsoRange(const QPointF& range);
     void setMemoryBudget(qint64 bytes);
+    void setPointMethod(PointMethod method);
+    void setPointBand(double spacings);
+    void setPointTolerance(double tolerance);
+    void setPointNeighbours(int neighbours);
     void setBackgroundColor(const QColor& color);
     void setLightDirection(const QVector3D& dir);
     void setProgressive(bool enabled);
@@ -357,6 +402,10 @@ signals:
     void sparseChanged(bool enabled);
     void isoRangeChanged(const QPointF& range);
     void memoryBudgetChanged(qint64 bytes);
+    void pointMethodChanged(PolyIsoWidget::PointMethod method);
+    void pointBandChanged(double spacings);
+    void pointToleranceChanged(double tolerance);
+    void pointNeighboursChanged(int neighbours);
     void backgroundColorChanged(const QColor& color);
     void lightDirectionChanged(const QVector3D& dir);
     void progressiveChanged(bool enabled);
@@ -389,6 +438,8 @@ signals:
     void sparseValueRangeChanged(const QPointF& range);
     void rebrickingChanged(bool rebricking);
     void domainChanged();
+    /// pointFitMethod or pointFitResidual changed (a point set was fitted, or another source shown).
+    void pointFitChanged();
     /// @}
     /// The user clicked (without dragging) on a point of the opaque isosurface.
     void surfacePicked(const PolyIsoPick& pick);
