@@ -190,7 +190,7 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
 
     // Oriented points: the tolerance the fit is judged by (and PU subdivides to), world units.
     const double orientedTol = oriented ? (opt.tolerance > 0 ? opt.tolerance * diag
-                                                             : std::max(2e-3 * diag, 2.0 * estimateSurfaceNoise(set.positions)))
+                                                             : std::max(1.5e-3 * diag, 1.5 * estimateSurfaceNoise(set.positions)))
                                         : 0.0;
     auto fitWith = [&](ScatteredMethod method) -> std::shared_ptr<ScatteredSource> {
         switch (method) {
