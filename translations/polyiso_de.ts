@@ -703,6 +703,58 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <translation>Nachbarn:</translation>
     </message>
     <message>
+        <source>&amp;Reconstruction</source>
+        <translation>&amp;Rekonstruktion</translation>
+    </message>
+    <message>
+        <source>&amp;Auto (smooth masks and label maps)</source>
+        <translation>&amp;Automatisch (Masken und Label-Karten glätten)</translation>
+    </message>
+    <message>
+        <source>&amp;Interpolate (exact at the samples)</source>
+        <translation>&amp;Interpolieren (exakt an den Abtastwerten)</translation>
+    </message>
+    <message>
+        <source>A&amp;pproximate (B-spline approximation)</source>
+        <translation>A&amp;pproximieren (B-Spline-Approximation)</translation>
+    </message>
+    <message>
+        <source>&amp;Smooth (Gaussian, shapes kept)</source>
+        <translation>&amp;Glätten (Gauß, Formen bleiben erhalten)</translation>
+    </message>
+    <message>
+        <source>&amp;Labels (smooth, voxels kept on their side)</source>
+        <translation>&amp;Labels (glatt, Voxel bleiben auf ihrer Seite)</translation>
+    </message>
+    <message>
+        <source>S&amp;moothing...</source>
+        <translation>Glättungs&amp;stärke...</translation>
+    </message>
+    <message>
+        <source>Smoothing</source>
+        <translation>Glättung</translation>
+    </message>
+    <message>
+        <source>Smoothing of the Smooth reconstruction (voxels):</source>
+        <translation>Glättung der Rekonstruktion „Glätten“ (Voxel):</translation>
+    </message>
+    <message>
+        <source>label map: smoothed</source>
+        <translation>Label-Karte: geglättet</translation>
+    </message>
+    <message>
+        <source>labels: smoothed</source>
+        <translation>Labels: geglättet</translation>
+    </message>
+    <message>
+        <source>smoothed (%1 voxels)</source>
+        <translation>geglättet (%1 Voxel)</translation>
+    </message>
+    <message>
+        <source>B-spline approximation</source>
+        <translation>B-Spline-Approximation</translation>
+    </message>
+    <message>
         <source>fit: %1 (auto), %2% of points within tolerance</source>
         <translation>Anpassung: %1 (automatisch), %2 % der Punkte innerhalb der Toleranz</translation>
     </message>

@@ -703,6 +703,58 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <translation>近傍点数:</translation>
     </message>
     <message>
+        <source>&amp;Reconstruction</source>
+        <translation>再構成(&amp;R)</translation>
+    </message>
+    <message>
+        <source>&amp;Auto (smooth masks and label maps)</source>
+        <translation>自動 (マスクとラベルマップを平滑化)(&amp;A)</translation>
+    </message>
+    <message>
+        <source>&amp;Interpolate (exact at the samples)</source>
+        <translation>補間 (サンプル点で厳密)(&amp;I)</translation>
+    </message>
+    <message>
+        <source>A&amp;pproximate (B-spline approximation)</source>
+        <translation>近似 (B スプライン近似)(&amp;P)</translation>
+    </message>
+    <message>
+        <source>&amp;Smooth (Gaussian, shapes kept)</source>
+        <translation>平滑化 (ガウス、形状を保持)(&amp;S)</translation>
+    </message>
+    <message>
+        <source>&amp;Labels (smooth, voxels kept on their side)</source>
+        <translation>ラベル (滑らか、ボクセルは元の側に保持)(&amp;L)</translation>
+    </message>
+    <message>
+        <source>S&amp;moothing...</source>
+        <translation>平滑化の強さ(&amp;M)...</translation>
+    </message>
+    <message>
+        <source>Smoothing</source>
+        <translation>平滑化</translation>
+    </message>
+    <message>
+        <source>Smoothing of the Smooth reconstruction (voxels):</source>
+        <translation>「平滑化」再構成の平滑化量 (ボクセル):</translation>
+    </message>
+    <message>
+        <source>label map: smoothed</source>
+        <translation>ラベルマップ: 平滑化済み</translation>
+    </message>
+    <message>
+        <source>labels: smoothed</source>
+        <translation>ラベル: 平滑化済み</translation>
+    </message>
+    <message>
+        <source>smoothed (%1 voxels)</source>
+        <translation>平滑化 (%1 ボクセル)</translation>
+    </message>
+    <message>
+        <source>B-spline approximation</source>
+        <translation>B スプライン近似</translation>
+    </message>
+    <message>
         <source>fit: %1 (auto), %2% of points within tolerance</source>
         <translation>フィット: %1（自動）、許容誤差内の点 %2%</translation>
     </message>

@@ -116,6 +116,11 @@ public:
     PolyIsoWidget::RenderMode renderMode = PolyIsoWidget::RenderMode::Exact;
     int maxSteps = 100;
     int gridResolution = 0;
+    ReconstructOptions reconstruct;
+    /// The reconstruction of the grid on screen, and the input before it (a new reconstruction
+    /// is made from it, without reading the file again).
+    ReconstructReport reconstructReport;
+    FieldInput rawInput;
     bool sparse = kSparseByDefault;
     QPointF isoRange{0.0, -1.0};
     qint64 memoryBudget = 0;
@@ -310,7 +315,19 @@ public:
             startBuild(lastOpen, true, lastLabel);
         } else if (hasInput()) {
             const FieldInput in = input;
-            startBuild([in](Interrupter*) { return in; }, false, source);
+            startBuild([in](Interrupter*) { return in; }, false, source, true);
+        }
+    }
+
+    /// The reconstruction options changed: the data on screen is reconstructed again from what
+    /// was read (new data still loading is opened again with them).
+    void reconstructAgain()
+    {
+        if (building && lastOpenIsNewSource) {
+            startBuild(lastOpen, true, lastLabel);
+        } else if (hasInput()) {
+            const FieldInput raw = rawInput;
+            startBuild([raw](Interrupter*) { return raw; }, false, source);
         }
     }
 
@@ -460,12 +477,20 @@ public:
 
     /// `newSource`: the build loads new data, so its default isovalue and value window are
     /// adopted when it finishes (a new resolution of the same data keeps them).
-    void startBuild(widget::BuildJob::OpenFn open, bool newSource, const QString& label)
+    /// `reuseReconstruction`: `open` returns the reconstructed input on screen (a new resolution
+    /// or a re-brick), which is built as it is.
+    void startBuild(widget::BuildJob::OpenFn open, bool newSource, const QString& label, bool reuseReconstruction = false)
     {
         lastOpen = open;
         lastOpenIsNewSource = newSource;
         lastLabel = label;
         auto job = std::make_shared<widget::BuildJob>();
+        job->reconstruct = reconstruct;
+        if (reuseReconstruction) {
+            job->reconstructed = true;
+            job->rawInput = rawInput;
+            job->reconstructReport = reconstructReport;
+        }
         job->newSource = newSource;
         job->label = label;
         job->generation = ++generation;
@@ -553,6 +578,11 @@ public:
             emit q->sourceChanged(source);
         }
         input = job->input;
+        rawInput = job->rawInput;
+        if (job->reconstructReport.summary() != reconstructReport.summary() || job->newSource) {
+            reconstructReport = job->reconstructReport;
+            emit q->usedReconstructionChanged();
+        }
         updatePointFit(input);
         ++buildCount;
         const glm::dvec2 sampleRange = job->sparse ? job->sparseBuilt.sampleRange : job->built.sampleRange;
@@ -681,6 +711,13 @@ QVector3D PolyIsoWidget::clipMax() const { return d->clipMax; }
 PolyIsoWidget::RenderMode PolyIsoWidget::renderMode() const { return d->renderMode; }
 int PolyIsoWidget::maxSteps() const { return d->maxSteps; }
 int PolyIsoWidget::gridResolution() const { return d->gridResolution; }
+PolyIsoWidget::Reconstruction PolyIsoWidget::reconstruction() const { return Reconstruction(int(d->reconstruct.mode)); }
+double PolyIsoWidget::smoothing() const { return d->reconstruct.smoothing; }
+PolyIsoWidget::Reconstruction PolyIsoWidget::usedReconstruction() const { return Reconstruction(int(d->reconstructReport.used)); }
+QString PolyIsoWidget::reconstructionSummary() const
+{
+    return d->hasInput() ? QString::fromStdString(d->reconstructReport.summary()) : QString();
+}
 bool PolyIsoWidget::sparse() const { return d->sparse; }
 QPointF PolyIsoWidget::isoRange() const { return d->isoRange; }
 qint64 PolyIsoWidget::memoryBudget() const { return d->memoryBudget; }
@@ -907,6 +944,34 @@ void PolyIsoWidget::setGridResolution(int n)
     emit gridResolutionChanged(n);
     // New data still loading is built at the new resolution, not the old grid.
     d->rebuild();
+}
+
+static_assert(int(PolyIsoWidget::Reconstruction::Labels) == int(polyiso::Reconstruction::Labels)
+                  && int(PolyIsoWidget::Reconstruction::Smooth) == int(polyiso::Reconstruction::Smooth)
+                  && int(PolyIsoWidget::Reconstruction::Auto) == int(polyiso::Reconstruction::Auto),
+              "the widget's Reconstruction mirrors the core's");
+
+void PolyIsoWidget::setReconstruction(Reconstruction r)
+{
+    const auto mode = polyiso::Reconstruction(int(r));
+    if (mode == d->reconstruct.mode)
+        return;
+    d->reconstruct.mode = mode;
+    emit reconstructionChanged(r);
+    d->reconstructAgain();
+}
+
+void PolyIsoWidget::setSmoothing(double voxels)
+{
+    if (!std::isfinite(voxels))
+        return;
+    voxels = std::clamp(voxels, 0.25, kMaxSmoothing);
+    if (qFuzzyCompare(voxels, d->reconstruct.smoothing))
+        return;
+    d->reconstruct.smoothing = voxels;
+    emit smoothingChanged(voxels);
+    if (d->reconstruct.mode == polyiso::Reconstruction::Smooth)
+        d->reconstructAgain();
 }
 
 void PolyIsoWidget::setSparse(bool enabled)

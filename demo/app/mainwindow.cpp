@@ -29,6 +29,7 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QMetaEnum>
 #include <QMimeData>
 #include <QProgressBar>
 #include <QPushButton>
@@ -106,6 +107,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     m_bricksLabel = new QLabel;
     m_bricksLabel->setToolTip(tr("Sparse grid: bricks stored on the GPU / all bricks of the grid"));
     m_valueLabel = new QLabel;
+    m_reconLabel = new QLabel;
+    m_reconLabel->setVisible(false);
     m_fitLabel = new QLabel;
     m_fitLabel->setToolTip(tr("Point set: the method that fitted it and the share of points it matches within its tolerance"));
     m_fitLabel->setVisible(false);
@@ -113,6 +116,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
     statusBar()->addPermanentWidget(m_fitLabel);
     statusBar()->addPermanentWidget(m_progress);
     statusBar()->addPermanentWidget(m_cancel);
+    statusBar()->addPermanentWidget(m_reconLabel);
     statusBar()->addPermanentWidget(m_gridLabel);
     statusBar()->addPermanentWidget(m_bricksLabel);
     statusBar()->addPermanentWidget(m_gpuLabel);
@@ -502,6 +506,40 @@ void MainWindow::buildMenus()
     field->addSeparator();
     field->addAction(tr("&Expression..."), this, &MainWindow::openExpressionDialog)->setShortcut(QKeySequence(tr("Ctrl+E")));
     field->addAction(tr("&Default scene"), this, &MainWindow::loadDefaultScene);
+    field->addSeparator();
+    // How a sampled volume becomes the field: masks and label maps are smoothed by default.
+    QMenu* recon = field->addMenu(tr("&Reconstruction"));
+    m_reconGroup = new QActionGroup(this);
+    const QList<QPair<QString, PolyIsoWidget::Reconstruction>> recons = {
+        {tr("&Auto (smooth masks and label maps)"), PolyIsoWidget::Reconstruction::Auto},
+        {tr("&Interpolate (exact at the samples)"), PolyIsoWidget::Reconstruction::Interpolate},
+        {tr("A&pproximate (B-spline approximation)"), PolyIsoWidget::Reconstruction::Approximate},
+        {tr("&Smooth (Gaussian, shapes kept)"), PolyIsoWidget::Reconstruction::Smooth},
+        {tr("&Labels (smooth, voxels kept on their side)"), PolyIsoWidget::Reconstruction::Labels}};
+    for (const auto& r : recons) {
+        QAction* a = recon->addAction(r.first);
+        a->setCheckable(true);
+        a->setData(int(r.second));
+        a->setChecked(r.second == m_view->reconstruction());
+        m_reconGroup->addAction(a);
+        const PolyIsoWidget::Reconstruction mode = r.second;
+        connect(a, &QAction::triggered, this, [this, mode] { m_view->setReconstruction(mode); });
+    }
+    connect(m_view, &PolyIsoWidget::reconstructionChanged, this, [this](PolyIsoWidget::Reconstruction mode) {
+        for (QAction* a : m_reconGroup->actions())
+            a->setChecked(a->data().toInt() == int(mode));
+    });
+    recon->addSeparator();
+    recon->addAction(tr("S&moothing..."), this, [this] {
+        bool ok = false;
+        const double s = QInputDialog::getDouble(this, tr("Smoothing"), tr("Smoothing of the Smooth reconstruction (voxels):"),
+                                                 m_view->smoothing(), 0.25, 16.0, 2, &ok, Qt::WindowFlags(), 0.25);
+        if (!ok)
+            return;
+        m_view->setSmoothing(s);
+        m_view->setReconstruction(PolyIsoWidget::Reconstruction::Smooth);
+    });
+    connect(m_view, &PolyIsoWidget::usedReconstructionChanged, this, &MainWindow::updateStatus);
 
     QMenu* view = menuBar()->addMenu(tr("&View"));
     view->addAction(tr("&Reset view"), m_view, &PolyIsoWidget::resetView)->setShortcut(QKeySequence(tr("R")));
@@ -624,6 +662,17 @@ bool MainWindow::applyScene(const QJsonObject& scene, QString* error)
     // So are the sparse-grid options (the bricks are kept for them).
     if (props.contains(QStringLiteral("sparse")))
         m_view->setSparse(props.value(QStringLiteral("sparse")).toBool());
+    // And the reconstruction (the grid is built with it).
+    if (props.contains(QStringLiteral("smoothing")))
+        m_view->setSmoothing(props.value(QStringLiteral("smoothing")).toDouble());
+    if (props.contains(QStringLiteral("reconstruction"))) {
+        const QVariant v = props.value(QStringLiteral("reconstruction")).toVariant();
+        const QMetaEnum me = QMetaEnum::fromType<PolyIsoWidget::Reconstruction>();
+        bool ok = false;
+        const int value = v.typeId() == QMetaType::QString ? me.keyToValue(v.toString().toLatin1().constData(), &ok) : v.toInt(&ok);
+        if (ok && value >= 0)
+            m_view->setReconstruction(PolyIsoWidget::Reconstruction(value));
+    }
     if (props.contains(QStringLiteral("memoryBudget")))
         m_view->setMemoryBudget(props.value(QStringLiteral("memoryBudget")).toInteger());
     const QJsonArray range = props.value(QStringLiteral("isoRange")).toArray();
@@ -777,6 +826,23 @@ void MainWindow::updateStatus()
                                             : tr("bricks %1/%2").arg(bricks.x()).arg(bricks.y());
     m_bricksLabel->setText(bricksText);
     m_bricksLabel->setVisible(!bricksText.isEmpty());
+    QString reconText;
+    switch (m_view->usedReconstruction()) {
+    case PolyIsoWidget::Reconstruction::Labels:
+        reconText = m_view->reconstruction() == PolyIsoWidget::Reconstruction::Auto ? tr("label map: smoothed") : tr("labels: smoothed");
+        break;
+    case PolyIsoWidget::Reconstruction::Smooth:
+        reconText = tr("smoothed (%1 voxels)").arg(m_view->smoothing(), 0, 'g', 3);
+        break;
+    case PolyIsoWidget::Reconstruction::Approximate:
+        reconText = tr("B-spline approximation");
+        break;
+    default:
+        break;
+    }
+    m_reconLabel->setText(reconText);
+    m_reconLabel->setToolTip(m_view->reconstructionSummary());
+    m_reconLabel->setVisible(!reconText.isEmpty());
     m_frameLabel->setText(tr("%1 ms").arg(m_view->frameTimeMs(), 0, 'f', 1));
     const QString method = m_view->pointFitMethod();
     QString fit;

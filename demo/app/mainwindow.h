@@ -12,6 +12,7 @@ class QAction;
 class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
+class QActionGroup;
 class QLabel;
 class QMenu;
 class QProgressBar;
@@ -58,6 +59,8 @@ public:
     QDoubleSpinBox* isoRangeHiSpin() const { return m_isoRangeHi; }
     QSpinBox* budgetSpin() const { return m_budgetMiB; }
     QLabel* bricksLabel() const { return m_bricksLabel; }
+    QLabel* reconstructionLabel() const { return m_reconLabel; }
+    QActionGroup* reconstructionGroup() const { return m_reconGroup; }
     QComboBox* pointMethodCombo() const { return m_pointMethod; }
     QDoubleSpinBox* pointBandSpin() const { return m_pointBand; }
     QDoubleSpinBox* pointToleranceSpin() const { return m_pointTolerance; }
@@ -117,6 +120,8 @@ private:
     QDoubleSpinBox* m_isoRangeHi;
     QSpinBox* m_budgetMiB;
     QLabel* m_bricksLabel;
+    QLabel* m_reconLabel;       ///< status bar: what the reconstruction did ("label map: smoothed")
+    QActionGroup* m_reconGroup; ///< Field > Reconstruction, one action per PolyIsoWidget::Reconstruction
     QComboBox* m_pointMethod;
     QDoubleSpinBox* m_pointBand;
     QDoubleSpinBox* m_pointTolerance;

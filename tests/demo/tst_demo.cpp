@@ -11,6 +11,7 @@
 #include "sources/sources.h"
 
 #include <QtTest>
+#include <QActionGroup>
 
 #include <QCheckBox>
 #include <QComboBox>
@@ -199,6 +200,40 @@ private slots:
         QVERIFY(waitForBuild(v));
         QVERIFY(!m_win->fitLabel()->isVisibleTo(m_win.get()));
         v->setGridResolution(0);
+    }
+
+    // A label map: Auto smooths it and the status bar says so; Field > Reconstruction switches
+    // to the interpolating spline (rebuilt in the background) and the label goes away.
+    void reconstructionMenuAndStatus()
+    {
+        PolyIsoWidget* v = m_win->view();
+        v->setGridResolution(0);
+        m_win->openSource(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/volumes/liver_labels.nrrd"));
+        QVERIFY(waitForBuild(v));
+        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QCOMPARE(v->usedReconstruction(), PolyIsoWidget::Reconstruction::Labels);
+        QVERIFY(m_win->reconstructionLabel()->isVisibleTo(m_win.get()));
+        QCOMPARE(m_win->reconstructionLabel()->text(), QStringLiteral("label map: smoothed"));
+        QVERIFY(m_win->reconstructionLabel()->toolTip().startsWith(QStringLiteral("labels (5 values")));
+        const QList<QAction*> actions = m_win->reconstructionGroup()->actions();
+        QCOMPARE(actions.size(), 5);
+        QVERIFY(actions[0]->isChecked());
+        QSignalSpy started(v, &PolyIsoWidget::buildStarted);
+        actions[int(PolyIsoWidget::Reconstruction::Interpolate)]->trigger();
+        QCOMPARE(v->reconstruction(), PolyIsoWidget::Reconstruction::Interpolate);
+        QCOMPARE(started.count(), 1);
+        QVERIFY(waitForBuild(v));
+        QCOMPARE(v->usedReconstruction(), PolyIsoWidget::Reconstruction::Interpolate);
+        QVERIFY(!m_win->reconstructionLabel()->isVisibleTo(m_win.get()));
+        QVERIFY(actions[int(PolyIsoWidget::Reconstruction::Interpolate)]->isChecked());
+        v->setReconstruction(PolyIsoWidget::Reconstruction::Auto); // the property drives the menu too
+        QVERIFY(actions[0]->isChecked());
+        QVERIFY(waitForBuild(v));
+        QCOMPARE(m_win->reconstructionLabel()->text(), QStringLiteral("label map: smoothed"));
+        // Leave the scene the next function expects (the torus of pointSetControlsRefit).
+        m_win->openSource(QStringLiteral("analytic:torus"));
+        QVERIFY(waitForBuild(v));
+        QVERIFY(!m_win->reconstructionLabel()->isVisibleTo(m_win.get()));
     }
 
     void addAnIsosurfaceAndToggleTheSlice()

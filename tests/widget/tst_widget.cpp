@@ -574,6 +574,84 @@ private slots:
         QCOMPARE(hits, 3);
     }
 
+    /// A mask given with setVolume is smoothed by default (Auto = Labels): picked normals follow
+    /// the true sphere, where the interpolating spline shows the voxel steps; switching the
+    /// reconstruction rebuilds from the data already there and keeps the isovalue.
+    void reconstructionOfAMask()
+    {
+        auto w = std::make_unique<PolyIsoWidget>();
+        w->setProgressive(false);
+        w->resize(kSize, kSize);
+        w->show();
+        QVERIFY(QTest::qWaitForWindowExposed(w.get()));
+        const int n = 32;
+        const QVector3D c(16.2f, 15.9f, 16.1f);
+        QList<float> v;
+        for (int k = 0; k < n; ++k)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i)
+                    v.append((QVector3D(float(i), float(j), float(k)) - c).length() < 11.0f ? 100.0f : 0.0f);
+        QSignalSpy used(w.get(), &PolyIsoWidget::usedReconstructionChanged);
+        w->setVolume(v, n, n, n, QVector3D(1, 1, 1), QVector3D(0, 0, 0));
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Labels);
+        QVERIFY2(w->reconstructionSummary().startsWith("labels"), qPrintable(w->reconstructionSummary()));
+        QCOMPARE(w->isovalue(), 50.0);
+        QVERIFY(used.count() >= 1);
+        auto meanNormalError = [&] {
+            double sum = 0.0;
+            int hits = 0;
+            for (int y = 30; y <= 66; y += 6)
+                for (int x = 30; x <= 66; x += 6) {
+                    const PolyIsoPick p = w->pickAt(QPoint(x, y));
+                    if (!p.hit)
+                        continue;
+                    const QVector3D truth = (p.position - c).normalized();
+                    // The normal follows the gradient, which points inwards on a mask (inside high).
+                    sum += qRadiansToDegrees(std::acos(std::min(1.0, std::abs(double(QVector3D::dotProduct(p.normal.normalized(), truth))))));
+                    ++hits;
+                }
+            return hits > 20 ? sum / hits : 1e9;
+        };
+        const double smoothErr = meanNormalError();
+        QSignalSpy changed(w.get(), &PolyIsoWidget::reconstructionChanged);
+        QSignalSpy started(w.get(), &PolyIsoWidget::buildStarted);
+        w->setReconstruction(PolyIsoWidget::Reconstruction::Interpolate);
+        QCOMPARE(changed.count(), 1);
+        QCOMPARE(started.count(), 1);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Interpolate);
+        QCOMPARE(w->isovalue(), 50.0);
+        const double stepErr = meanNormalError();
+        qInfo("picked normal error: labels %.2f deg, interpolate %.2f deg", smoothErr, stepErr);
+        QVERIFY2(smoothErr < 3.0, qPrintable(QString::number(smoothErr)));
+        QVERIFY2(stepErr > smoothErr + 5.0, qPrintable(QString::number(stepErr)));
+        w->setReconstruction(PolyIsoWidget::Reconstruction::Interpolate);
+        QCOMPARE(changed.count(), 1);
+        // Smoothing: clamped, NaN ignored, no rebuild unless Smooth is in use.
+        QSignalSpy sm(w.get(), &PolyIsoWidget::smoothingChanged);
+        w->setSmoothing(100.0);
+        QCOMPARE(w->smoothing(), 16.0);
+        w->setSmoothing(std::nan(""));
+        w->setSmoothing(16.0);
+        QCOMPARE(sm.count(), 1);
+        QCOMPARE(started.count(), 1);
+        w->setSmoothing(1.5);
+        w->setReconstruction(PolyIsoWidget::Reconstruction::Smooth);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Smooth);
+        QVERIFY2(w->reconstructionSummary().startsWith("smooth:1.5"), qPrintable(w->reconstructionSummary()));
+        // A new resolution keeps the reconstruction (the reconstructed data is resampled).
+        w->setGridResolution(24);
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Smooth);
+        // Sources that are not volumes are not reconstructed.
+        w->setSource(QStringLiteral("analytic:sphere"));
+        QVERIFY(waitForBuild(*w));
+        QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Interpolate);
+        QVERIFY(w->reconstructionSummary().contains("not a sampled volume"));
+    }
+
     void renderToImageAtAnySize()
     {
         auto w = shownWidget(QStringLiteral("analytic:torus"), 24);

@@ -90,6 +90,19 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// refused with an error that says so, a sparse one may have up to 2048^3. Changing it
     /// rebuilds the grid in the background. Default 0.
     Q_PROPERTY(int gridResolution READ gridResolution WRITE setGridResolution NOTIFY gridResolutionChanged)
+    /// Which field the spline of a sampled volume represents (polyiso-render's --reconstruct):
+    /// Auto smooths masks and label maps (Labels for volumes of at most 16 integer values) and
+    /// interpolates everything else; analytic, expression, function and point sources are not
+    /// affected. Changing it rebuilds in the background from the data already read. Default Auto.
+    Q_PROPERTY(Reconstruction reconstruction READ reconstruction WRITE setReconstruction NOTIFY reconstructionChanged)
+    /// Smoothing of Reconstruction::Smooth in voxels, clamped to [0.25, 16]; changing it while
+    /// Smooth is in use rebuilds in the background. Default 1.
+    Q_PROPERTY(double smoothing READ smoothing WRITE setSmoothing NOTIFY smoothingChanged)
+    /// Read-only: the reconstruction the grid on screen was built with (Auto's choice).
+    Q_PROPERTY(Reconstruction usedReconstruction READ usedReconstruction NOTIFY usedReconstructionChanged)
+    /// Read-only: one line on it, e.g. "labels (2 values: 0, 100; 96 voxels constrained; label
+    /// map: 2 integer values)"; empty before the first grid.
+    Q_PROPERTY(QString reconstructionSummary READ reconstructionSummary NOTIFY usedReconstructionChanged)
     /// Sparse bricked grid: only the bricks of 8^3 cells whose bounds reach the isovalues in use
     /// (opaque and transparent), isoRange or the visible slice are kept on the GPU; constant bricks
     /// keep one value. Frames equal the dense grid's. Moving an isovalue or the slice outside what
@@ -188,6 +201,15 @@ public:
         CoolWarm   ///< Moreland's diverging blue - light grey - red
     };
     Q_ENUM(ColorMap)
+    /// The field a sampled volume's spline represents (see the reconstruction property).
+    enum class Reconstruction {
+        Auto,        ///< Labels for masks and label maps (<= 16 integer values), Interpolate otherwise
+        Interpolate, ///< exact at the samples (the paper's spline)
+        Approximate, ///< B-spline approximation: coefficients = samples (a mild low-pass)
+        Smooth,      ///< Gaussian of smoothing() voxels whose isosurfaces do not shrink
+        Labels       ///< smooth surfaces that keep inside voxels inside and outside voxels outside
+    };
+    Q_ENUM(Reconstruction)
     /// How point sets are fitted (polyiso-render's --method).
     enum class PointMethod {
         Auto,             ///< robust MLS or partition of unity, whichever fits the points better (values: RBF)
@@ -244,6 +266,14 @@ public:
     /// Cells along the longest axis of the grid, clamped to [0, 2048]; 0 = a volume's native
     /// resolution (analytic and expression sources then use 96). Default 0. Changing it rebuilds.
     int gridResolution() const;
+    /// Reconstruction of sampled volumes. Default Reconstruction::Auto.
+    Reconstruction reconstruction() const;
+    /// Smooth's sigma in voxels, [0.25, 16]. Default 1.
+    double smoothing() const;
+    /// The reconstruction of the grid on screen (Auto resolved); Interpolate before any grid.
+    Reconstruction usedReconstruction() const;
+    /// One line on that reconstruction and why it was chosen; empty before any grid.
+    QString reconstructionSummary() const;
     /// Whether the grid is built sparse (bricks the scene needs only; Exact mode). Default false.
     bool sparse() const;
     /// Range of interest of the sparse grid (x = lo, y = hi); empty when x > y. Default (0, -1).
@@ -356,6 +386,8 @@ public slots:
     void setRenderMode(RenderMode mode);
     void setMaxSteps(int steps);
     void setGridResolution(int cells);
+    void setReconstruction(Reconstruction reconstruction);
+    void setSmoothing(double voxels);
     void setSparse(bool enabled);
     void setIsoRange(const QPointF& range);
     void setMemoryBudget(qint64 bytes);
@@ -399,6 +431,9 @@ signals:
     void renderModeChanged(PolyIsoWidget::RenderMode mode);
     void maxStepsChanged(int steps);
     void gridResolutionChanged(int cells);
+    void reconstructionChanged(Reconstruction reconstruction);
+    void smoothingChanged(double voxels);
+    void usedReconstructionChanged();
     void sparseChanged(bool enabled);
     void isoRangeChanged(const QPointF& range);
     void memoryBudgetChanged(qint64 bytes);
