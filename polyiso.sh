@@ -18,6 +18,7 @@ PACKAGES=(
   libosmesa6-dev libegl-dev libgl1-mesa-dri mesa-utils xvfb xauth
   libteem-dev libniftiio-dev libnifti2-dev libmuparser-dev libeigen3-dev libnanoflann-dev zlib1g-dev libbz2-dev
   libcgal-dev
+  libgdcm-dev libtiff-dev libtinyxml2-dev
   clang libclang-rt-14-dev
   doxygen
 )

@@ -23,5 +23,12 @@ if(POLYISO_SANITIZE)
   # See widget/io/CMakeLists.txt: TBB's sentinel downcast in OpenVDB code.
   set_source_files_properties(tst_io_vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=alignment")
 endif()
+# DICOM, TIFF and VTK writers through the libraries that own those formats (issue 18).
+find_package(GDCM CONFIG REQUIRED)
+add_library(polyiso_io_formatwriters STATIC formatwriters.cpp formatwriters.h)
+target_include_directories(polyiso_io_formatwriters PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(polyiso_io_formatwriters PUBLIC polyiso_io PRIVATE gdcmMSFF)
+polyiso_warnings(polyiso_io_formatwriters)
+polyiso_add_test(tst_io_dicom SOURCES tst_io_dicom.cpp iotest.h lsan_suppressions.cpp LIBS ${IO_LIBS} polyiso_io_formatwriters TIMEOUT 120)
 polyiso_add_test(tst_io_badinput SOURCES tst_io_badinput.cpp iotest.h lsan_suppressions.cpp LIBS ${IO_LIBS} TIMEOUT 120)
 target_compile_definitions(tst_io_badinput PRIVATE POLYISO_IO_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")

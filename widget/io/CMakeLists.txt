@@ -8,6 +8,8 @@ find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
 find_library(ZNZ_LIBRARY znz REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(muparser CONFIG REQUIRED)
+# GDCM's own GDCMConfig.cmake works in Debian 12 (libgdcm-dev 3.0): imported targets gdcmMSFF etc.
+find_package(GDCM CONFIG REQUIRED)
 if(NOT TARGET OpenVDB::openvdb)
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
   find_package(OpenVDB REQUIRED)
@@ -16,12 +18,14 @@ endif()
 add_library(polyiso_io STATIC
   open.h open.cpp
   readers.h common.cpp
-  nrrd.cpp nifti.cpp metaimage.cpp mrc.cpp cube.cpp vdb.cpp expr.cpp)
+  nrrd.cpp nifti.cpp metaimage.cpp mrc.cpp cube.cpp vdb.cpp expr.cpp
+  folder.cpp dicom.cpp)
 target_include_directories(polyiso_io PUBLIC "${PROJECT_SOURCE_DIR}/widget")
 target_include_directories(polyiso_io SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}" "${NIFTI_INCLUDE_DIR}")
 target_link_libraries(polyiso_io
   PUBLIC polyiso_core
-  PRIVATE ${TEEM_LIBRARY} ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB muparser::muparser OpenVDB::openvdb)
+  PRIVATE ${TEEM_LIBRARY} ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB muparser::muparser OpenVDB::openvdb
+          gdcmMSFF)
 polyiso_warnings(polyiso_io)
 if(POLYISO_SANITIZE)
   # TBB's concurrent_hash_map (used by OpenVDB's accessor registry) downcasts a sentinel

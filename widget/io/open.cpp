@@ -42,7 +42,7 @@ std::string baseName(const std::string& path)
     return displayPath(slash == std::string::npos ? path : path.substr(slash + 1));
 }
 
-enum class Format { Nrrd, Nifti, MetaImage, Raw, Vdb, Mrc, Cube };
+enum class Format { Nrrd, Nifti, MetaImage, Raw, Vdb, Mrc, Cube, Dicom };
 
 Format sniff(const std::string& path)
 {
@@ -54,6 +54,8 @@ Format sniff(const std::string& path)
     };
     if (at(0, "NRRD000"))
         return Format::Nrrd;
+    if (at(128, "DICM"))
+        return Format::Dicom;
     if (h.size() >= 4) {
         std::int32_t le = 0, be = 0;
         for (int i = 0; i < 4; ++i) {
@@ -70,14 +72,23 @@ Format sniff(const std::string& path)
     const std::string text(h.begin(), h.end());
     if (text.find("ObjectType") != std::string::npos || text.find("NDims") != std::string::npos)
         return Format::MetaImage;
-    fail(path, "unknown file format: use a known extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .vdb .mrc .map .ccp4 .cube), "
-               "or give a raw layout");
+    fail(path, "unknown file format: use a known extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .vdb .mrc .map .ccp4 .cube "
+               ".tif .tiff .vti .vtk), give a DICOM file or folder, or give a raw layout");
 }
 
 Format formatOf(const std::string& path, const OpenOptions& opt)
 {
     if (opt.raw)
         return Format::Raw;
+    if (io::isDirectory(path)) {
+        // A folder is one volume: its DICOM series, else its TIFF images as a stack.
+        for (const std::string& f : io::listFolder(path))
+            if (io::isDicomFile(f))
+                return Format::Dicom;
+        fail(path, "is a directory without DICOM files or TIFF images");
+    }
+    if (io::isDicomFile(path) || endsWithCI(path, ".dcm") || endsWithCI(path, ".dicom"))
+        return Format::Dicom; // by content, whatever the name (.dcm without "DICM" is refused there)
     if (endsWithCI(path, ".nrrd") || endsWithCI(path, ".nhdr"))
         return Format::Nrrd;
     if (endsWithCI(path, ".nii") || endsWithCI(path, ".nii.gz") || endsWithCI(path, ".hdr") || endsWithCI(path, ".img") ||
@@ -109,6 +120,7 @@ FileVolume readFile(const std::string& path, const OpenOptions& opt)
     case Format::Vdb: return io::readVdb(path, opt);
     case Format::Mrc: return io::readMrc(path, opt);
     case Format::Cube: return io::readCube(path, opt);
+    case Format::Dicom: return io::readDicom(path, opt);
     }
     fail(path, "unknown file format");
 }
@@ -229,6 +241,10 @@ FieldInput openFile(const std::string& path, const OpenOptions& opt, VolumeInfo&
     info.valueType = valueTypeName(fv.type);
     info.vdbGrids = fv.vdbGrids;
     info.vdbGrid = fv.vdbGrid;
+    info.spatialUnit = fv.spatialUnit;
+    info.modality = fv.modality;
+    info.seriesUid = fv.seriesUid;
+    info.sliceCount = fv.sliceCount;
     info.description = baseName(path) + (fv.vdbGrid.empty() ? "" : " [" + fv.vdbGrid + "]");
     for (auto& w : fv.warnings)
         info.warnings.push_back(std::move(w));
@@ -402,6 +418,15 @@ FieldInput openInput(const std::string& spec, const OpenOptions& opt, VolumeInfo
             in.source = src;
             in.defaultIsovalue = info.defaultIsovalue;
             in.description = info.description;
+        } else if (startsWith(spec, "dicom:") || startsWith(spec, "vti:")) {
+            // "dicom:UID|PATH", "vti:ARRAY|PATH": the choice, then the file.
+            const std::size_t colon = spec.find(':'), bar = spec.find('|');
+            if (bar == std::string::npos)
+                throw InputError(displayPath(spec) + ": expected " + spec.substr(0, colon) + ":" +
+                                 (spec[0] == 'd' ? "SERIES_UID" : "ARRAY") + "|PATH");
+            OpenOptions o = opt;
+            (spec[0] == 'd' ? o.dicomSeries : o.vtkArray) = spec.substr(colon + 1, bar - colon - 1);
+            in = openFile(spec.substr(bar + 1), o, info);
         } else {
             in = openFile(spec, opt, info);
         }
@@ -447,6 +472,14 @@ std::string formatInfo(const VolumeInfo& info)
         os << "origin:       " << vec(info.origin) << "  (centre of the first voxel)\n";
         if (!info.orientation.empty())
             os << "orientation:  " << info.orientation << "\n";
+        if (!info.spatialUnit.empty())
+            os << "unit:         " << info.spatialUnit << "\n";
+        if (!info.modality.empty())
+            os << "modality:     " << info.modality << "\n";
+        if (!info.seriesUid.empty())
+            os << "series UID:   " << info.seriesUid << "\n";
+        if (info.sliceCount > 0)
+            os << (info.format == "DICOM" ? "slices:       " : "pages:        ") << info.sliceCount << "\n";
     } else {
         os << "probe grid:   " << info.dims.x << " x " << info.dims.y << " x " << info.dims.z << " points\n";
     }

@@ -1,5 +1,6 @@
 // Field sources for PolyIso: volume files (NRRD, NIfTI-1/2, MetaImage, raw, OpenVDB, MRC/CCP4,
-// Gaussian cube), the core's named analytic fields and user expressions (muparser).
+// Gaussian cube, DICOM series, TIFF stacks, VTK image data), the core's named analytic fields and
+// user expressions (muparser).
 //
 // Every reader follows the same rules:
 //  - the header is checked against the file size before anything is allocated, dimension
@@ -63,6 +64,8 @@ RawLayout parseRawLayout(const std::string& text);
 /// Options for openInput / inspectInput.
 struct OpenOptions {
     std::string vdbGrid;                     ///< OpenVDB grid name ("" = first float/double grid)
+    std::string dicomSeries;                 ///< DICOM Series Instance UID ("" = the file's series, or a folder's largest)
+    std::string vtkArray;                    ///< VTK point-data array name ("" = the active scalars, else the first array)
     std::optional<RawLayout> raw;            ///< set: the file is read as raw with this layout
     int cubeOrbital = 0;                     ///< .cube: 0-based position among the values stored per point
     Box3 exprBox{{-1, -1, -1}, {1, 1, 1}};   ///< domain for expr: fields without a box in the spec
@@ -99,6 +102,10 @@ struct VolumeInfo {
     std::vector<VdbGridEntry> vdbGrids;  ///< OpenVDB: every grid in the file
     std::string vdbGrid;                 ///< OpenVDB: the grid that was read
     std::string orientation;             ///< how file axes map to world axes, e.g. "x=-i y=+k z=+j"
+    std::string spatialUnit;             ///< unit of spacing/origin when the file names one ("mm", "µm", ...)
+    std::string modality;                ///< DICOM: Modality (0008,0060), e.g. "CT", "MR"
+    std::string seriesUid;               ///< DICOM: Series Instance UID of the series that was read
+    int sliceCount = 0;                  ///< DICOM: slices (files) in that series; TIFF: pages read
     std::vector<std::string> warnings;   ///< complete sentences (non-finite count, oblique matrix ...)
 };
 
@@ -108,9 +115,14 @@ inline constexpr int kInfoHistogramBins = 256;
 /// an optional box "expr:EXPRESSION@X0,Y0,Z0,X1,Y1,Z1" (muparser syntax, variables x, y, z,
 /// e.g. "expr:x^4-5*x^2+y^4-5*y^2+z^4-5*z^2+11.8@-3,-3,-3,3,3,3"; without a box
 /// OpenOptions::exprBox is used; default isovalue 0). The format of a file is chosen by its
-/// extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .raw .vdb .mrc .map .ccp4 .cube) and,
-/// for other names, by its magic bytes (NIfTI excepted: nifticlib needs .nii/.nii.gz/.hdr; an
-/// Analyze/NIfTI pair is opened by its .hdr); OpenOptions::raw forces the raw reader.
+/// extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .raw .vdb .mrc .map .ccp4 .cube .tif .tiff
+/// .vti .vtk) and, for other names, by its magic bytes (NIfTI excepted: nifticlib needs
+/// .nii/.nii.gz/.hdr; an Analyze/NIfTI pair is opened by its .hdr); OpenOptions::raw forces the
+/// raw reader. DICOM is recognised by content ("DICM" at byte 128), whatever the name: a DICOM
+/// file opens its whole series from the file's folder, a folder opens its DICOM series (the one
+/// with most slices when there are several, with a warning) or else its TIFF images as a stack
+/// (natural sort of the names). "dicom:UID|PATH" picks the series with Series Instance UID UID
+/// (OpenOptions::dicomSeries), "vti:ARRAY|PATH" a VTK point-data array (OpenOptions::vtkArray).
 /// MRC mode 0 is signed int8 (MRC2014). Muparser syntax: + - * / ^, comparisons, "c ? a : b",
 /// sin cos tan asin acos atan sinh cosh tanh exp ln log log2 log10 sqrt abs sign rint min max
 /// sum avg, constants pi, _pi, _e; r is the distance from the origin.

@@ -69,6 +69,10 @@ struct FileVolume {
     std::vector<VdbGridEntry> vdbGrids;
     std::string vdbGrid;
     std::optional<double> isoHint; ///< e.g. 0 for a level set
+    std::string spatialUnit;       ///< see VolumeInfo
+    std::string modality;          ///< DICOM
+    std::string seriesUid;         ///< DICOM
+    int sliceCount = 0;            ///< DICOM slices / TIFF pages
     /// Set by readers that keep the file's sparse form (OpenVDB): `values` is then empty and
     /// this makes the BlockVolume once the orientation is known (grid = map.grid()).
     /// The reader has checked what it holds against OpenOptions::memoryLimitBytes.
@@ -115,6 +119,27 @@ FileVolume readRaw(const std::string& path, const RawLayout& layout, const OpenO
 FileVolume readVdb(const std::string& path, const OpenOptions& opt);
 FileVolume readMrc(const std::string& path, const OpenOptions& opt);
 FileVolume readCube(const std::string& path, const OpenOptions& opt);
+/// A DICOM series: `path` is one of its files (the series is gathered from the file's folder) or
+/// a folder. opt.dicomSeries picks a series by UID.
+FileVolume readDicom(const std::string& path, const OpenOptions& opt);
+/// A multi-page TIFF file, or a folder of TIFF files (natural sort, pages of every file in turn).
+FileVolume readTiff(const std::string& path, const OpenOptions& opt);
+/// VTK XML ImageData (.vti).
+FileVolume readVti(const std::string& path, const OpenOptions& opt);
+/// Legacy VTK STRUCTURED_POINTS (.vtk).
+FileVolume readVtkLegacy(const std::string& path, const OpenOptions& opt);
+
+/// True if the file has "DICM" at byte 128 (a DICOM Part 10 file). Never throws.
+bool isDicomFile(const std::string& path);
+/// True if the file starts with a TIFF or BigTIFF byte-order mark and magic. Never throws.
+bool isTiffFile(const std::string& path);
+/// True if `path` is a directory. Never throws.
+bool isDirectory(const std::string& path);
+/// The regular files directly in `dir` (full paths, hidden files skipped) in natural order
+/// (digit runs compared as numbers: slice2 < slice10). Fails naming `dir` if it cannot be read.
+std::vector<std::string> listFolder(const std::string& dir);
+/// Natural-order comparison of two names (digit runs as numbers, otherwise bytewise).
+bool naturalLess(const std::string& a, const std::string& b);
 
 /// The muparser expression source ("expr:" specs). `text` is the part after "expr:".
 std::shared_ptr<const FieldSource> makeExpressionSource(const std::string& text, const Box3& defaultBox);

@@ -1,0 +1,51 @@
+// Writers of DICOM series, TIFF stacks and VTK image data for the io tests and the fuzzers' seed
+// generator. DICOM goes through GDCM's writer and codecs and TIFF through libtiff (the libraries
+// that own those formats); VTK files are written byte by byte from VTK's file-format
+// specification (Debian 12 has no small VTK writer), independently of the readers.
+#pragma once
+
+#include "io/open.h"
+
+#include <glm/glm.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace polyiso::testio {
+
+/// A stored voxel value of file voxel (i, j, k).
+using VoxelFn = std::function<double(int i, int j, int k)>;
+
+struct DicomSeriesSpec {
+    glm::ivec3 dims{6, 5, 4};            ///< columns, rows, slices
+    glm::dvec3 rowDir{1, 0, 0};          ///< Image Orientation: direction along a row (column index grows)
+    glm::dvec3 colDir{0, 1, 0};          ///< direction down a column (row index grows)
+    double colSpacing = 0.7;             ///< Pixel Spacing[1]: between columns
+    double rowSpacing = 0.8;             ///< Pixel Spacing[0]: between rows
+    double sliceStep = 2.5;              ///< between slice positions along the normal (row x col)
+    double thickness = 2.5;              ///< Slice Thickness (may differ from sliceStep)
+    glm::dvec3 origin{-10, 20, 5};       ///< Image Position of slice 0
+    ValueType type = ValueType::Int16;   ///< Int16, UInt16, UInt8
+    double slope = 1, intercept = 0;     ///< Rescale Slope / Intercept
+    std::string seriesUid = "1.2.826.0.1.3680043.9.7433.1.1";
+    std::string modality = "MR";
+    std::string description = "test series";
+    /// "explicit", "implicit", "bigendian", "jpegls", "rle", "j2k"
+    std::string transferSyntax = "explicit";
+    VoxelFn value;                       ///< stored value; empty = 3i + 7j + 11k
+    std::vector<int> skip;               ///< slice numbers not written (missing slices)
+};
+
+/// The stored value of (i, j, k) under `s`.
+double dicomStored(const DicomSeriesSpec& s, int i, int j, int k);
+
+/// Writes slice k of `s` to dir + "/" + name(k) for every k not in s.skip; returns the paths.
+/// Throws std::runtime_error if GDCM cannot write or encode.
+std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSeriesSpec& s,
+                                          const std::function<std::string(int)>& name);
+
+/// A DICOM Part 10 file without pixel data (a Basic Text SR).
+void writeDicomNonImage(const std::string& path);
+
+} // namespace polyiso::testio
