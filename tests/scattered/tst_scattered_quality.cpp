@@ -155,20 +155,22 @@ private slots:
         const double h = banded->spacing(), band = banded->band() * h;
         QCOMPARE(banded->band(), kDefaultBand);
         QVERIFY2(std::abs(h - medianSpacing(set.positions)) < 1e-12, "spacing is the median nearest-neighbour distance");
-        // Beyond the band (rescaled by the local spacing, 1 on this even sampling; 1.5 band
-        // leaves room for that) the field is outside.
+        // Beyond the band the field is outside: the fit is clamped beyond one band (the local
+        // rescaling is 1 on this even sampling), and the side it is clamped to follows the data's
+        // tangent planes within the side grid's cells (half a band, blurred over one more), so
+        // everything farther than two bands is outside.
         std::mt19937 rng(5);
         const Box3 box = fit->domain();
         std::uniform_real_distribution<double> u(0.0, 1.0);
         int tested = 0;
         for (int i = 0; i < 4000; ++i) {
             const glm::dvec3 p = box.lo + box.extent() * glm::dvec3(u(rng), u(rng), u(rng));
-            if (nearestDistance(data, p) <= 1.5 * band)
+            if (nearestDistance(data, p) <= 2.0 * band)
                 continue;
             ++tested;
             QVERIFY2(fit->value(p) > 0.0, qPrintable(QStringLiteral("inside at (%1, %2, %3)").arg(p.x).arg(p.y).arg(p.z)));
         }
-        QVERIFY(tested > 1000);
+        QVERIFY(tested > 500);
         // The open side: along the axis below the rim no crossing at all; the first crossing
         // from above is the dome at z = 1.
         QCOMPARE(firstCrossing(*fit, {0, 0, -1.05}, {0, 0, 0.5}), -1.0);
@@ -445,7 +447,7 @@ private slots:
         const auto sphere = std::make_shared<MlsSource>(std::vector<glm::dvec3>(3, glm::dvec3(1.0)),
                                                          std::vector<glm::dvec3>(3, glm::dvec3(0, 0, 1)), MlsSource::Options{});
         try {
-            applyDataBand(sphere, std::vector<glm::dvec3>(3, glm::dvec3(1.0)));
+            applyDataBand(sphere, std::vector<glm::dvec3>(3, glm::dvec3(1.0)), std::vector<glm::dvec3>(3, glm::dvec3(0, 0, 1)));
             QFAIL("no InputError");
         } catch (const InputError& e) {
             QVERIFY2(QString::fromStdString(e.what()).contains("no spacing"), e.what());

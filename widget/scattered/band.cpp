@@ -19,11 +19,12 @@
 // sheet has rho = I(a / R) / I(0) at its centre: holes up to 0.4 R (0.57 of the band) keep the
 // fit and close as the method closes them.
 //
-// What "outside" means beyond the band: a closed scan's interior is inside. On cells of half the
+// What "outside" means beyond the band: a closed scan's interior is inside. On cells of half a
 // band, the cells within the band of a point are "surface"; a flood fill from the domain's faces
 // through the other cells reaches everything outside, also through holes wider than about two
 // bands; cells it cannot reach are enclosed. The target t is +c outside, -c enclosed and the
-// fit's own sign near the data, box-blurred once and interpolated trilinearly; F = t + s (f - t).
+// side of the 4 nearest tangent planes near the data, box-blurred once and interpolated
+// trilinearly; F = t + s (f - t).
 // So an open scan stays open (its back is closed by a thin shell about a band behind it), and a
 // closed one is solid, with no inner shell that a coarse spline grid could not resolve.
 #include "scattered/scattered.h"
@@ -75,15 +76,17 @@ double medianSpacing(const std::vector<glm::dvec3>& points)
     return median(nn);
 }
 
-BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points, double band,
-                           Interrupter* intr)
-    : m_fit(std::move(fit)), m_points(std::move(points))
+BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points,
+                           std::vector<glm::dvec3> normals, double band, Interrupter* intr)
+    : m_fit(std::move(fit)), m_points(std::move(points)), m_normals(std::move(normals))
 {
     const auto t0 = std::chrono::steady_clock::now();
     if (!m_fit)
         throw InputError("data band: no fit to clamp");
     if (m_points.size() < 2)
         throw InputError("data band: needs at least 2 points");
+    if (m_normals.size() != m_points.size())
+        throw InputError("data band: needs one normal per point (oriented points)");
     m_band = band > 0.0 ? band : kDefaultBand;
     const std::size_t n = m_points.size();
     m_index = std::make_unique<PointIndex>(m_points);
@@ -202,6 +205,7 @@ void BandedSource::buildSides(Interrupter* intr)
     // 1: within the band of a point ("surface"), 0: not yet reached, 2: outside (reached).
     std::vector<std::uint8_t> state(cells, 0);
     const int r = int(std::ceil(m_outside / m_cell));
+    const double reach2 = (m_outside + 0.5 * m_cell) * (m_outside + 0.5 * m_cell);
     for (const glm::dvec3& p : m_points) {
         const glm::ivec3 c = glm::ivec3(glm::floor((p - m_gridLo) / m_cell));
         for (int dk = -r; dk <= r; ++dk)
@@ -210,39 +214,41 @@ void BandedSource::buildSides(Interrupter* intr)
                     const glm::ivec3 q = c + glm::ivec3(di, dj, dk);
                     if (glm::any(glm::lessThan(q, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(q, m_dims)))
                         continue;
-                    const glm::dvec3 centre = m_gridLo + (glm::dvec3(q) + 0.5) * m_cell;
-                    if (glm::length(centre - p) <= m_outside + 0.5 * m_cell)
+                    const glm::dvec3 d = m_gridLo + (glm::dvec3(q) + 0.5) * m_cell - p;
+                    if (glm::dot(d, d) <= reach2)
                         state[id(q.x, q.y, q.z)] = 1;
                 }
     }
     if (intr && intr->cancelled())
         throw BuildCancelled();
-    // Flood fill from the faces through cells away from the data.
-    std::vector<std::size_t> stack;
+    // Flood fill from the faces through cells away from the data (a stack of cell coordinates).
+    std::vector<glm::ivec3> stack;
     for (int k = 0; k < m_dims.z; ++k)
         for (int j = 0; j < m_dims.y; ++j)
             for (int i = 0; i < m_dims.x; ++i)
                 if ((i == 0 || j == 0 || k == 0 || i == m_dims.x - 1 || j == m_dims.y - 1 || k == m_dims.z - 1)
                     && state[id(i, j, k)] == 0) {
                     state[id(i, j, k)] = 2;
-                    stack.push_back(id(i, j, k));
+                    stack.emplace_back(i, j, k);
                 }
     while (!stack.empty()) {
-        const std::size_t c = stack.back();
+        const glm::ivec3 c = stack.back();
         stack.pop_back();
-        const int i = int(c % nx), j = int((c / nx) % ny), k = int(c / (nx * ny));
-        const int nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
-        for (const auto& q : nb) {
-            if (q[0] < 0 || q[1] < 0 || q[2] < 0 || q[0] >= m_dims.x || q[1] >= m_dims.y || q[2] >= m_dims.z)
-                continue;
-            const std::size_t d = id(q[0], q[1], q[2]);
-            if (state[d] == 0) {
-                state[d] = 2;
-                stack.push_back(d);
+        for (int a = 0; a < 3; ++a)
+            for (int step = -1; step <= 1; step += 2) {
+                glm::ivec3 q = c;
+                q[a] += step;
+                if (q[a] < 0 || q[a] >= m_dims[a])
+                    continue;
+                std::uint8_t& st = state[id(q.x, q.y, q.z)];
+                if (st == 0) {
+                    st = 2;
+                    stack.push_back(q);
+                }
             }
-        }
     }
-    // Sides: outside +1, enclosed -1, near the data the fit's own sign at the cell centre.
+    // Sides: outside +1, enclosed -1, near the data the side of the nearest points' tangent
+    // planes (cheap; the fit itself would cost a full evaluation per cell).
     std::vector<float> side(cells);
     parallelFor(std::int64_t(cells), [&](std::int64_t b, std::int64_t e) {
         for (std::int64_t c = b; c < e; ++c) {
@@ -254,29 +260,53 @@ void BandedSource::buildSides(Interrupter* intr)
             } else {
                 const std::size_t cc = std::size_t(c);
                 const glm::dvec3 centre = m_gridLo + (glm::dvec3(double(cc % nx), double((cc / nx) % ny), double(cc / (nx * ny))) + 0.5) * m_cell;
-                side[cc] = m_fit->value(centre) < 0.0 ? -1.0f : 1.0f;
+                side[cc] = nearSide(centre) < 0.0 ? -1.0f : 1.0f;
             }
         }
     }, intr, "data band", 4096);
-    // One 3x3x3 box blur, so that the target changes over cells, not at a cell face.
-    m_side.assign(cells, 0);
-    for (int k = 0; k < m_dims.z; ++k)
-        for (int j = 0; j < m_dims.y; ++j)
-            for (int i = 0; i < m_dims.x; ++i) {
-                double sum = 0.0;
-                int cnt = 0;
-                for (int dk = -1; dk <= 1; ++dk)
-                    for (int dj = -1; dj <= 1; ++dj)
-                        for (int di = -1; di <= 1; ++di) {
-                            const int a = i + di, b = j + dj, c = k + dk;
-                            if (a < 0 || b < 0 || c < 0 || a >= m_dims.x || b >= m_dims.y || c >= m_dims.z)
-                                continue;
-                            sum += side[id(a, b, c)];
+    // One 3x3x3 box blur (three separable passes), so that the target changes over cells, not
+    // at a cell face.
+    std::vector<float> next(cells);
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::size_t stride = axis == 0 ? 1 : axis == 1 ? nx : nx * ny;
+        const int len = m_dims[axis];
+        parallelFor(m_dims.z, [&](std::int64_t kb, std::int64_t ke) {
+            for (int k = int(kb); k < int(ke); ++k)
+                for (int j = 0; j < m_dims.y; ++j)
+                    for (int i = 0; i < m_dims.x; ++i) {
+                        const int pos = axis == 0 ? i : axis == 1 ? j : k;
+                        const std::size_t cc = id(i, j, k);
+                        float sum = side[cc];
+                        int cnt = 1;
+                        if (pos > 0) {
+                            sum += side[cc - stride];
                             ++cnt;
                         }
-                m_side[id(i, j, k)] = std::int8_t(std::lround(127.0 * sum / cnt));
-            }
+                        if (pos + 1 < len) {
+                            sum += side[cc + stride];
+                            ++cnt;
+                        }
+                        next[cc] = sum / float(cnt);
+                    }
+        }, intr, "data band", 1);
+        side.swap(next);
+    }
+    m_side.resize(cells);
+    for (std::size_t c = 0; c < cells; ++c)
+        m_side[c] = std::int8_t(std::lround(127.0f * side[c]));
     m_enclosed = std::size_t(std::count(state.begin(), state.end(), std::uint8_t(0)));
+}
+
+double BandedSource::nearSide(const glm::dvec3& p) const
+{
+    // Mean signed distance to the tangent planes of the 4 nearest points.
+    std::uint32_t idx[4];
+    double d2[4];
+    const std::size_t m = m_index->knn(p, 4, idx, d2);
+    double s = 0.0;
+    for (std::size_t a = 0; a < m; ++a)
+        s += glm::dot(m_normals[idx[a]], p - m_points[idx[a]]);
+    return s;
 }
 
 double BandedSource::target(const glm::dvec3& p) const
@@ -311,9 +341,10 @@ double BandedSource::value(const glm::dvec3& p) const
 }
 
 std::shared_ptr<ScatteredSource> applyDataBand(std::shared_ptr<const ScatteredSource> fit,
-                                               const std::vector<glm::dvec3>& points, double band, Interrupter* intr)
+                                               const std::vector<glm::dvec3>& points,
+                                               const std::vector<glm::dvec3>& normals, double band, Interrupter* intr)
 {
-    auto banded = std::make_shared<BandedSource>(std::move(fit), points, band, intr);
+    auto banded = std::make_shared<BandedSource>(std::move(fit), points, normals, band, intr);
     std::ostringstream d;
     d << banded->stats().detail << ", data band " << banded->band() << " spacings (h = " << banded->spacing() << ")";
     banded->setDetail(d.str());

@@ -286,7 +286,7 @@ std::shared_ptr<ScatteredSource> fitScattered(PointSet& set, const ScatteredOpti
         }
         if (oriented && opt.band >= 0.0) {
             result->setDomain(domain); // the band's side grid covers it
-            result = applyDataBand(result, set.positions, opt.band, intr);
+            result = applyDataBand(result, set.positions, set.normals, opt.band, intr);
             const auto* banded = static_cast<const BandedSource*>(result.get());
             FitStats st = result->stats();
             st.parameters.emplace_back("band", banded->band());

@@ -101,8 +101,9 @@ class BandedSource : public ScatteredSource {
 public:
     /// `band` in point spacings (<= 0: kDefaultBand). Throws InputError for fewer than 2 points
     /// or points without spacing.
-    BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points, double band,
-                 Interrupter* intr = nullptr);
+    /// `normals`: the points' unit outward normals (they decide the side near the data).
+    BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points,
+                 std::vector<glm::dvec3> normals, double band, Interrupter* intr = nullptr);
     double value(const glm::dvec3& pWS) const override;
     /// s(p): 1 where the fit is kept unchanged, 0 where the field is clamped to outside.
     double keep(const glm::dvec3& pWS) const;
@@ -120,11 +121,12 @@ public:
 
 private:
     std::shared_ptr<const ScatteredSource> m_fit;
-    std::vector<glm::dvec3> m_points;
+    std::vector<glm::dvec3> m_points, m_normals;
     std::vector<double> m_radii, m_psi;
     std::unique_ptr<PointIndex> m_index;
     void buildSides(Interrupter* intr);
     double target(const glm::dvec3& pWS) const;
+    double nearSide(const glm::dvec3& pWS) const;
     double m_band = kDefaultBand, m_spacing = 0.0, m_maxRadius = 0.0, m_outside = 0.0, m_scale = 1.0;
     // Which side the field takes beyond the band: cells of half the band, blurred sides x 127.
     glm::dvec3 m_gridLo{0.0};
@@ -137,9 +139,10 @@ private:
 /// Wraps an oriented fit in the data band (BandedSource), keeping its domain, isovalue,
 /// description and stats (the detail gains "data band K spacings"). fitScattered applies it to
 /// every oriented method; a method fitted elsewhere (e.g. a Poisson reconstruction) calls it
-/// with the same points to get the same band. Honours cancellation.
+/// with the same points and normals to get the same band. Honours cancellation.
 std::shared_ptr<ScatteredSource> applyDataBand(std::shared_ptr<const ScatteredSource> fit,
-                                               const std::vector<glm::dvec3>& points, double band = 0.0,
+                                               const std::vector<glm::dvec3>& points,
+                                               const std::vector<glm::dvec3>& normals, double band = 0.0,
                                                Interrupter* intr = nullptr);
 /// Median distance from each point to its nearest other point (0 for fewer than 2 points).
 double medianSpacing(const std::vector<glm::dvec3>& points);
