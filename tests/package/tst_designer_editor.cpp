@@ -105,6 +105,11 @@ private slots:
         QCOMPARE(w->colorMap(), PolyIsoWidget::ColorMap::CoolWarm);
         QCOMPARE(w->renderMode(), PolyIsoWidget::RenderMode::PaperMarch);
         QCOMPARE(w->maxSteps(), 10000); // clamped
+        QCOMPARE(w->reconstruction(), PolyIsoWidget::Reconstruction::Labels);
+        QCOMPARE(w->smoothing(), 2.5);
+        QCOMPARE(w->pointMethod(), PolyIsoWidget::PointMethod::Mls);
+        QCOMPARE(w->pointBand(), 4.0);
+        QCOMPARE(w->pointNeighbours(), 20);
 
         auto* sheet = qt_extension<QDesignerPropertySheetExtension*>(m_core->extensionManager(), w);
         QVERIFY(sheet);
@@ -124,7 +129,7 @@ private slots:
                          qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
             }
         }
-        QCOMPARE(editable.size(), 19);
+        QCOMPARE(editable.size(), 25);
         QVERIFY(w->sparse());
         QCOMPARE(w->isoRange(), QPointF(0.1, 0.3));
 
