@@ -1,4 +1,8 @@
 #include "formatwriters.h"
+#include "testwriters.h"
+#include "io/readers.h"
+
+#include <tiffio.h>
 
 #include <gdcmAttribute.h>
 #include <gdcmImageChangeTransferSyntax.h>
@@ -10,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 namespace polyiso::testio {
@@ -151,6 +156,267 @@ void writeDicomNonImage(const std::string& path)
     w.SetFileName(path.c_str());
     if (!w.Write())
         throw std::runtime_error("GDCM cannot write " + path);
+}
+
+double tiffValue(const TiffSpec& s, int i, int j, int k) { return s.value ? s.value(i, j, k) : knownValue(s.type, i, j, k); }
+
+void writeTiff(const std::string& path, const TiffSpec& s, int first, int last)
+{
+    if (last < 0)
+        last = s.dims.z;
+    TIFF* t = TIFFOpen(path.c_str(), "w");
+    if (!t)
+        throw std::runtime_error("libtiff cannot create " + path);
+    const int bpv = valueTypeSize(s.type);
+    const bool fl = s.type == ValueType::Float32 || s.type == ValueType::Float64;
+    const bool sign = s.type == ValueType::Int8 || s.type == ValueType::Int16 || s.type == ValueType::Int32;
+    for (int k = first; k < last; ++k) {
+        TIFFSetField(t, TIFFTAG_IMAGEWIDTH, std::uint32_t(s.dims.x));
+        TIFFSetField(t, TIFFTAG_IMAGELENGTH, std::uint32_t(s.dims.y));
+        TIFFSetField(t, TIFFTAG_BITSPERSAMPLE, std::uint16_t(8 * bpv));
+        TIFFSetField(t, TIFFTAG_SAMPLESPERPIXEL, std::uint16_t(1));
+        TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, std::uint16_t(fl ? SAMPLEFORMAT_IEEEFP : sign ? SAMPLEFORMAT_INT : SAMPLEFORMAT_UINT));
+        TIFFSetField(t, TIFFTAG_PHOTOMETRIC, std::uint16_t(PHOTOMETRIC_MINISBLACK));
+        TIFFSetField(t, TIFFTAG_PLANARCONFIG, std::uint16_t(PLANARCONFIG_CONTIG));
+        const std::uint16_t comp = s.compression == "lzw"        ? COMPRESSION_LZW
+                                   : s.compression == "deflate"  ? COMPRESSION_ADOBE_DEFLATE
+                                   : s.compression == "packbits" ? COMPRESSION_PACKBITS
+                                                                 : COMPRESSION_NONE;
+        TIFFSetField(t, TIFFTAG_COMPRESSION, comp);
+        if (k == first) {
+            std::ostringstream d;
+            if (s.metadata == "imagej") {
+                d << "ImageJ=1.54f\nimages=" << s.dims.z * s.channels << "\n";
+                if (s.channels > 1)
+                    d << "channels=" << s.channels << "\nhyperstack=true\n";
+                d << "slices=" << s.dims.z << "\nunit=micron\nspacing=" << s.spacing.z << "\nloop=false\n";
+                TIFFSetField(t, TIFFTAG_XRESOLUTION, float(1.0 / s.spacing.x));
+                TIFFSetField(t, TIFFTAG_YRESOLUTION, float(1.0 / s.spacing.y));
+                TIFFSetField(t, TIFFTAG_RESOLUTIONUNIT, std::uint16_t(RESUNIT_NONE));
+            } else if (s.metadata == "ome") {
+                d << "<?xml version=\"1.0\" encoding=\"UTF-8\"?><OME xmlns=\"http://www.openmicroscopy.org/Schemas/OME/2016-06\">"
+                  << "<Image ID=\"Image:0\"><Pixels ID=\"Pixels:0\" DimensionOrder=\"XYZCT\" Type=\"uint16\" SizeX=\"" << s.dims.x
+                  << "\" SizeY=\"" << s.dims.y << "\" SizeZ=\"" << s.dims.z << "\" SizeC=\"" << s.channels << "\" SizeT=\"1\" PhysicalSizeX=\""
+                  << s.spacing.x << "\" PhysicalSizeY=\"" << s.spacing.y << "\" PhysicalSizeZ=\"" << s.spacing.z
+                  << "\" PhysicalSizeXUnit=\"\xC2\xB5m\"/></Image></OME>";
+            } else if (s.metadata == "cm") {
+                TIFFSetField(t, TIFFTAG_XRESOLUTION, float(10.0 / s.spacing.x)); // spacing in mm
+                TIFFSetField(t, TIFFTAG_YRESOLUTION, float(10.0 / s.spacing.y));
+                TIFFSetField(t, TIFFTAG_RESOLUTIONUNIT, std::uint16_t(RESUNIT_CENTIMETER));
+            }
+            if (!d.str().empty())
+                TIFFSetField(t, TIFFTAG_IMAGEDESCRIPTION, d.str().c_str());
+        }
+        std::vector<double> vals(std::size_t(s.dims.x) * std::size_t(s.dims.y));
+        for (int j = 0; j < s.dims.y; ++j)
+            for (int i = 0; i < s.dims.x; ++i)
+                vals[std::size_t(j) * std::size_t(s.dims.x) + std::size_t(i)] = tiffValue(s, i, j, k);
+        const std::vector<unsigned char> bytes = encode(s.type, vals, polyiso::io::hostIsBigEndian());
+        if (s.tiled) {
+            const int tw = 16;
+            TIFFSetField(t, TIFFTAG_TILEWIDTH, std::uint32_t(tw));
+            TIFFSetField(t, TIFFTAG_TILELENGTH, std::uint32_t(tw));
+            std::vector<unsigned char> tile(std::size_t(tw * tw * bpv));
+            for (int y0 = 0; y0 < s.dims.y; y0 += tw)
+                for (int x0 = 0; x0 < s.dims.x; x0 += tw) {
+                    std::fill(tile.begin(), tile.end(), 0);
+                    for (int y = y0; y < std::min(y0 + tw, s.dims.y); ++y)
+                        std::memcpy(&tile[std::size_t(((y - y0) * tw) * bpv)], &bytes[std::size_t((y * s.dims.x + x0) * bpv)],
+                                    std::size_t(std::min(tw, s.dims.x - x0) * bpv));
+                    if (TIFFWriteTile(t, tile.data(), std::uint32_t(x0), std::uint32_t(y0), 0, 0) < 0)
+                        throw std::runtime_error("libtiff cannot write a tile of " + path);
+                }
+        } else {
+            TIFFSetField(t, TIFFTAG_ROWSPERSTRIP, std::uint32_t(2));
+            for (int j = 0; j < s.dims.y; ++j)
+                if (TIFFWriteScanline(t, const_cast<unsigned char*>(&bytes[std::size_t(j * s.dims.x * bpv)]), std::uint32_t(j), 0) < 0)
+                    throw std::runtime_error("libtiff cannot write a row of " + path);
+        }
+        TIFFWriteDirectory(t);
+    }
+    TIFFClose(t);
+}
+
+namespace {
+
+std::string vtkXmlTypeName(ValueType t)
+{
+    switch (t) {
+    case ValueType::Int8: return "Int8";
+    case ValueType::UInt8: return "UInt8";
+    case ValueType::Int16: return "Int16";
+    case ValueType::UInt16: return "UInt16";
+    case ValueType::Int32: return "Int32";
+    case ValueType::UInt32: return "UInt32";
+    case ValueType::Int64: return "Int64";
+    case ValueType::UInt64: return "UInt64";
+    case ValueType::Float32: return "Float32";
+    case ValueType::Float64: return "Float64";
+    }
+    return "";
+}
+
+std::string b64(const std::vector<unsigned char>& in)
+{
+    static const char* tbl = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (std::size_t i = 0; i < in.size(); i += 3) {
+        const unsigned n = unsigned(in[i]) << 16 | (i + 1 < in.size() ? unsigned(in[i + 1]) << 8 : 0u) |
+                           (i + 2 < in.size() ? unsigned(in[i + 2]) : 0u);
+        out += tbl[n >> 18 & 63];
+        out += tbl[n >> 12 & 63];
+        out += i + 1 < in.size() ? tbl[n >> 6 & 63] : '=';
+        out += i + 2 < in.size() ? tbl[n & 63] : '=';
+    }
+    return out;
+}
+
+void appendWord(std::vector<unsigned char>& out, std::uint64_t v, int bytes, bool big)
+{
+    for (int b = 0; b < bytes; ++b)
+        out.push_back(static_cast<unsigned char>(v >> (8 * (big ? bytes - 1 - b : b))));
+}
+
+} // namespace
+
+double vtiValue(const VtiSpec& s, int i, int j, int k) { return s.value ? s.value(i, j, k) : knownValue(s.type, i, j, k); }
+
+void writeVti(const std::string& path, const VtiSpec& s)
+{
+    const int hb = s.header64 ? 8 : 4;
+    std::ostringstream x;
+    x.precision(17);
+    const glm::ivec3 e0 = s.extentStart, e1 = s.extentStart + s.dims - 1;
+    std::ostringstream ext;
+    ext << e0.x << " " << e1.x << " " << e0.y << " " << e1.y << " " << e0.z << " " << e1.z;
+    x << "<?xml version=\"1.0\"?>\n<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\""
+      << (s.bigEndian ? "BigEndian" : "LittleEndian") << "\" header_type=\"" << (s.header64 ? "UInt64" : "UInt32") << "\""
+      << (s.zlib ? " compressor=\"vtkZLibDataCompressor\"" : "") << ">\n";
+    x << "  <ImageData WholeExtent=\"" << ext.str() << "\" Origin=\"" << s.origin.x << " " << s.origin.y << " " << s.origin.z
+      << "\" Spacing=\"" << s.spacing.x << " " << s.spacing.y << " " << s.spacing.z << "\"";
+    if (s.direction) {
+        x << " Direction=\"";
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                x << s.directionMatrix[c][r] << (r == 2 && c == 2 ? "" : " ");
+        x << "\"";
+    }
+    x << ">\n    <Piece Extent=\"" << ext.str() << "\">\n      <PointData"
+      << (s.activeScalars.empty() ? "" : " Scalars=\"" + s.activeScalars + "\"") << ">\n";
+    std::vector<unsigned char> appended;
+    std::string appendedText;
+    for (std::size_t a = 0; a < s.arrays.size(); ++a) {
+        std::vector<double> vals;
+        for (int k = 0; k < s.dims.z; ++k)
+            for (int j = 0; j < s.dims.y; ++j)
+                for (int i = 0; i < s.dims.x; ++i)
+                    vals.push_back(vtiValue(s, i, j, k) + (a == 0 ? 0.0 : 1000.0 * double(a)));
+        const std::string fmt = s.format == "appended-base64" ? "appended" : s.format;
+        x << "        <DataArray type=\"" << vtkXmlTypeName(s.type) << "\" Name=\"" << s.arrays[a] << "\" format=\"" << fmt << "\"";
+        if (s.format == "ascii") {
+            x << ">\n";
+            for (double v : vals)
+                x << v << " ";
+            x << "\n        </DataArray>\n";
+            continue;
+        }
+        const std::vector<unsigned char> data = encode(s.type, vals, s.bigEndian);
+        std::vector<unsigned char> header, body;
+        if (s.zlib) {
+            const std::size_t nb = std::max<std::size_t>(1, (data.size() + s.blockSize - 1) / s.blockSize);
+            std::vector<std::vector<unsigned char>> blocks;
+            for (std::size_t b = 0; b < nb; ++b) {
+                const std::size_t from = b * s.blockSize, to = std::min(data.size(), from + s.blockSize);
+                blocks.push_back(zlibBytes(std::vector<unsigned char>(data.begin() + std::ptrdiff_t(from), data.begin() + std::ptrdiff_t(to))));
+            }
+            appendWord(header, nb, hb, s.bigEndian);
+            appendWord(header, s.blockSize, hb, s.bigEndian);
+            appendWord(header, data.size() % s.blockSize, hb, s.bigEndian);
+            for (const auto& b : blocks) {
+                appendWord(header, b.size(), hb, s.bigEndian);
+                body.insert(body.end(), b.begin(), b.end());
+            }
+        } else {
+            appendWord(header, data.size(), hb, s.bigEndian);
+            body = data;
+        }
+        if (s.format == "binary") {
+            // VTK: compressed arrays encode the header and the blocks as two base64 streams.
+            std::vector<unsigned char> both = header;
+            both.insert(both.end(), body.begin(), body.end());
+            x << ">\n          " << (s.zlib ? b64(header) + b64(body) : b64(both)) << "\n        </DataArray>\n";
+        } else if (s.format == "appended") {
+            x << " offset=\"" << appended.size() << "\"/>\n";
+            appended.insert(appended.end(), header.begin(), header.end());
+            appended.insert(appended.end(), body.begin(), body.end());
+        } else {
+            x << " offset=\"" << appendedText.size() << "\"/>\n";
+            appendedText += s.zlib ? b64(header) + b64(body) : [&] {
+                std::vector<unsigned char> both = header;
+                both.insert(both.end(), body.begin(), body.end());
+                return b64(both);
+            }();
+        }
+    }
+    x << "      </PointData>\n      <CellData/>\n    </Piece>\n  </ImageData>\n";
+    std::string text = x.str();
+    std::vector<unsigned char> out(text.begin(), text.end());
+    if (s.format == "appended" || s.format == "appended-base64") {
+        const std::string open = std::string("  <AppendedData encoding=\"") + (s.format == "appended" ? "raw" : "base64") + "\">\n   _";
+        out.insert(out.end(), open.begin(), open.end());
+        if (s.format == "appended")
+            out.insert(out.end(), appended.begin(), appended.end());
+        else
+            out.insert(out.end(), appendedText.begin(), appendedText.end());
+        const std::string close = "\n  </AppendedData>\n";
+        out.insert(out.end(), close.begin(), close.end());
+    }
+    const std::string end = "</VTKFile>\n";
+    out.insert(out.end(), end.begin(), end.end());
+    writeBytes(path, out);
+}
+
+double vtkLegacyValue(const VtkLegacySpec& s, int i, int j, int k) { return s.value ? s.value(i, j, k) : knownValue(s.type, i, j, k); }
+
+void writeVtkLegacy(const std::string& path, const VtkLegacySpec& s)
+{
+    static const std::pair<ValueType, const char*> names[] = {
+        {ValueType::UInt8, "unsigned_char"}, {ValueType::Int8, "char"},     {ValueType::UInt16, "unsigned_short"},
+        {ValueType::Int16, "short"},         {ValueType::UInt32, "unsigned_int"}, {ValueType::Int32, "int"},
+        {ValueType::Int64, "vtktypeint64"},  {ValueType::UInt64, "vtktypeuint64"}, {ValueType::Float32, "float"},
+        {ValueType::Float64, "double"}};
+    std::string tn;
+    for (const auto& [t, n] : names)
+        if (t == s.type)
+            tn = n;
+    std::ostringstream h;
+    h.precision(17);
+    h << "# vtk DataFile Version 3.0\nwritten by the PolyIso tests\n" << (s.binary ? "BINARY" : "ASCII")
+      << "\nDATASET STRUCTURED_POINTS\nDIMENSIONS " << s.dims.x << " " << s.dims.y << " " << s.dims.z << "\n"
+      << (s.aspectRatio ? "ASPECT_RATIO " : "SPACING ") << s.spacing.x << " " << s.spacing.y << " " << s.spacing.z << "\nORIGIN "
+      << s.origin.x << " " << s.origin.y << " " << s.origin.z << "\nPOINT_DATA " << s.dims.x * s.dims.y * s.dims.z << "\nSCALARS "
+      << s.name << " " << tn << " 1\nLOOKUP_TABLE default\n";
+    std::vector<double> vals;
+    for (int k = 0; k < s.dims.z; ++k)
+        for (int j = 0; j < s.dims.y; ++j)
+            for (int i = 0; i < s.dims.x; ++i)
+                vals.push_back(vtkLegacyValue(s, i, j, k));
+    std::string text = h.str();
+    std::vector<unsigned char> out(text.begin(), text.end());
+    if (s.binary) {
+        const auto data = encode(s.type, vals, true);
+        out.insert(out.end(), data.begin(), data.end());
+        out.push_back('\n');
+    } else {
+        std::ostringstream d;
+        d.precision(17);
+        for (std::size_t n = 0; n < vals.size(); ++n)
+            d << vals[n] << ((n + 1) % 9 == 0 ? "\n" : " ");
+        d << "\n";
+        const std::string t = d.str();
+        out.insert(out.end(), t.begin(), t.end());
+    }
+    writeBytes(path, out);
 }
 
 } // namespace polyiso::testio

@@ -48,4 +48,53 @@ std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSer
 /// A DICOM Part 10 file without pixel data (a Basic Text SR).
 void writeDicomNonImage(const std::string& path);
 
+struct TiffSpec {
+    glm::ivec3 dims{6, 5, 4};           ///< width, height, pages
+    ValueType type = ValueType::UInt16; ///< UInt8, Int8, UInt16, Int16, UInt32, Int32, Float32, Float64
+    std::string compression = "none";   ///< none, lzw, deflate, packbits
+    bool tiled = false;                 ///< 16x16 tiles instead of strips
+    /// "imagej": ImageJ description (spacing=, unit=micron) and X/YResolution = 1/pixel size;
+    /// "ome": an OME-XML description; "cm": X/YResolution in pixels per centimetre; "none".
+    std::string metadata = "imagej";
+    glm::dvec3 spacing{0.5, 0.25, 2.0};
+    int channels = 1;                   ///< ImageJ/OME channels (> 1 makes a hyperstack)
+    VoxelFn value;                      ///< empty = knownValue(type, i, j, k)
+};
+double tiffValue(const TiffSpec& s, int i, int j, int k);
+/// Pages first..last-1 of `s` into one TIFF file (metadata on the first page).
+void writeTiff(const std::string& path, const TiffSpec& s, int first = 0, int last = -1);
+
+struct VtiSpec {
+    glm::ivec3 dims{5, 4, 3};
+    ValueType type = ValueType::Float32;
+    std::string format = "appended"; ///< ascii, binary (base64), appended (raw), appended-base64
+    bool zlib = false;
+    bool bigEndian = false;
+    bool header64 = false;            ///< header_type UInt64
+    std::size_t blockSize = 32768;    ///< zlib block size (bytes of uncompressed data per block)
+    glm::ivec3 extentStart{0};        ///< WholeExtent lower corner
+    glm::dvec3 origin{1, -2, 3};
+    glm::dvec3 spacing{0.5, 0.75, 1.25};
+    bool direction = false;           ///< write a Direction attribute
+    glm::dmat3 directionMatrix{1.0};  ///< column a = direction of axis a
+    std::vector<std::string> arrays{"density"}; ///< point-data arrays; array a holds value + 1000 a
+    std::string activeScalars;        ///< PointData Scalars= ("" = none)
+    VoxelFn value;                    ///< empty = knownValue(type, i, j, k)
+};
+double vtiValue(const VtiSpec& s, int i, int j, int k);
+void writeVti(const std::string& path, const VtiSpec& s);
+
+struct VtkLegacySpec {
+    glm::ivec3 dims{5, 4, 3};
+    ValueType type = ValueType::Int16;
+    bool binary = false;
+    glm::dvec3 origin{1, 2, 3};
+    glm::dvec3 spacing{0.5, 1, 2};
+    std::string name = "scalars";
+    bool aspectRatio = false;         ///< ASPECT_RATIO instead of SPACING (version 1/2 files)
+    VoxelFn value;
+};
+double vtkLegacyValue(const VtkLegacySpec& s, int i, int j, int k);
+void writeVtkLegacy(const std::string& path, const VtkLegacySpec& s);
+
 } // namespace polyiso::testio

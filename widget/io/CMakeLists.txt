@@ -10,6 +10,8 @@ find_package(ZLIB REQUIRED)
 find_package(muparser CONFIG REQUIRED)
 # GDCM's own GDCMConfig.cmake works in Debian 12 (libgdcm-dev 3.0): imported targets gdcmMSFF etc.
 find_package(GDCM CONFIG REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(tinyxml2 CONFIG REQUIRED)
 if(NOT TARGET OpenVDB::openvdb)
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
   find_package(OpenVDB REQUIRED)
@@ -19,13 +21,13 @@ add_library(polyiso_io STATIC
   open.h open.cpp
   readers.h common.cpp
   nrrd.cpp nifti.cpp metaimage.cpp mrc.cpp cube.cpp vdb.cpp expr.cpp
-  folder.cpp dicom.cpp)
+  folder.cpp dicom.cpp tiff.cpp vti.cpp)
 target_include_directories(polyiso_io PUBLIC "${PROJECT_SOURCE_DIR}/widget")
 target_include_directories(polyiso_io SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}" "${NIFTI_INCLUDE_DIR}")
 target_link_libraries(polyiso_io
   PUBLIC polyiso_core
   PRIVATE ${TEEM_LIBRARY} ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB muparser::muparser OpenVDB::openvdb
-          gdcmMSFF)
+          gdcmMSFF TIFF::TIFF tinyxml2::tinyxml2)
 polyiso_warnings(polyiso_io)
 if(POLYISO_SANITIZE)
   # TBB's concurrent_hash_map (used by OpenVDB's accessor registry) downcasts a sentinel

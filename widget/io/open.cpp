@@ -42,7 +42,7 @@ std::string baseName(const std::string& path)
     return displayPath(slash == std::string::npos ? path : path.substr(slash + 1));
 }
 
-enum class Format { Nrrd, Nifti, MetaImage, Raw, Vdb, Mrc, Cube, Dicom };
+enum class Format { Nrrd, Nifti, MetaImage, Raw, Vdb, Mrc, Cube, Dicom, Tiff, Vti, VtkLegacy };
 
 Format sniff(const std::string& path)
 {
@@ -56,6 +56,10 @@ Format sniff(const std::string& path)
         return Format::Nrrd;
     if (at(128, "DICM"))
         return Format::Dicom;
+    if (io::isTiffFile(path))
+        return Format::Tiff;
+    if (at(0, "# vtk DataFile"))
+        return Format::VtkLegacy;
     if (h.size() >= 4) {
         std::int32_t le = 0, be = 0;
         for (int i = 0; i < 4; ++i) {
@@ -72,6 +76,8 @@ Format sniff(const std::string& path)
     const std::string text(h.begin(), h.end());
     if (text.find("ObjectType") != std::string::npos || text.find("NDims") != std::string::npos)
         return Format::MetaImage;
+    if (text.find("<VTKFile") != std::string::npos)
+        return Format::Vti;
     fail(path, "unknown file format: use a known extension (.nrrd .nhdr .nii .nii.gz .hdr .mhd .mha .vdb .mrc .map .ccp4 .cube "
                ".tif .tiff .vti .vtk), give a DICOM file or folder, or give a raw layout");
 }
@@ -82,13 +88,24 @@ Format formatOf(const std::string& path, const OpenOptions& opt)
         return Format::Raw;
     if (io::isDirectory(path)) {
         // A folder is one volume: its DICOM series, else its TIFF images as a stack.
-        for (const std::string& f : io::listFolder(path))
+        bool tiff = false;
+        for (const std::string& f : io::listFolder(path)) {
             if (io::isDicomFile(f))
                 return Format::Dicom;
+            tiff = tiff || io::isTiffFile(f);
+        }
+        if (tiff)
+            return Format::Tiff;
         fail(path, "is a directory without DICOM files or TIFF images");
     }
     if (io::isDicomFile(path) || endsWithCI(path, ".dcm") || endsWithCI(path, ".dicom"))
         return Format::Dicom; // by content, whatever the name (.dcm without "DICM" is refused there)
+    if (endsWithCI(path, ".tif") || endsWithCI(path, ".tiff"))
+        return Format::Tiff;
+    if (endsWithCI(path, ".vti"))
+        return Format::Vti;
+    if (endsWithCI(path, ".vtk"))
+        return Format::VtkLegacy;
     if (endsWithCI(path, ".nrrd") || endsWithCI(path, ".nhdr"))
         return Format::Nrrd;
     if (endsWithCI(path, ".nii") || endsWithCI(path, ".nii.gz") || endsWithCI(path, ".hdr") || endsWithCI(path, ".img") ||
@@ -121,6 +138,9 @@ FileVolume readFile(const std::string& path, const OpenOptions& opt)
     case Format::Mrc: return io::readMrc(path, opt);
     case Format::Cube: return io::readCube(path, opt);
     case Format::Dicom: return io::readDicom(path, opt);
+    case Format::Tiff: return io::readTiff(path, opt);
+    case Format::Vti: return io::readVti(path, opt);
+    case Format::VtkLegacy: return io::readVtkLegacy(path, opt);
     }
     fail(path, "unknown file format");
 }
