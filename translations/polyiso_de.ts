@@ -671,14 +671,6 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <translation>Methode:</translation>
     </message>
     <message>
-        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = off)</source>
-        <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus)</translation>
-    </message>
-    <message>
-        <source>off</source>
-        <translation>aus</translation>
-    </message>
-    <message>
         <source>Band:</source>
         <translation>Band:</translation>
     </message>
@@ -785,6 +777,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>Poisson</source>
         <translation>Poisson</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
+        <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus den Daten bestimmt)</translation>
     </message>
 </context>
 <context>

@@ -671,14 +671,6 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <translation>手法:</translation>
     </message>
     <message>
-        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = off)</source>
-        <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = オフ）</translation>
-    </message>
-    <message>
-        <source>off</source>
-        <translation>オフ</translation>
-    </message>
-    <message>
         <source>Band:</source>
         <translation>帯域:</translation>
     </message>
@@ -785,6 +777,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>Poisson</source>
         <translation>Poisson</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
+        <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = データから決定）</translation>
     </message>
 </context>
 <context>

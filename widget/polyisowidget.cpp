@@ -126,7 +126,7 @@ public:
     qint64 memoryBudget = 0;
     // Point sets
     PolyIsoWidget::PointMethod pointMethod = PolyIsoWidget::PointMethod::Auto;
-    double pointBand = kDefaultBand;
+    double pointBand = 0.0; // 0 = the data's default band
     double pointTolerance = 0.0;
     int pointNeighbours = 0;
     QString pointFitMethod;
@@ -198,7 +198,7 @@ public:
                                                   ScatteredMethod::RbfThinPlate, ScatteredMethod::Mls,
                                                   ScatteredMethod::PartitionOfUnity, ScatteredMethod::Poisson};
         o.scattered.method = methods[int(pointMethod)];
-        o.scattered.band = pointBand > 0.0 ? pointBand : -1.0;
+        o.scattered.band = pointBand; // 0 = the default chosen from the data
         o.scattered.tolerance = pointTolerance;
         o.scattered.k = pointNeighbours;
         return o;

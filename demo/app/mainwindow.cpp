@@ -382,8 +382,8 @@ QWidget* MainWindow::buildControls()
     pointForm->addRow(tr("Method:"), m_pointMethod);
     m_pointBand = makeSpin(0.0, 100.0, m_view->pointBand(), 1, 0.5,
                            tr("Oriented points: beyond this many point spacings from the data the field is outside, "
-                              "so no surface appears far from the points (0 = off)"));
-    m_pointBand->setSpecialValueText(tr("off"));
+                              "so no surface appears far from the points (0 = chosen from the data)"));
+    m_pointBand->setSpecialValueText(tr("auto"));
     m_pointBand->setKeyboardTracking(false);
     connect(m_pointBand, &QDoubleSpinBox::valueChanged, m_view, &PolyIsoWidget::setPointBand);
     pointForm->addRow(tr("Band:"), m_pointBand);

@@ -30,7 +30,7 @@ QList<QCommandLineOption> sourceOptionList()
         {kRadius, QStringLiteral("point sets: Wendland support radius in world units (default: from the point spacing)"), QStringLiteral("R")},
         {kK, QStringLiteral("point sets: neighbours per MLS fit / PU cell / Wendland support (default: per method)"), QStringLiteral("K")},
         {kTol, QStringLiteral("point sets: fit tolerance (PU subdivision, Wendland solver; default: per method)"), QStringLiteral("T")},
-        {kBand, QStringLiteral("oriented point sets: clamp the field to outside beyond K point spacings from the data (default 3; 0 = off)"), QStringLiteral("K")},
+        {kBand, QStringLiteral("oriented point sets: clamp the field to outside beyond K point spacings from the data (default: 3, or 1.25% of the domain diagonal where wider; 0 = off)"), QStringLiteral("K")},
     };
 }
 

@@ -193,7 +193,7 @@ private slots:
         QCOMPARE(started.count(), 2);
         QVERIFY(waitForBuild(v));
         m_win->pointMethodCombo()->setCurrentIndex(0);
-        m_win->pointBandSpin()->setValue(3.0);
+        m_win->pointBandSpin()->setValue(0.0);
         QVERIFY(waitForBuild(v));
         // Another source: no fit shown.
         m_win->openSource(QStringLiteral("analytic:torus"));

@@ -404,12 +404,12 @@ private slots:
         QSignalSpy method(&idle, &PolyIsoWidget::pointMethodChanged), band(&idle, &PolyIsoWidget::pointBandChanged),
             tol(&idle, &PolyIsoWidget::pointToleranceChanged), nb(&idle, &PolyIsoWidget::pointNeighboursChanged);
         QCOMPARE(idle.pointMethod(), PolyIsoWidget::PointMethod::Auto);
-        QCOMPARE(idle.pointBand(), 3.0);
+        QCOMPARE(idle.pointBand(), 0.0); // chosen from the data
         QCOMPARE(idle.pointTolerance(), 0.0);
         QCOMPARE(idle.pointNeighbours(), 0);
         QVERIFY(idle.pointFitMethod().isEmpty());
         QCOMPARE(idle.pointFitResidual(), -1.0);
-        idle.setPointBand(3.0);
+        idle.setPointBand(0.0);
         QCOMPARE(band.count(), 0);
         idle.setPointBand(500.0);
         QCOMPARE(idle.pointBand(), 100.0);

@@ -126,7 +126,9 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// refits it in the background (progress, Cancel and errors as for any build). Default Auto.
     Q_PROPERTY(PointMethod pointMethod READ pointMethod WRITE setPointMethod NOTIFY pointMethodChanged)
     /// Oriented point sets: the data band in point spacings, clamped to [0, 100]; beyond it the
-    /// field is "outside", so surfaces appear only near the points; 0 = off. Default 3.
+    /// field is "outside", so surfaces appear only near the points; 0 = chosen from the data (3,
+    /// or 1.25% of the domain diagonal where that is wider). Default 0. (polyiso-render --band 0
+    /// turns the band off, for comparisons.)
     Q_PROPERTY(double pointBand READ pointBand WRITE setPointBand NOTIFY pointBandChanged)
     /// Fit tolerance relative to the domain diagonal (oriented points; values: to the value
     /// range), clamped to [0, 0.1]; 0 = chosen from the data's noise. Default 0.
@@ -282,7 +284,7 @@ public:
     qint64 memoryBudget() const;
     /// How point sets are fitted. Default PointMethod::Auto.
     PointMethod pointMethod() const;
-    /// Data band in point spacings, [0, 100], 0 = off. Default 3.
+    /// Data band in point spacings, [0, 100], 0 = chosen from the data. Default 0.
     double pointBand() const;
     /// Fit tolerance relative to the diagonal, [0, 0.1], 0 = auto. Default 0.
     double pointTolerance() const;

@@ -87,7 +87,6 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
         throw InputError("data band: needs at least 2 points");
     if (m_normals.size() != m_points.size())
         throw InputError("data band: needs one normal per point (oriented points)");
-    m_band = band > 0.0 ? band : kDefaultBand;
     const std::size_t n = m_points.size();
     m_index = std::make_unique<PointIndex>(m_points);
     std::vector<double> nn(n), s(n);
@@ -105,6 +104,11 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
     const double sMed = median(s);
     if (!(m_spacing > 0.0) || !(sMed > 0.0))
         throw InputError("data band: the points have no spacing (all duplicates?)");
+    m_band = band;
+    if (!(m_band > 0.0)) {
+        const Box3 dom = m_fit->domain();
+        m_band = std::max(kDefaultBand, dom.valid() ? kMinBandOfDiagonal * dom.diagonal() / m_spacing : 0.0);
+    }
     m_radii.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const double rel = std::clamp(s[i] / sMed, kMinRel, kMaxRel);

@@ -65,7 +65,8 @@ struct ScatteredOptions {
     std::string valueName;
     /// Data band for oriented points, in point spacings h (median nearest-neighbour distance),
     /// scaled locally by the spacing of the scan (applyDataBand): beyond it every oriented
-    /// method's field is clamped smoothly to "outside"; 0 = auto (kDefaultBand); < 0 = off.
+    /// method's field is clamped smoothly to "outside"; 0 = auto (kDefaultBand, or
+    /// kMinBandOfDiagonal of the domain diagonal where wider); < 0 = off.
     double band = 0.0;
     /// MLS of oriented points: robust weights (RIMLS, Oztireli et al. 2009), so outliers and
     /// sharp edges do not bend the surface; false = the plain implicit MLS of tangent planes.
@@ -84,9 +85,12 @@ FitQuality measureOrientedFit(const FieldSource& fit, const PointSet& set, doubl
 /// Values: share of points with |g - value| <= 1e-3 of the value range.
 FitQuality measureValueFit(const FieldSource& fit, const PointSet& set);
 
-/// Default data band in point spacings: a surface may appear up to about 3 h from the points,
-/// holes narrower than about 3.4 h across close, wider ones stay open.
+/// Default data band in point spacings (chosen from the data: at least this, and at least
+/// kMinBandOfDiagonal of the domain diagonal, so that the spline grid at its default resolution,
+/// cells of ~1.6% of the longest extent, resolves the clamp): a surface may appear up to about
+/// one band from the points; holes narrower than about 1.1 bands across close.
 inline constexpr double kDefaultBand = 3.0;
+inline constexpr double kMinBandOfDiagonal = 0.0125;
 
 /// A fit of oriented points clamped beyond a band around the data (band.cpp explains the
 /// smooth, density-independent closeness measure): value(p) = t + s (f(p) / g - t) with g the
@@ -99,8 +103,9 @@ inline constexpr double kDefaultBand = 3.0;
 /// Thread-safe like the fit it wraps.
 class BandedSource : public ScatteredSource {
 public:
-    /// `band` in point spacings (<= 0: kDefaultBand). Throws InputError for fewer than 2 points
-    /// or points without spacing.
+    /// `band` in point spacings (<= 0: the default, max(kDefaultBand, kMinBandOfDiagonal x the
+    /// fit's domain diagonal / spacing)). Throws InputError for fewer than 2 points or points
+    /// without spacing.
     /// `normals`: the points' unit outward normals (they decide the side near the data).
     BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vector<glm::dvec3> points,
                  std::vector<glm::dvec3> normals, double band, Interrupter* intr = nullptr);
