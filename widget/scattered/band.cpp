@@ -109,16 +109,43 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
         const Box3 dom = m_fit->domain();
         m_band = std::max(kDefaultBand, dom.valid() ? kMinBandOfDiagonal * dom.diagonal() / m_spacing : 0.0);
     }
-    m_radii.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const double rel = std::clamp(s[i] / sMed, kMinRel, kMaxRel);
+    // A band of many spacings (dense data) would gather (band / spacing)^2 points per query: the
+    // closeness measure is density-independent, so it uses every stride-th point instead, about
+    // kDefaultBand of their own spacings per band (the radii in world units stay the same).
+    const std::size_t stride = std::size_t(std::max(1.0, std::floor((m_band / kDefaultBand) * (m_band / kDefaultBand))));
+    double sRef = sMed;
+    if (stride > 1 && n / stride >= 16) {
+        std::vector<glm::dvec3> sp, sn;
+        for (std::size_t i = 0; i < n; i += stride) {
+            sp.push_back(m_points[i]);
+            sn.push_back(m_normals[i]);
+        }
+        m_points.swap(sp);
+        m_normals.swap(sn);
+        m_index = std::make_unique<PointIndex>(m_points);
+        s.assign(m_points.size(), 0.0);
+        const std::size_t ks = std::min<std::size_t>(kSpacingNeighbour + 1, m_points.size());
+        parallelFor(std::int64_t(m_points.size()), [&](std::int64_t b, std::int64_t e) {
+            std::uint32_t idx[kSpacingNeighbour + 1];
+            double d2[kSpacingNeighbour + 1];
+            for (std::int64_t i = b; i < e; ++i) {
+                const std::size_t m = m_index->knn(m_points[std::size_t(i)], ks, idx, d2);
+                s[std::size_t(i)] = std::sqrt(d2[m - 1]);
+            }
+        }, intr, "data band", 256);
+        sRef = median(s);
+    }
+    const std::size_t nb = m_points.size();
+    m_radii.resize(nb);
+    for (std::size_t i = 0; i < nb; ++i) {
+        const double rel = std::clamp(s[i] / sRef, kMinRel, kMaxRel);
         m_radii[i] = m_band * m_spacing * rel / kFullAt;
     }
     m_maxRadius = *std::max_element(m_radii.begin(), m_radii.end());
     m_outside = m_band * m_spacing;
     // psi at every data point.
-    m_psi.resize(n);
-    parallelFor(std::int64_t(n), [&](std::int64_t b, std::int64_t e) {
+    m_psi.resize(nb);
+    parallelFor(std::int64_t(nb), [&](std::int64_t b, std::int64_t e) {
         std::vector<PointIndex::Match> near;
         for (std::int64_t i = b; i < e; ++i) {
             const glm::dvec3& p = m_points[std::size_t(i)];
@@ -134,12 +161,12 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
     // the clamp's constant is in proportion (a shallow fit next to a steep clamp would let the
     // spline's ringing move its zero set).
     {
-        const std::size_t m = std::min<std::size_t>(n, 512);
+        const std::size_t m = std::min<std::size_t>(nb, 512);
         std::vector<double> g(m);
         const double e = 0.5 * m_spacing;
         parallelFor(std::int64_t(m), [&](std::int64_t b, std::int64_t en) {
             for (std::int64_t k = b; k < en; ++k) {
-                const glm::dvec3& p = m_points[std::size_t(k) * n / m];
+                const glm::dvec3& p = m_points[std::size_t(k) * nb / m];
                 glm::dvec3 d;
                 for (int a = 0; a < 3; ++a) {
                     glm::dvec3 o(0.0);
@@ -154,7 +181,8 @@ BandedSource::BandedSource(std::shared_ptr<const ScatteredSource> fit, std::vect
     }
     buildSides(intr);
     m_stats = m_fit->stats();
-    m_stats.bytes += std::int64_t(n) * std::int64_t(sizeof(glm::dvec3) + 2 * sizeof(double)) + m_index->bytes();
+    m_stats.bytes += std::int64_t(nb) * std::int64_t(2 * sizeof(glm::dvec3) + 2 * sizeof(double)) + m_index->bytes()
+        + std::int64_t(m_side.size());
     m_stats.fitMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     setDomain(m_fit->domain());
     setDefaultIsovalue(m_fit->defaultIsovalue());
