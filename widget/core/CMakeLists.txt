@@ -6,6 +6,8 @@ add_library(polyiso_core STATIC
   build.cpp build.h
   camera.cpp camera.h
   field.cpp field.h
+  mesher.cpp mesher.h
+  meshio.cpp meshio.h
   fielderror.cpp fielderror.h
   parallel.cpp parallel.h
   reconstruct.cpp reconstruct.h

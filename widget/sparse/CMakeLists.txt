@@ -3,3 +3,5 @@ add_library(polyiso_sparse STATIC sparsegrid.cpp sparsegrid.h sparsebuild.cpp sp
 target_include_directories(polyiso_sparse PUBLIC "${PROJECT_SOURCE_DIR}/widget")
 target_link_libraries(polyiso_sparse PUBLIC polyiso_core)
 polyiso_warnings(polyiso_sparse)
+# Meshing sparse grids (issue 19).
+target_sources(polyiso_sparse PRIVATE sparsemesh.cpp sparsemesh.h)

@@ -1,0 +1,418 @@
+// The mesher (issue 19) against analytic surfaces: vertices on the spline and on the true
+// surface, closed and consistently oriented meshes, thin shells kept connected, cuts at the clip
+// box, the topology report, the writers read back, and clear errors that leave no file.
+#include "core/analytic.h"
+#include "core/build.h"
+#include "core/mesher.h"
+#include "core/meshio.h"
+#include "sparse/sparsegrid.h"
+#include "sparse/sparsemesh.h"
+
+#include <QDir>
+#include <QFile>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+
+using namespace polyiso;
+
+namespace {
+
+BuiltGrid build(const char* name, int n)
+{
+    FieldInput in;
+    in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
+    return buildGrid(in, BuildOptions{n, 4});
+}
+
+struct EdgeStats {
+    std::int64_t boundary = 0;    // undirected edges used by one triangle
+    std::int64_t nonManifold = 0; // used by more than two
+    std::int64_t misoriented = 0; // a directed edge used twice (neighbours disagree)
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> boundaryEdges;
+};
+
+EdgeStats edgeStats(const Mesh& m)
+{
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+    for (std::size_t t = 0; t < m.triangleCount(); ++t)
+        for (int k = 0; k < 3; ++k)
+            ++directed[{m.indices[3 * t + std::size_t(k)], m.indices[3 * t + std::size_t((k + 1) % 3)]}];
+    EdgeStats s;
+    for (const auto& [e, n] : directed) {
+        const auto rev = directed.find({e.second, e.first});
+        const int r = rev == directed.end() ? 0 : rev->second;
+        if (n > 1)
+            ++s.misoriented;
+        if (e.first < e.second || r == 0) {
+            const int total = n + r;
+            if (total == 1) {
+                ++s.boundary;
+                s.boundaryEdges.push_back(e);
+            } else if (total > 2) {
+                ++s.nonManifold;
+            }
+        }
+    }
+    return s;
+}
+
+double signedVolume(const Mesh& m)
+{
+    double v = 0.0;
+    for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+        const glm::dvec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]],
+                         c = m.positions[m.indices[3 * t + 2]];
+        v += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    return v;
+}
+
+int components(const Mesh& m)
+{
+    std::vector<std::uint32_t> parent(m.vertexCount());
+    std::iota(parent.begin(), parent.end(), 0u);
+    auto find = [&](std::uint32_t x) {
+        while (parent[x] != x)
+            x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (std::size_t t = 0; t < m.triangleCount(); ++t)
+        for (int k = 1; k < 3; ++k)
+            parent[find(m.indices[3 * t + std::size_t(k)])] = find(m.indices[3 * t]);
+    int n = 0;
+    for (std::uint32_t v = 0; v < parent.size(); ++v)
+        n += find(v) == v;
+    return n;
+}
+
+double maxResidual(const CoefficientGrid& g, const Mesh& m, double iso)
+{
+    double r = 0.0;
+    for (const glm::vec3& p : m.positions)
+        r = std::max(r, std::abs(g.evalWS(glm::dvec3(p)) - iso));
+    return r;
+}
+
+class CancelAfter : public Interrupter {
+public:
+    void progress(const char*, double) override { m_calls.fetch_add(1); }
+    bool cancelled() const override { return m_calls.load() >= 1; }
+
+private:
+    std::atomic<int> m_calls{0};
+};
+
+QByteArray readAll(const QString& path)
+{
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly))
+        return {};
+    return f.readAll();
+}
+
+} // namespace
+
+class TestMesher : public QObject {
+    Q_OBJECT
+private slots:
+    void sphereOnSurfaceClosedOutward()
+    {
+        const BuiltGrid b = build("sphere", 48);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        const MeshResult r = extractMesh(*b.grid, opt);
+        const Mesh& m = r.mesh;
+        QVERIFY2(m.triangleCount() > 4000, qPrintable(QString::number(m.triangleCount())));
+        double worst = 0.0, worstNormal = 1.0;
+        for (std::size_t v = 0; v < m.vertexCount(); ++v) {
+            const glm::dvec3 p(m.positions[v]);
+            worst = std::max(worst, std::abs(glm::length(p) - 0.6));
+            worstNormal = std::min(worstNormal, glm::dot(glm::dvec3(m.normals[v]), glm::normalize(p)));
+        }
+        QVERIFY2(worst <= 1e-5, qPrintable(QString::number(worst)));
+        QVERIFY2(worstNormal > 0.9999, qPrintable(QString::number(worstNormal)));
+        const EdgeStats e = edgeStats(m);
+        QCOMPARE(e.boundary, 0);
+        QCOMPARE(e.nonManifold, 0);
+        QCOMPARE(e.misoriented, 0);
+        // Outward: positive enclosed volume, just under the ball's (the vertices are on the
+        // sphere, so the mesh is inscribed).
+        const double vol = signedVolume(m), ball = 4.0 / 3.0 * M_PI * 0.6 * 0.6 * 0.6;
+        QVERIFY2(vol < ball && vol > 0.99 * ball, qPrintable(QString::number(vol)));
+        QCOMPARE(components(m), 1);
+        QVERIFY(!r.report.insideAbove);
+        QCOMPARE(r.report.refine, 1);
+        QCOMPARE(r.report.topologyCubes, 0);
+        QVERIFY(r.report.maxResidual < 1e-6);
+        QVERIFY(maxResidual(*b.grid, m, 0.36) < 1e-6);
+    }
+
+    void torusOnTrueSurface()
+    {
+        const BuiltGrid b = build("torus", 64);
+        MeshOptions opt;
+        opt.isovalue = 0.0625;
+        const Mesh m = extractMesh(*b.grid, opt).mesh;
+        double worst = 0.0;
+        for (const glm::vec3& pf : m.positions) {
+            const glm::dvec3 p(pf);
+            const double d = std::hypot(std::hypot(p.x, p.y) - 0.6, p.z) - 0.25;
+            worst = std::max(worst, std::abs(d));
+        }
+        QVERIFY2(worst <= 3e-3, qPrintable(QString::number(worst)));
+        const EdgeStats e = edgeStats(m);
+        QCOMPARE(e.boundary + e.nonManifold + e.misoriented, 0);
+        QCOMPARE(components(m), 1);
+        QVERIFY(signedVolume(m) > 0.0);
+    }
+
+    void thinShellAndHydrogenClosed_data()
+    {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<int>("n");
+        QTest::addColumn<double>("iso");
+        QTest::addColumn<int>("parts");
+        QTest::newRow("thin-shell N=64") << "thin-shell" << 64 << 1e-4 << 2;
+        QTest::newRow("hydrogen N=64") << "hydrogen" << 64 << 0.02 << 3;
+    }
+    void thinShellAndHydrogenClosed()
+    {
+        QFETCH(QString, name);
+        QFETCH(int, n);
+        QFETCH(double, iso);
+        QFETCH(int, parts);
+        const BuiltGrid b = build(name.toLatin1().constData(), n);
+        MeshOptions opt;
+        opt.isovalue = iso;
+        const MeshResult r = extractMesh(*b.grid, opt);
+        const EdgeStats e = edgeStats(r.mesh);
+        QCOMPARE(e.boundary, 0);
+        QCOMPARE(e.nonManifold, 0);
+        QCOMPARE(e.misoriented, 0);
+        const double range = b.sampleRange.y - b.sampleRange.x;
+        const double res = maxResidual(*b.grid, r.mesh, iso) / range;
+        QVERIFY2(res <= 1e-6, qPrintable(QString::number(res)));
+        QVERIFY(r.report.maxResidual / range <= 1e-6);
+        QCOMPARE(r.report.topologyCubes, 0);
+        // Connected where the ray caster shows it: the shell's two sides, the orbital's lobes
+        // and torus (two lobes and the ring).
+        QCOMPARE(components(r.mesh), parts);
+        QVERIFY(signedVolume(r.mesh) > 0.0);
+    }
+
+    void thinShellNeedsRefinementAndIsReported()
+    {
+        const BuiltGrid b = build("thin-shell", 64);
+        MeshOptions opt;
+        opt.isovalue = 1e-4;
+        opt.refine = 1;
+        const MeshResult r = extractMesh(*b.grid, opt);
+        // The cell corners miss parts of the 0.02-thick shell (cells are 0.031): the report
+        // names the cubes where the mesh and the spline's surface disagree.
+        QVERIFY(r.report.topologyCubes > 0);
+        QVERIFY(!r.report.topologyCells.empty());
+        MeshOptions autoOpt;
+        autoOpt.isovalue = 1e-4;
+        const MeshResult a = extractMesh(*b.grid, autoOpt);
+        QCOMPARE(a.report.topologyCubesAtRefine1, r.report.topologyCubes);
+        QVERIFY(a.report.refine > 1);
+        QCOMPARE(a.report.topologyCubes, 0);
+    }
+
+    void clipBoxCutsTheSurface()
+    {
+        const BuiltGrid b = build("sphere", 32);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        opt.regionWS = Box3{{-1.0, -1.0, -1.0}, {0.1, 1.0, 1.0}};
+        const Mesh m = extractMesh(*b.grid, opt).mesh;
+        const EdgeStats e = edgeStats(m);
+        QVERIFY(e.boundary > 0);
+        QCOMPARE(e.nonManifold + e.misoriented, 0);
+        for (const auto& be : e.boundaryEdges) {
+            QVERIFY(std::abs(m.positions[be.first].x - 0.1f) < 1e-6f);
+            QVERIFY(std::abs(m.positions[be.second].x - 0.1f) < 1e-6f);
+        }
+        for (const glm::vec3& p : m.positions) {
+            QVERIFY(p.x <= 0.1f + 1e-6f);
+            QVERIFY(std::abs(glm::length(glm::dvec3(p)) - 0.6) < 1e-5);
+        }
+    }
+
+    void explicitInsideFlipsOrientation()
+    {
+        const BuiltGrid b = build("sphere", 24);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        opt.inside = MeshInside::Above;
+        const MeshResult r = extractMesh(*b.grid, opt);
+        QVERIFY(r.report.insideAbove);
+        QVERIFY(signedVolume(r.mesh) < 0.0);
+        QVERIFY(glm::dot(glm::dvec3(r.mesh.normals[0]), glm::dvec3(r.mesh.positions[0])) < 0.0);
+        QCOMPARE(edgeStats(r.mesh).misoriented, 0);
+    }
+
+    void sparseMatchesDense()
+    {
+        const BuiltGrid b = build("torus", 40);
+        RangeOfInterest roi;
+        roi.isovalues = {0.0625};
+        const SparseGrid sg = SparseGrid::build(*b.grid, roi, SparseOptions{});
+        QVERIFY(sg.storedCount() < sg.brickCount());
+        MeshOptions opt;
+        opt.isovalue = 0.0625;
+        const Mesh d = extractMesh(*b.grid, opt).mesh;
+        const Mesh s = extractMesh(sg, opt).mesh;
+        QCOMPARE(s.vertexCount(), d.vertexCount());
+        QCOMPARE(s.triangleCount(), d.triangleCount());
+        QVERIFY(s.indices == d.indices);
+        for (std::size_t v = 0; v < d.vertexCount(); ++v)
+            QVERIFY(glm::length(s.positions[v] - d.positions[v]) < 1e-6f);
+        // An isovalue outside the bricked range is refused.
+        opt.isovalue = 0.5;
+        QVERIFY_THROWS_EXCEPTION(InputError, extractMesh(sg, opt));
+    }
+
+    void writersReadBack()
+    {
+        const BuiltGrid b = build("sphere", 12);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        const Mesh m = extractMesh(*b.grid, opt).mesh;
+        QTemporaryDir dir;
+        const std::size_t nv = m.vertexCount(), nt = m.triangleCount();
+
+        const QString ply = dir.filePath(QStringLiteral("s.ply"));
+        writeMesh(m, ply.toStdString());
+        const QByteArray pb = readAll(ply);
+        const int hdrEnd = pb.indexOf("end_header\n") + 11;
+        const QByteArray header = pb.left(hdrEnd);
+        QVERIFY(header.startsWith("ply\nformat binary_little_endian 1.0\n"));
+        QVERIFY(header.contains(QByteArray("element vertex ") + QByteArray::number(qulonglong(nv)) + "\n"));
+        QVERIFY(header.contains(QByteArray("element face ") + QByteArray::number(qulonglong(nt)) + "\n"));
+        QVERIFY(header.contains("property float nz\n"));
+        QCOMPARE(std::size_t(pb.size()), std::size_t(hdrEnd) + nv * 24 + nt * 13);
+        for (std::size_t v = 0; v < nv; v += 97) {
+            float rec[6];
+            std::memcpy(rec, pb.constData() + hdrEnd + v * 24, sizeof rec);
+            QCOMPARE(rec[0], m.positions[v].x);
+            QCOMPARE(rec[5], m.normals[v].z);
+        }
+        for (std::size_t t = 0; t < nt; t += 31) {
+            const char* rec = pb.constData() + hdrEnd + nv * 24 + t * 13;
+            QCOMPARE(int(std::uint8_t(rec[0])), 3);
+            std::uint32_t idx[3];
+            std::memcpy(idx, rec + 1, sizeof idx);
+            QCOMPARE(idx[2], m.indices[3 * t + 2]);
+        }
+
+        const QString obj = dir.filePath(QStringLiteral("s.OBJ"));
+        writeMesh(m, obj.toStdString());
+        const QList<QByteArray> lines = readAll(obj).split('\n');
+        std::size_t v = 0, vn = 0, f = 0;
+        for (const QByteArray& l : lines) {
+            const QList<QByteArray> w = l.split(' ');
+            if (w[0] == "v") {
+                QCOMPARE(w.size(), 4);
+                QVERIFY(std::abs(w[1].toFloat() - m.positions[v].x) < 1e-6f);
+                ++v;
+            } else if (w[0] == "vn") {
+                ++vn;
+            } else if (w[0] == "f") {
+                QCOMPARE(w.size(), 4);
+                const QList<QByteArray> ab = w[1].split('/');
+                QCOMPARE(ab.size(), 3);
+                QCOMPARE(ab[0].toULongLong(), m.indices[3 * f] + 1ull);
+                QCOMPARE(ab[2].toULongLong(), m.indices[3 * f] + 1ull);
+                ++f;
+            }
+        }
+        QCOMPARE(v, nv);
+        QCOMPARE(vn, nv);
+        QCOMPARE(f, nt);
+
+        const QString stl = dir.filePath(QStringLiteral("s.stl"));
+        writeMesh(m, stl.toStdString());
+        const QByteArray sb = readAll(stl);
+        QCOMPARE(std::size_t(sb.size()), 84 + 50 * nt);
+        std::uint32_t count;
+        std::memcpy(&count, sb.constData() + 80, 4);
+        QCOMPARE(std::size_t(count), nt);
+        for (std::size_t t = 0; t < nt; t += 17) {
+            float rec[12];
+            std::memcpy(rec, sb.constData() + 84 + 50 * t, sizeof rec);
+            const glm::vec3 n(rec[0], rec[1], rec[2]);
+            const glm::vec3 p0(rec[3], rec[4], rec[5]);
+            QCOMPARE(p0, m.positions[m.indices[3 * t]]);
+            QVERIFY(std::abs(glm::length(n) - 1.0f) < 1e-5f);
+            QVERIFY(glm::dot(n, p0) > 0.0f); // facets face outwards
+        }
+        // Nothing but the three files (no temporaries left behind).
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files).size(), 3);
+    }
+
+    void badRequestsLeaveNoFile()
+    {
+        const BuiltGrid b = build("sphere", 12);
+        QTemporaryDir dir;
+        MeshOptions opt;
+        opt.isovalue = 7.0; // the field is at most 3 on [-1,1]^3
+        try {
+            extractMesh(*b.grid, opt);
+            QFAIL("no error for an isovalue outside the range");
+        } catch (const InputError& e) {
+            QVERIFY2(QByteArray(e.what()).contains("outside the field's range"), e.what());
+        }
+        opt.isovalue = 0.36;
+        opt.regionWS = Box3{{0.8, 0.8, 0.8}, {1.0, 1.0, 1.0}}; // a corner the sphere misses
+        try {
+            extractMesh(*b.grid, opt);
+            QFAIL("no error for an empty surface");
+        } catch (const InputError& e) {
+            QVERIFY2(QByteArray(e.what()).contains("empty"), e.what());
+        }
+        opt.regionWS.reset();
+        opt.refine = 9;
+        QVERIFY_THROWS_EXCEPTION(InputError, extractMesh(*b.grid, opt));
+        opt.refine = 0;
+        const Mesh m = extractMesh(*b.grid, opt).mesh;
+        const QString missing = dir.filePath(QStringLiteral("no/such/folder/s.ply"));
+        try {
+            writeMesh(m, missing.toStdString());
+            QFAIL("no error for an unwritable path");
+        } catch (const InputError& e) {
+            QVERIFY2(QByteArray(e.what()).contains("cannot write"), e.what());
+        }
+        QVERIFY_THROWS_EXCEPTION(InputError, writeMesh(m, dir.filePath(QStringLiteral("s.vtk")).toStdString()));
+        QVERIFY_THROWS_EXCEPTION(InputError, writeMesh(Mesh(), dir.filePath(QStringLiteral("e.ply")).toStdString()));
+        // Cancelled while writing: neither the target nor a temporary remains; an existing
+        // target is left as it was.
+        const QString target = dir.filePath(QStringLiteral("keep.stl"));
+        {
+            QFile f(target);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("old");
+        }
+        CancelAfter cancel;
+        QVERIFY_THROWS_EXCEPTION(BuildCancelled, writeMesh(m, target.toStdString(), &cancel));
+        QCOMPARE(readAll(target), QByteArray("old"));
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files), QStringList{QStringLiteral("keep.stl")});
+    }
+
+    void cancelStopsTheMesher()
+    {
+        const BuiltGrid b = build("sphere", 24);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        CancelAfter cancel;
+        QVERIFY_THROWS_EXCEPTION(BuildCancelled, extractMesh(*b.grid, opt, &cancel));
+    }
+};
+
+QTEST_APPLESS_MAIN(TestMesher)
+#include "tst_mesher.moc"
