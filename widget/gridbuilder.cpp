@@ -1,5 +1,7 @@
 #include "gridbuilder.h"
 
+#include "sparse/gpulayout.h"
+
 #include <QElapsedTimer>
 #include <QMetaObject>
 
@@ -96,11 +98,11 @@ void BuildWorker::run(std::shared_ptr<BuildJob> job)
                 ? rebrickSparse(job->input, opt, *job->previousSparse, rangeOfInterest(*job), sopt, {}, &intr)
                 : buildSparse(job->input, opt, rangeOfInterest(*job), sopt, {}, &intr);
         } else {
-            // What the renderer would need for the dense grid (coefficients, Exact's per-cell
-            // ranges; the pyramid is under 2% more): refused here, before gigabytes are built.
+            // What the renderer will need for the dense grid (coefficients, Exact's per-cell
+            // ranges, the pyramid): refused here, before gigabytes are built.
             const glm::ivec3 dims = opt.cellsLongest > 0 ? GridSpec::fromLongestAxis(job->input.domain(), opt.cellsLongest).dims
                                                          : job->input.nativeGrid().dims;
-            const std::int64_t need = std::int64_t(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4 + std::int64_t(dims.x) * dims.y * dims.z * 8;
+            const std::int64_t need = gpu::denseGpuBytes(dims).exact();
             if (job->gpuBudget > 0 && need > job->gpuBudget) {
                 job->error = QObject::tr("A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; "
                                          "use sparse bricks or fewer cells")

@@ -12,6 +12,7 @@
 #include "core/roots.h"
 #include "core/tracer.h"
 #include "sources/sources.h"
+#include "sparse/gpulayout.h"
 #include "sparse/sparsegrid.h"
 
 #include <QElapsedTimer>
@@ -35,8 +36,8 @@ namespace {
 
 /// Default of the sparse property: flip to true once sparse frames are at least as fast as dense.
 constexpr bool kSparseByDefault = false;
-/// gl::Renderer's own default GPU budget (renderer.h), used when memoryBudget is 0.
-constexpr qint64 kRendererDefaultBudget = qint64(4) << 30;
+/// The renderer's default GPU budget (sparse/gpulayout.h), used when memoryBudget is 0.
+constexpr qint64 kRendererDefaultBudget = kDefaultGpuBudget;
 
 glm::dvec3 toGlm(const QColor& c) { return {c.redF(), c.greenF(), c.blueF()}; }
 glm::dvec3 toGlm(const QVector3D& v) { return {v.x(), v.y(), v.z()}; }
@@ -760,11 +761,8 @@ qint64 PolyIsoWidget::estimatedGpuBytes(int cellsLongest, bool withPaperMarch) c
     if (!d->shown.valid() || cellsLongest < 1)
         return 0;
     const glm::ivec3 dims = GridSpec::fromLongestAxis(d->shown.spec().box, std::min(cellsLongest, kMaxCellsPerAxis)).dims;
-    const qint64 coeffs = qint64(dims.x + 2) * (dims.y + 2) * (dims.z + 2) * 4;
-    const glm::ivec3 bricks = (dims + 3) / 4;
-    const qint64 bounds = qint64(bricks.x) * bricks.y * bricks.z * 8 * 8 / 7; // pyramid levels
-    const qint64 cellRanges = qint64(dims.x) * dims.y * dims.z * 8;          // Exact: RG32F per cell
-    return coeffs + bounds + cellRanges + (withPaperMarch ? qint64(gl::Renderer::paperMonomialBytes(dims)) : 0);
+    const gpu::DenseGpuBytes bytes = gpu::denseGpuBytes(dims); // what the renderer allocates
+    return withPaperMarch ? bytes.total() : bytes.exact();
 }
 
 // ---- setters: clamp, return early when unchanged, update, emit once, repaint ----------------

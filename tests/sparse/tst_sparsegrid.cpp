@@ -22,6 +22,18 @@ BuiltGrid buildAnalytic(const char* name, int n)
     return buildGrid(in, BuildOptions{n, 4});
 }
 
+// Bricks over every level of a pyramid with `b` level-0 bricks per axis, each level halving
+// (rounded up) down to one brick.
+std::int64_t pyramidBricks(glm::ivec3 b)
+{
+    std::int64_t n = std::int64_t(b.x) * b.y * b.z;
+    while (b.x > 1 || b.y > 1 || b.z > 1) {
+        b = (b + 1) / 2;
+        n += std::int64_t(b.x) * b.y * b.z;
+    }
+    return n;
+}
+
 // Independent bounds of a brick: min/max over the 27 Bernstein control points of every cell,
 // gathered straight from the dense coefficient array.
 glm::dvec2 bruteBounds(const CoefficientGrid& g, const glm::ivec3& c0, const glm::ivec3& c1)
@@ -98,11 +110,13 @@ private slots:
         QCOMPARE(s.storedCount(), stored);
         QVERIFY2(stored > 0 && empty > 0, "the case must both keep and drop bricks");
         // Memory, hand-checked: (B+2)^3 floats and the RG16F cell ranges (B^3 + (B/2)^3 + (B/4)^3
-        // when B divides, else fewer levels) per stored brick, int32 slot + float2 bounds per brick.
+        // when B divides, else fewer levels) per stored brick, an RG32F slot texel per brick and
+        // the RG32F pyramid over the bricks.
         const std::int64_t rangeCells = brick == 8 ? 512 + 64 + 8 : brick == 4 ? 64 + 8 + 1 : brick == 5 ? 125 : -1;
         QVERIFY2(rangeCells > 0, "hand-checked sizes exist for bricks of 4, 5 and 8 cells");
-        QCOMPARE(cellRangeBytesPerSlot(brick), rangeCells * 4);
-        QCOMPARE(s.gpuBytes(), stored * ((brick + 2) * (brick + 2) * (brick + 2) * 4 + rangeCells * 4) + s.brickCount() * 12);
+        QCOMPARE(gpu::cellRangeBytesPerSlot(brick), rangeCells * 4);
+        QCOMPARE(s.gpuBytes(), stored * ((brick + 2) * (brick + 2) * (brick + 2) * 4 + rangeCells * 4) + s.brickCount() * 8
+                                   + pyramidBricks(s.brickDims()) * 8);
         QCOMPARE(s.coefficientBytes(), stored * (brick + 2) * (brick + 2) * (brick + 2) * 4);
 
         // Every dense sample whose value lies in the range sits in a stored brick, and there the
@@ -332,9 +346,11 @@ private slots:
               s.halfFloatError(), 100.0 * coeff);
         QVERIFY2(total <= maxTotal, qPrintable(QString::number(total)));
         QVERIFY2(coeff <= maxCoeff, qPrintable(QString::number(coeff)));
-        // Independent totals: the dense renderer's (N+2)^3 floats + 8 bytes per cell.
+        // Independent totals: the dense renderer's (N+2)^3 floats, 8 bytes per cell and the
+        // pyramid over bricks of 4 cells.
         const glm::ivec3 d = s.dims();
-        QCOMPARE(s.denseGpuBytes(), std::int64_t(d.x + 2) * (d.y + 2) * (d.z + 2) * 4 + std::int64_t(d.x) * d.y * d.z * 8);
+        QCOMPARE(s.denseGpuBytes(), std::int64_t(d.x + 2) * (d.y + 2) * (d.z + 2) * 4 + std::int64_t(d.x) * d.y * d.z * 8
+                                        + pyramidBricks((d + 3) / 4) * 8);
     }
 };
 

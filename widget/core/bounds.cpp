@@ -8,7 +8,6 @@
 
 namespace polyiso {
 
-namespace {
 // Round a double bound outward to float so the float pyramid still contains g exactly.
 float floatBelow(double v)
 {
@@ -24,7 +23,28 @@ float floatAbove(double v)
         f = std::nextafter(f, std::numeric_limits<float>::infinity());
     return f;
 }
-} // namespace
+glm::vec2 floatOutward(const glm::dvec2& r) { return {floatBelow(r.x), floatAbove(r.y)}; }
+
+std::vector<glm::vec2> cellRangesOutward(const CoefficientGrid& grid, const std::vector<float>& coeffs)
+{
+    const glm::ivec3 dims = grid.dims();
+    const std::int64_t n = std::int64_t(dims.x) * dims.y * dims.z;
+    std::vector<glm::vec2> ranges(static_cast<std::size_t>(n));
+    parallelFor(n, [&](std::int64_t b, std::int64_t e) {
+        double c[27], bz[27];
+        for (std::int64_t i = b; i < e; ++i) {
+            const int x = int(i % dims.x), y = int((i / dims.x) % dims.y), z = int(i / (std::int64_t(dims.x) * dims.y));
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j)
+                    for (int a = 0; a < 3; ++a)
+                        c[a + 3 * j + 9 * k] = double(coeffs[grid.index(x + a, y + j, z + k)]);
+            cellBernstein27(c, bz);
+            const auto mm = std::minmax_element(bz, bz + 27);
+            ranges[std::size_t(i)] = floatOutward({*mm.first, *mm.second});
+        }
+    });
+    return ranges;
+}
 
 BoundsPyramid BoundsPyramid::build(const CoefficientGrid& grid, int baseBrick, Interrupter* intr)
 {
@@ -55,6 +75,12 @@ BoundsPyramid BoundsPyramid::build(const CoefficientGrid& grid, int baseBrick, I
             }
         },
         intr, "bounds");
+    return fromLevel0(std::move(l0));
+}
+
+BoundsPyramid BoundsPyramid::fromLevel0(Level l0)
+{
+    BoundsPyramid p;
     p.m_levels.push_back(std::move(l0));
     while (glm::any(glm::greaterThan(p.m_levels.back().dims, glm::ivec3(1)))) {
         const Level& prev = p.m_levels.back();
@@ -74,6 +100,14 @@ BoundsPyramid BoundsPyramid::build(const CoefficientGrid& grid, int baseBrick, I
         p.m_levels.push_back(std::move(next));
     }
     return p;
+}
+
+std::vector<glm::ivec3> BoundsPyramid::levelDims(const glm::ivec3& level0Dims)
+{
+    std::vector<glm::ivec3> dims{level0Dims};
+    while (glm::any(glm::greaterThan(dims.back(), glm::ivec3(1))))
+        dims.push_back((dims.back() + 1) / 2);
+    return dims;
 }
 
 glm::vec2 BoundsPyramid::brickRangeOfCell(int level, const glm::ivec3& cell) const

@@ -11,6 +11,18 @@
 
 namespace polyiso {
 
+/// Largest float <= v (NaN stays NaN): a lower bound that still holds after rounding to float.
+float floatBelow(double v);
+/// Smallest float >= v (NaN stays NaN).
+float floatAbove(double v);
+/// [floatBelow(r.x), floatAbove(r.y)]: a float range that contains the double range r.
+glm::vec2 floatOutward(const glm::dvec2& r);
+
+/// Per-cell Bernstein range [min, max] of the spline with the coefficients `coeffs` (laid out as
+/// grid.coefficients(), e.g. grid.toFloat(): the values the GPU evaluates), rounded outward to
+/// float; one per cell, x fastest. Parallel.
+std::vector<glm::vec2> cellRangesOutward(const CoefficientGrid& grid, const std::vector<float>& coeffs);
+
 class BoundsPyramid {
 public:
     struct Level {
@@ -22,6 +34,12 @@ public:
     /// Level 0 has bricks of `baseBrick` cells; each next level merges 2x2x2 bricks, up to a
     /// single brick. Parallel; stage "bounds".
     static BoundsPyramid build(const CoefficientGrid& grid, int baseBrick = 4, Interrupter* intr = nullptr);
+    /// The pyramid over a given level 0 (a sparse grid's bricks, say, with empty bricks as an
+    /// empty range): each next level merges 2x2x2 bricks (min of the mins, max of the maxes),
+    /// up to a single brick.
+    static BoundsPyramid fromLevel0(Level level0);
+    /// Brick dims of every level of a pyramid whose level 0 has `level0Dims` bricks.
+    static std::vector<glm::ivec3> levelDims(const glm::ivec3& level0Dims);
 
     const std::vector<Level>& levels() const { return m_levels; }
     int baseBrick() const { return m_levels.empty() ? 0 : m_levels[0].brickCells; }

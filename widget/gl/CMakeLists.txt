@@ -6,7 +6,9 @@ add_library(polyiso_gl STATIC
   colormaps.cpp colormaps.h
   glfunctions.cpp glfunctions.h
   globjects.h
-  renderer.cpp renderer.h
+  gridupload.cpp
+  raycastprogram.cpp raycastprogram.h
+  renderer.cpp renderer.h renderer_p.h
   shaderbuilder.cpp shaderbuilder.h)
 set_target_properties(polyiso_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")

@@ -1,31 +1,17 @@
 #include "gl/renderer.h"
 
-#include "core/parallel.h"
 #include "gl/colormaps.h"
-#include "gl/globjects.h"
-#include "gl/shaderbuilder.h"
+#include "gl/renderer_p.h"
 
 #include <glm/gtc/matrix_transform.hpp>
-#include <glm/gtc/packing.hpp>
-#include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <tuple>
 
 namespace polyiso::gl {
-
-// Point evaluation of g (slice colours) uses 27 texelFetch, not 8 trilinear fetches. Measured on
-// llvmpipe (Mesa 22.3.6, this 2-core machine under load 3-7): PaperMarch's 100 steps per ray,
-// 512x512, hydrogen at N = 128, each step evaluating g from the coefficient texture: 27 texelFetch
-// 11.3-13.0 s per frame, 8 trilinear 12.8-15.9 s, identical hit depths (llvmpipe filters in
-// full float; GPUs interpolate with 8-bit weights, so the trilinear form is not exact there).
-// Exact mode needs the 27 coefficients of a visited cell anyway (bounds and the degree-6 ray
-// polynomial) and fetches them once per cell, not per step.
-static constexpr bool kPointEvalTrilinear = false;
 
 Slice Slice::axisAligned(int axis, double pos)
 {
@@ -37,189 +23,102 @@ Slice Slice::axisAligned(int axis, double pos)
 }
 
 namespace {
-constexpr int kMaxPyramidLevels = 16; // POLYISO_MAX_PYRAMID_LEVELS
-constexpr std::int64_t kDefaultBudget = std::int64_t(4) << 30;
-
 bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 glm::vec3 f3(const glm::dvec3& v) { return glm::vec3(v); }
-std::string mib(std::int64_t b)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.1f MiB", double(b) / 1048576.0);
-    return buf;
-}
-
-// IEEE half bit patterns.
-constexpr std::uint16_t kHalfPosInf = 0x7c00, kHalfNegInf = 0xfc00;
-double halfValue(std::uint16_t h) { return double(glm::unpackHalf1x16(h)); }
-// The next half towards -inf / +inf (infinities stay).
-std::uint16_t halfDown(std::uint16_t h)
-{
-    if (h == 0x0000)
-        return 0x8001;
-    if (h & 0x8000)
-        return h == kHalfNegInf ? h : std::uint16_t(h + 1);
-    return std::uint16_t(h - 1);
-}
-std::uint16_t halfUp(std::uint16_t h)
-{
-    if (h == 0x8000)
-        return 0x0001;
-    if (h & 0x8000)
-        return std::uint16_t(h - 1);
-    return h == kHalfPosInf ? h : std::uint16_t(h + 1);
-}
-// Largest half <= v (down) or smallest half >= v (up); NaN stays NaN.
-std::uint16_t halfOutward(double v, bool down)
-{
-    std::uint16_t h = glm::packHalf1x16(float(v));
-    if (down)
-        while (halfValue(h) > v && h != kHalfNegInf)
-            h = halfDown(h);
-    else
-        while (halfValue(h) < v && h != kHalfPosInf)
-            h = halfUp(h);
-    return h;
-}
-// Float rounded outward (lo down, hi up) so that [lo, hi] contains [r.x, r.y].
-glm::vec2 floatOutward(const glm::dvec2& r)
-{
-    float lo = float(r.x), hi = float(r.y);
-    if (double(lo) > r.x)
-        lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
-    if (double(hi) < r.y)
-        hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
-    return {lo, hi};
-}
 } // namespace
 
-struct Renderer::Impl {
-    GlFunctions f;
-    bool initialized = false;
-    std::string error;
-    std::string paperError;
-    std::map<std::string, Program> programs; // key: defines
-    VertexArray vao;
-    Texture colorMaps;
-
-    // Grid.
-    bool hasGrid = false;
-    GridSpec spec;
-    Texture coeffTex;
-    Buffer pyramidBuf;
-    Texture pyramidTex;
-    Buffer monoBuf;
-    Texture monoTex;
-    Texture cellRangeTex;
-    std::vector<glm::ivec3> levelDims;
-    std::vector<int> levelOffset;
-    std::vector<int> levelBrick;
-    GpuMemory mem;
-    std::int64_t budget = kDefaultBudget;
-    bool paperEnabled = true;
-    // Sparse grid (setSparseGrid): coeffTex is the atlas.
-    bool sparse = false;
-    bool sparseHalf = false;
-    std::string halfError;
-    Texture brickSlotTex;
-    glm::ivec3 atlasSlots{0};
-    int sparseBrick = 0;
-    int sparseSubLevel = 0; // sub-bricks of 2^level cells in the cell-range mip levels
-
-    // Offscreen target.
-    Framebuffer fbo;
-    Texture fboColor, fboHitDepth, fboDepth;
-    int fboW = 0, fboH = 0;
-    bool lastOffscreen = false;
-
-    ShaderDefines definesFor(RenderMode mode) const
-    {
-        ShaderDefines d;
-        d.set("POLYISO_MODE", mode == RenderMode::PaperMarch ? 1 : 0);
-        d.set("POLYISO_MAX_TRANSPARENT", kMaxTransparentSurfaces);
-        d.set("POLYISO_MAX_SLICES", kMaxSlices);
-        d.set("POLYISO_MAX_PYRAMID_LEVELS", kMaxPyramidLevels);
-        d.set("POLYISO_POINT_EVAL_TRILINEAR", sparse ? false : kPointEvalTrilinear);
-        if (sparse) {
-            d.set("POLYISO_SPARSE", 1);
-            d.set("POLYISO_USE_CELL_BOUNDS", 1); // per-slot RG16F cell ranges
-        }
-        return d;
+ShaderDefines Renderer::Impl::definesFor(RenderMode mode) const
+{
+    ShaderDefines d;
+    d.set("POLYISO_MODE", mode == RenderMode::PaperMarch ? 1 : 0);
+    d.set("POLYISO_MAX_TRANSPARENT", kMaxTransparentSurfaces);
+    d.set("POLYISO_MAX_SLICES", kMaxSlices);
+    d.set("POLYISO_MAX_PYRAMID_LEVELS", kMaxPyramidLevels);
+    d.set("POLYISO_POINT_EVAL_TRILINEAR", sparse ? false : kPointEvalTrilinear);
+    if (sparse) {
+        d.set("POLYISO_SPARSE", 1);
+        d.set("POLYISO_USE_CELL_BOUNDS", 1); // per-slot RG16F cell ranges
     }
+    return d;
+}
 
-    Program* program(RenderMode mode)
-    {
-        const ShaderDefines defs = definesFor(mode);
-        auto it = programs.find(defs.key());
-        if (it != programs.end())
-            return &it->second;
-        ShaderSourceLoader loader;
-        Program p;
-        if (!buildProgram(f, loader, "raycast.vert", "raycast.frag", defs, p, error))
-            return nullptr;
-        return &(programs[defs.key()] = std::move(p));
-    }
+RaycastProgram* Renderer::Impl::program(RenderMode mode)
+{
+    const ShaderDefines defs = definesFor(mode);
+    auto it = programs.find(defs.key());
+    if (it != programs.end())
+        return &it->second;
+    ShaderSourceLoader loader;
+    RaycastProgram p;
+    if (!RaycastProgram::build(f, loader, defs, p, error))
+        return nullptr;
+    return &(programs[defs.key()] = std::move(p));
+}
 
-    void releaseGrid()
-    {
-        coeffTex.reset();
-        pyramidBuf.reset();
-        pyramidTex.reset();
-        monoBuf.reset();
-        monoTex.reset();
-        cellRangeTex.reset();
-        brickSlotTex.reset();
-        hasGrid = false;
-        sparse = false;
-        sparseHalf = false;
-        mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = mem.brickSlots = 0;
-    }
+void Renderer::Impl::releaseGrid()
+{
+    coeffTex.reset();
+    pyramidBuf.reset();
+    pyramidTex.reset();
+    monoBuf.reset();
+    monoTex.reset();
+    cellRangeTex.reset();
+    brickSlotTex.reset();
+    hasGrid = false;
+    sparse = false;
+    sparseHalf = false;
+    mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = mem.brickSlots = 0;
+}
 
-    bool ensureTarget(int w, int h)
-    {
-        if (fbo && fboW == w && fboH == h)
-            return true;
+bool Renderer::Impl::ensureTarget(int w, int h)
+{
+    if (fbo && fboW == w && fboH == h)
+        return true;
+    fbo.reset();
+    fboColor.reset();
+    fboHitDepth.reset();
+    fboDepth.reset();
+    fboColor = Texture::create(f, GL_TEXTURE_2D);
+    f.TextureStorage2D(fboColor.id(), 1, GL_RGBA8, w, h);
+    fboHitDepth = Texture::create(f, GL_TEXTURE_2D);
+    f.TextureStorage2D(fboHitDepth.id(), 1, GL_R32F, w, h);
+    fboDepth = Texture::create(f, GL_TEXTURE_2D);
+    f.TextureStorage2D(fboDepth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
+    fbo = Framebuffer::create(f);
+    f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, fboColor.id(), 0);
+    f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT1, fboHitDepth.id(), 0);
+    f.NamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, fboDepth.id(), 0);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    f.NamedFramebufferDrawBuffers(fbo.id(), 2, bufs);
+    const GLenum status = f.CheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER);
+    const std::string glErr = f.takeError();
+    if (status != GL_FRAMEBUFFER_COMPLETE || !glErr.empty()) {
+        error = "cannot create a " + std::to_string(w) + "x" + std::to_string(h) + " offscreen target ("
+            + (glErr.empty() ? "framebuffer incomplete" : glErr) + ")";
         fbo.reset();
         fboColor.reset();
         fboHitDepth.reset();
         fboDepth.reset();
-        fboColor = Texture::create(f, GL_TEXTURE_2D);
-        f.TextureStorage2D(fboColor.id(), 1, GL_RGBA8, w, h);
-        fboHitDepth = Texture::create(f, GL_TEXTURE_2D);
-        f.TextureStorage2D(fboHitDepth.id(), 1, GL_R32F, w, h);
-        fboDepth = Texture::create(f, GL_TEXTURE_2D);
-        f.TextureStorage2D(fboDepth.id(), 1, GL_DEPTH_COMPONENT32F, w, h);
-        fbo = Framebuffer::create(f);
-        f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, fboColor.id(), 0);
-        f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT1, fboHitDepth.id(), 0);
-        f.NamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, fboDepth.id(), 0);
-        const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-        f.NamedFramebufferDrawBuffers(fbo.id(), 2, bufs);
-        const GLenum status = f.CheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER);
-        const std::string glErr = f.takeError();
-        if (status != GL_FRAMEBUFFER_COMPLETE || !glErr.empty()) {
-            error = "cannot create a " + std::to_string(w) + "x" + std::to_string(h) + " offscreen target ("
-                + (glErr.empty() ? "framebuffer incomplete" : glErr) + ")";
-            fbo.reset();
-            fboColor.reset();
-            fboHitDepth.reset();
-            fboDepth.reset();
-            fboW = fboH = 0;
-            mem.framebuffer = 0;
-            return false;
-        }
-        fboW = w;
-        fboH = h;
-        mem.framebuffer = std::int64_t(w) * h * (4 + 4 + 4);
-        return true;
+        fboW = fboH = 0;
+        mem.framebuffer = 0;
+        return false;
     }
+    fboW = w;
+    fboH = h;
+    mem.framebuffer = std::int64_t(w) * h * gpu::kFramebufferPixelBytes;
+    return true;
+}
 
-    void uni(GLuint p, const char* name, int v) { f.ProgramUniform1i(p, f.GetUniformLocation(p, name), v); }
-    void uni(GLuint p, const char* name, float v) { f.ProgramUniform1f(p, f.GetUniformLocation(p, name), v); }
-    void uni(GLuint p, const char* name, const glm::vec2& v) { f.ProgramUniform2fv(p, f.GetUniformLocation(p, name), 1, &v.x); }
-    void uni(GLuint p, const char* name, const glm::vec3& v) { f.ProgramUniform3fv(p, f.GetUniformLocation(p, name), 1, &v.x); }
-    void uni(GLuint p, const char* name, const glm::ivec3& v) { f.ProgramUniform3iv(p, f.GetUniformLocation(p, name), 1, &v.x); }
-};
+void Renderer::Impl::bindTextures() const
+{
+    f.BindTextureUnit(unit(TextureUnit::Coefficients), coeffTex.id());
+    f.BindTextureUnit(unit(TextureUnit::Pyramid), pyramidTex.id());
+    f.BindTextureUnit(unit(TextureUnit::ColorMaps), colorMaps.id());
+    f.BindTextureUnit(unit(TextureUnit::Monomials), monoTex ? monoTex.id() : 0);
+    f.BindTextureUnit(unit(TextureUnit::CellRange), cellRangeTex.id());
+    if (sparse)
+        f.BindTextureUnit(unit(TextureUnit::BrickSlots), brickSlotTex.id());
+}
 
 Renderer::Renderer() : d(std::make_unique<Impl>()) {}
 Renderer::~Renderer()
@@ -281,439 +180,6 @@ void Renderer::release()
     d->lastOffscreen = false;
 }
 
-std::int64_t Renderer::paperMonomialBytes(const glm::ivec3& dims)
-{
-    return std::int64_t(dims.x) * dims.y * dims.z * 27 * 4;
-}
-
-bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid)
-{
-    Impl& m = *d;
-    if (!m.initialized) {
-        m.error = "setGrid: the renderer is not initialised";
-        return false;
-    }
-    const GridSpec& spec = grid.grid();
-    const glm::ivec3 cd = grid.coeffDims();
-    if (grid.coefficients().size() != std::size_t(cd.x) * cd.y * cd.z || spec.cellCount() < 1) {
-        m.error = "setGrid: the coefficient grid is empty or inconsistent";
-        return false;
-    }
-    if (pyramid.levels().empty() || pyramid.levels()[0].dims != (spec.dims + pyramid.baseBrick() - 1) / pyramid.baseBrick()) {
-        m.error = "setGrid: the bounds pyramid does not belong to this grid";
-        return false;
-    }
-    const GlLimits lim = limits();
-    const int maxAxis = std::max(cd.x, std::max(cd.y, cd.z));
-    if (maxAxis > lim.max3DTextureSize) {
-        m.error = "grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
-            + std::to_string(spec.dims.z) + " cells needs a " + std::to_string(cd.x) + "x" + std::to_string(cd.y) + "x"
-            + std::to_string(cd.z) + " coefficient texture, but GL_MAX_3D_TEXTURE_SIZE is "
-            + std::to_string(lim.max3DTextureSize) + "; use fewer cells";
-        return false;
-    }
-    if (int(pyramid.levels().size()) > kMaxPyramidLevels) {
-        m.error = "bounds pyramid has " + std::to_string(pyramid.levels().size()) + " levels, more than the shader's "
-            + std::to_string(kMaxPyramidLevels);
-        return false;
-    }
-    std::vector<glm::vec2> pyr;
-    std::vector<glm::ivec3> levelDims;
-    std::vector<int> levelOffset, levelBrick;
-    for (const auto& l : pyramid.levels()) {
-        levelDims.push_back(l.dims);
-        levelOffset.push_back(int(pyr.size()));
-        levelBrick.push_back(l.brickCells);
-        pyr.insert(pyr.end(), l.minMax.begin(), l.minMax.end());
-    }
-    const std::int64_t coeffBytes = grid.floatBytes();
-    const std::int64_t pyrBytes = std::int64_t(pyr.size()) * 8;
-    if (std::int64_t(pyr.size()) > lim.maxTextureBufferTexels) {
-        m.error = "bounds pyramid of " + std::to_string(pyr.size()) + " bricks exceeds GL_MAX_TEXTURE_BUFFER_SIZE "
-            + std::to_string(lim.maxTextureBufferTexels);
-        return false;
-    }
-    const std::int64_t fbBytes = m.mem.framebuffer;
-    const std::int64_t cellBytes = spec.cellCount() * 8;
-    if (m.budget > 0 && coeffBytes + pyrBytes + cellBytes + fbBytes > m.budget) {
-        m.error = "grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
-            + std::to_string(spec.dims.z) + " cells needs " + mib(coeffBytes + pyrBytes + cellBytes)
-            + " of GPU memory, over the renderer's budget of " + mib(m.budget);
-        return false;
-    }
-
-    m.f.takeError(); // start from a clean error state
-    const std::vector<float> cf = grid.toFloat();
-    Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, cd.x, cd.y, cd.z);
-    m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
-    // Per-cell Bernstein range of the float coefficients the shader evaluates, rounded outward.
-    Texture cellRange = Texture::create(m.f, GL_TEXTURE_3D);
-    {
-        const glm::ivec3 dims = spec.dims;
-        std::vector<glm::vec2> ranges(std::size_t(spec.cellCount()));
-        parallelFor(spec.cellCount(), [&](std::int64_t b, std::int64_t e) {
-            double c[27], bz[27];
-            for (std::int64_t i = b; i < e; ++i) {
-                const int x = int(i % dims.x), y = int((i / dims.x) % dims.y), z = int(i / (std::int64_t(dims.x) * dims.y));
-                for (int k = 0; k < 3; ++k)
-                    for (int j = 0; j < 3; ++j)
-                        for (int a = 0; a < 3; ++a)
-                            c[a + 3 * j + 9 * k] = double(cf[grid.index(x + a, y + j, z + k)]);
-                cellBernstein27(c, bz);
-                const auto mm = std::minmax_element(bz, bz + 27);
-                float lo = float(*mm.first), hi = float(*mm.second);
-                if (double(lo) > *mm.first)
-                    lo = std::nextafter(lo, -std::numeric_limits<float>::infinity());
-                if (double(hi) < *mm.second)
-                    hi = std::nextafter(hi, std::numeric_limits<float>::infinity());
-                ranges[std::size_t(i)] = glm::vec2(lo, hi);
-            }
-        });
-        m.f.TextureStorage3D(cellRange.id(), 1, GL_RG32F, dims.x, dims.y, dims.z);
-        m.f.TextureSubImage3D(cellRange.id(), 0, 0, 0, 0, dims.x, dims.y, dims.z, GL_RG, GL_FLOAT, ranges.data());
-        m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    }
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        m.f.TextureParameteri(coeff.id(), w, GL_CLAMP_TO_EDGE);
-    Buffer pbuf = Buffer::create(m.f);
-    m.f.NamedBufferStorage(pbuf.id(), GLsizeiptr(pyrBytes), pyr.data(), 0);
-    Texture ptex = Texture::create(m.f, GL_TEXTURE_BUFFER);
-    m.f.TextureBuffer(ptex.id(), GL_RG32F, pbuf.id());
-    std::string glErr = m.f.takeError();
-    if (!glErr.empty()) {
-        m.error = "uploading the " + mib(coeffBytes + pyrBytes) + " grid failed (" + glErr + "); the previous grid is kept";
-        return false;
-    }
-
-    // PaperMarch: 27 local monomial coefficients per cell.
-    Buffer mbuf;
-    Texture mtex;
-    std::string paperError;
-    const std::int64_t monoBytes = paperMonomialBytes(spec.dims);
-    if (!m.paperEnabled) {
-        paperError = "PaperMarch data was not built (disabled with setPaperMarchEnabled(false))";
-    } else if (monoBytes / 4 > lim.maxTextureBufferTexels) {
-        paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + " for " + std::to_string(spec.cellCount())
-            + " cells, more than GL_MAX_TEXTURE_BUFFER_SIZE (" + std::to_string(lim.maxTextureBufferTexels) + " texels)";
-    } else if (m.budget > 0 && coeffBytes + pyrBytes + cellBytes + fbBytes + monoBytes > m.budget) {
-        paperError = "PaperMarch needs 27 floats per cell = " + mib(monoBytes) + ", over the renderer's GPU budget of "
-            + mib(m.budget) + " with the grid's " + mib(coeffBytes + pyrBytes);
-    } else {
-        std::vector<float> mono(std::size_t(spec.cellCount()) * 27);
-        const glm::ivec3 dims = spec.dims;
-        parallelFor(spec.cellCount(), [&](std::int64_t b, std::int64_t e) {
-            double c[27], mm[27];
-            for (std::int64_t i = b; i < e; ++i) {
-                const glm::ivec3 cell(int(i % dims.x), int((i / dims.x) % dims.y), int(i / (std::int64_t(dims.x) * dims.y)));
-                grid.cellCoefficients(cell, c);
-                cellMonomials27(c, mm);
-                for (int k = 0; k < 27; ++k)
-                    mono[std::size_t(i) * 27 + std::size_t(k)] = float(mm[k]);
-            }
-        });
-        mbuf = Buffer::create(m.f);
-        m.f.NamedBufferStorage(mbuf.id(), GLsizeiptr(monoBytes), mono.data(), 0);
-        mtex = Texture::create(m.f, GL_TEXTURE_BUFFER);
-        m.f.TextureBuffer(mtex.id(), GL_R32F, mbuf.id());
-        glErr = m.f.takeError();
-        if (!glErr.empty()) {
-            paperError = "uploading the PaperMarch monomials (" + mib(monoBytes) + ") failed: " + glErr;
-            mtex.reset();
-            mbuf.reset();
-        }
-    }
-
-    m.coeffTex = std::move(coeff);
-    m.pyramidBuf = std::move(pbuf);
-    m.pyramidTex = std::move(ptex);
-    m.monoBuf = std::move(mbuf);
-    m.monoTex = std::move(mtex);
-    m.cellRangeTex = std::move(cellRange);
-    m.brickSlotTex.reset();
-    m.sparse = false;
-    m.sparseHalf = false;
-    m.halfError.clear();
-    m.mem.brickSlots = 0;
-    m.levelDims = std::move(levelDims);
-    m.levelOffset = std::move(levelOffset);
-    m.levelBrick = std::move(levelBrick);
-    m.spec = spec;
-    m.mem.coefficients = coeffBytes;
-    m.mem.pyramid = pyrBytes;
-    m.mem.cellBounds = cellBytes;
-    m.mem.paperMonomials = m.monoTex ? monoBytes : 0;
-    m.paperError = paperError;
-    m.hasGrid = true;
-    return true;
-}
-
-bool Renderer::setSparseGrid(const SparseGrid& grid, const SparseUpload& upload)
-{
-    Impl& m = *d;
-    m.halfError.clear();
-    if (!m.initialized) {
-        m.error = "setSparseGrid: the renderer is not initialised";
-        return false;
-    }
-    const GridSpec& spec = grid.grid();
-    const int B = grid.brickCells();
-    const int e = grid.slotEdge();
-    const glm::ivec3 bd = grid.brickDims();
-    if (spec.cellCount() < 1 || grid.brickCount() < 1) {
-        m.error = "setSparseGrid: the sparse grid is empty";
-        return false;
-    }
-    const GlLimits lim = limits();
-    // Atlas: slots laid out close to a cube, each axis within GL_MAX_3D_TEXTURE_SIZE.
-    const std::int64_t S = std::max<std::int64_t>(1, grid.storedCount());
-    const int maxSlots = lim.max3DTextureSize / e;
-    glm::ivec3 as(1);
-    as.x = int(std::min<std::int64_t>(maxSlots, std::int64_t(std::ceil(std::cbrt(double(S))))));
-    as.y = int(std::min<std::int64_t>(maxSlots, (S + as.x - 1) / as.x));
-    as.y = int(std::min<std::int64_t>(as.y, std::int64_t(std::ceil(std::sqrt(double((S + as.x - 1) / as.x))))));
-    as.z = int((S + std::int64_t(as.x) * as.y - 1) / (std::int64_t(as.x) * as.y));
-    if (maxSlots < 1 || as.z > maxSlots || glm::any(glm::greaterThan(bd, glm::ivec3(lim.max3DTextureSize)))) {
-        m.error = "sparse grid of " + std::to_string(S) + " bricks of " + std::to_string(e) + "^3 coefficients does not fit a 3D texture of "
-            + std::to_string(lim.max3DTextureSize) + "^3 (GL_MAX_3D_TEXTURE_SIZE); use fewer cells or a narrower isovalue range";
-        return false;
-    }
-    const glm::ivec3 ad = as * e;
-    // Half floats: refused when a coefficient overflows (the atlas then stays R32F). The half
-    // spline differs from the exact one by at most halfErr, so the stored bricks' pyramid
-    // ranges are widened by it (constant bricks keep their exact float value).
-    bool useHalf = false;
-    double halfErr = 0.0;
-    if (upload.halfFloat) {
-        halfErr = grid.halfFloatError();
-        if (std::isfinite(halfErr)) {
-            useHalf = true;
-        } else {
-            m.halfError = "half-float atlas refused: a stored coefficient exceeds the half-float range (|c| > 65504); "
-                          "the atlas is uploaded as 32-bit floats";
-            halfErr = 0.0;
-        }
-    }
-
-    // Pyramid: level 0 = the sparse bricks, empty bricks as an empty range, then 2x2x2 merges.
-    std::vector<glm::vec2> l0(std::size_t(grid.brickCount()));
-    std::vector<glm::vec2> slotVals(std::size_t(grid.brickCount()));
-    const float big = std::numeric_limits<float>::max();
-    for (std::int64_t i = 0; i < grid.brickCount(); ++i) {
-        const glm::ivec3 bi(int(i % bd.x), int((i / bd.x) % bd.y), int(i / (std::int64_t(bd.x) * bd.y)));
-        const glm::dvec2 r = grid.brickBounds(bi);
-        const std::int32_t slot = grid.indirection()[std::size_t(i)];
-        if (slot == SparseGrid::kEmptySlot) {
-            l0[std::size_t(i)] = glm::vec2(big, -big);
-            slotVals[std::size_t(i)] = glm::vec2(-1.0f, std::numeric_limits<float>::quiet_NaN());
-            continue;
-        }
-        const bool constant = slot == SparseGrid::kConstantSlot;
-        l0[std::size_t(i)] = floatOutward(constant ? r : r + glm::dvec2(-halfErr, halfErr));
-        slotVals[std::size_t(i)] = slot == SparseGrid::kConstantSlot ? glm::vec2(-2.0f, float(r.x)) : glm::vec2(float(slot), 0.0f);
-    }
-    std::vector<glm::vec2> pyr;
-    std::vector<glm::ivec3> levelDims;
-    std::vector<int> levelOffset, levelBrick;
-    {
-        std::vector<glm::vec2> cur = std::move(l0);
-        glm::ivec3 dims = bd;
-        int brick = B;
-        for (;;) {
-            levelDims.push_back(dims);
-            levelOffset.push_back(int(pyr.size()));
-            levelBrick.push_back(brick);
-            pyr.insert(pyr.end(), cur.begin(), cur.end());
-            if (!glm::any(glm::greaterThan(dims, glm::ivec3(1))))
-                break;
-            const glm::ivec3 nd = (dims + 1) / 2;
-            std::vector<glm::vec2> next(std::size_t(nd.x) * nd.y * nd.z, glm::vec2(big, -big));
-            for (int k = 0; k < dims.z; ++k)
-                for (int j = 0; j < dims.y; ++j)
-                    for (int i = 0; i < dims.x; ++i) {
-                        const glm::vec2 r = cur[std::size_t(i) + std::size_t(dims.x) * (std::size_t(j) + std::size_t(dims.y) * k)];
-                        glm::vec2& t = next[std::size_t(i / 2) + std::size_t(nd.x) * (std::size_t(j / 2) + std::size_t(nd.y) * (k / 2))];
-                        t.x = std::min(t.x, r.x);
-                        t.y = std::max(t.y, r.y);
-                    }
-            cur = std::move(next);
-            dims = nd;
-            brick *= 2;
-        }
-    }
-    if (int(levelDims.size()) > kMaxPyramidLevels) {
-        m.error = "sparse bounds pyramid has " + std::to_string(levelDims.size()) + " levels, more than the shader's "
-            + std::to_string(kMaxPyramidLevels);
-        return false;
-    }
-    const glm::ivec3 rd = as * B; // cell-range texture: B^3 cells per slot, same slot layout
-    // Its mip levels 1..subLevel hold the ranges of sub-bricks of 2^level cells (up to 4^3, the
-    // dense pyramid's base brick), which the traversal skips inside stored bricks.
-    int subLevel = 0;
-    while (subLevel < 2 && B % (2 << subLevel) == 0)
-        ++subLevel;
-    const std::int64_t atlasBytes = std::int64_t(ad.x) * ad.y * ad.z * (useHalf ? 2 : 4);
-    std::int64_t cellBytes = 0;
-    for (int l = 0; l <= subLevel; ++l)
-        cellBytes += std::int64_t(rd.x >> l) * (rd.y >> l) * (rd.z >> l) * 4;
-    const std::int64_t pyrBytes = std::int64_t(pyr.size()) * 8;
-    const std::int64_t slotBytes = grid.brickCount() * 8;
-    const std::int64_t fbBytes = m.mem.framebuffer;
-    const std::int64_t gridBytes = atlasBytes + cellBytes + pyrBytes + slotBytes;
-    if (m.budget > 0 && gridBytes + fbBytes > m.budget) {
-        m.error = "sparse grid of " + std::to_string(spec.dims.x) + "x" + std::to_string(spec.dims.y) + "x"
-            + std::to_string(spec.dims.z) + " cells (" + std::to_string(grid.storedCount()) + " of "
-            + std::to_string(grid.brickCount()) + " bricks stored) needs " + mib(gridBytes)
-            + " of GPU memory, over the renderer's budget of " + mib(m.budget);
-        return false;
-    }
-
-    // Atlas texels (as the shader reads them) and, from those values, each stored cell's
-    // Bernstein range rounded outward to half, so that the one-fetch cell test stays exact.
-    m.f.takeError();
-    const std::size_t atlasTexels = std::size_t(ad.x) * ad.y * ad.z;
-    std::vector<float> atlasF(useHalf ? 0 : atlasTexels, 0.0f);
-    std::vector<std::uint16_t> atlasH(useHalf ? atlasTexels : 0, std::uint16_t(0));
-    std::vector<std::uint16_t> ranges(std::size_t(rd.x) * rd.y * rd.z * 2);
-    for (std::size_t i = 0; i < ranges.size(); i += 2) {
-        ranges[i] = kHalfPosInf; // cells outside the grid (edge bricks, unused slots): empty range
-        ranges[i + 1] = kHalfNegInf;
-    }
-    const std::vector<double>& src = grid.atlas();
-    const std::size_t slotSize = std::size_t(e) * e * e;
-    const glm::ivec3 dims = spec.dims;
-    parallelFor(grid.storedCount(), [&](std::int64_t s0, std::int64_t s1) {
-        std::vector<double> v(slotSize);
-        double c[27], bz[27];
-        for (std::int64_t s = s0; s < s1; ++s) {
-            const glm::ivec3 so(int(s % as.x), int((s / as.x) % as.y), int(s / (std::int64_t(as.x) * as.y)));
-            const glm::ivec3 o = so * e;
-            for (int k = 0; k < e; ++k)
-                for (int j = 0; j < e; ++j)
-                    for (int i = 0; i < e; ++i) {
-                        const std::size_t li = std::size_t(i + e * (j + e * k));
-                        const std::size_t ai = std::size_t(o.x + i) + std::size_t(ad.x) * (std::size_t(o.y + j) + std::size_t(ad.y) * std::size_t(o.z + k));
-                        const float f = float(src[std::size_t(s) * slotSize + li]);
-                        if (useHalf) {
-                            atlasH[ai] = glm::packHalf1x16(f);
-                            v[li] = halfValue(atlasH[ai]);
-                        } else {
-                            atlasF[ai] = f;
-                            v[li] = double(f);
-                        }
-                    }
-            const std::int64_t b = grid.slotBricks()[std::size_t(s)];
-            const glm::ivec3 bi(int(b % bd.x), int((b / bd.x) % bd.y), int(b / (std::int64_t(bd.x) * bd.y)));
-            const glm::ivec3 c0 = bi * B, n = glm::min(glm::ivec3(B), dims - c0);
-            const glm::ivec3 ro = so * B;
-            for (int z = 0; z < n.z; ++z)
-                for (int y = 0; y < n.y; ++y)
-                    for (int x = 0; x < n.x; ++x) {
-                        for (int k = 0; k < 3; ++k)
-                            for (int j = 0; j < 3; ++j)
-                                for (int i = 0; i < 3; ++i)
-                                    c[i + 3 * j + 9 * k] = v[std::size_t((x + i) + e * ((y + j) + e * (z + k)))];
-                        cellBernstein27(c, bz);
-                        const auto mm = std::minmax_element(bz, bz + 27);
-                        const std::size_t ri = 2 * (std::size_t(ro.x + x) + std::size_t(rd.x) * (std::size_t(ro.y + y) + std::size_t(rd.y) * std::size_t(ro.z + z)));
-                        ranges[ri] = halfOutward(*mm.first, true);
-                        ranges[ri + 1] = halfOutward(*mm.second, false);
-                    }
-        }
-    });
-    Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    if (useHalf) {
-        m.f.TextureStorage3D(coeff.id(), 1, GL_R16F, ad.x, ad.y, ad.z);
-        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_HALF_FLOAT, atlasH.data());
-    } else {
-        m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, ad.x, ad.y, ad.z);
-        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, ad.x, ad.y, ad.z, GL_RED, GL_FLOAT, atlasF.data());
-    }
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    Texture cellRange = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.TextureStorage3D(cellRange.id(), subLevel + 1, GL_RG16F, rd.x, rd.y, rd.z);
-    m.f.TextureSubImage3D(cellRange.id(), 0, 0, 0, 0, rd.x, rd.y, rd.z, GL_RG, GL_HALF_FLOAT, ranges.data());
-    {
-        // Sub-brick ranges: min of the mins, max of the maxes (exact on half values).
-        std::vector<std::uint16_t> prev = std::move(ranges);
-        glm::ivec3 pd = rd;
-        for (int l = 1; l <= subLevel; ++l) {
-            const glm::ivec3 ld = pd / 2;
-            std::vector<std::uint16_t> cur(std::size_t(ld.x) * ld.y * ld.z * 2);
-            for (int z = 0; z < ld.z; ++z)
-                for (int y = 0; y < ld.y; ++y)
-                    for (int x = 0; x < ld.x; ++x) {
-                        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-                        std::uint16_t hlo = kHalfPosInf, hhi = kHalfNegInf;
-                        for (int q = 0; q < 8; ++q) {
-                            const std::size_t pi = 2 * (std::size_t(2 * x + (q & 1)) + std::size_t(pd.x) * (std::size_t(2 * y + ((q >> 1) & 1)) + std::size_t(pd.y) * std::size_t(2 * z + (q >> 2))));
-                            const double a = halfValue(prev[pi]), b = halfValue(prev[pi + 1]);
-                            if (a < lo) {
-                                lo = a;
-                                hlo = prev[pi];
-                            }
-                            if (b > hi) {
-                                hi = b;
-                                hhi = prev[pi + 1];
-                            }
-                        }
-                        const std::size_t ci = 2 * (std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z)));
-                        cur[ci] = hlo;
-                        cur[ci + 1] = hhi;
-                    }
-            m.f.TextureSubImage3D(cellRange.id(), l, 0, 0, 0, ld.x, ld.y, ld.z, GL_RG, GL_HALF_FLOAT, cur.data());
-            prev = std::move(cur);
-            pd = ld;
-        }
-    }
-    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAX_LEVEL, subLevel);
-    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
-    m.f.TextureParameteri(cellRange.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    Texture slots = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.TextureStorage3D(slots.id(), 1, GL_RG32F, bd.x, bd.y, bd.z);
-    m.f.TextureSubImage3D(slots.id(), 0, 0, 0, 0, bd.x, bd.y, bd.z, GL_RG, GL_FLOAT, slotVals.data());
-    m.f.TextureParameteri(slots.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    m.f.TextureParameteri(slots.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    Buffer pbuf = Buffer::create(m.f);
-    m.f.NamedBufferStorage(pbuf.id(), GLsizeiptr(pyrBytes), pyr.data(), 0);
-    Texture ptex = Texture::create(m.f, GL_TEXTURE_BUFFER);
-    m.f.TextureBuffer(ptex.id(), GL_RG32F, pbuf.id());
-    const std::string glErr = m.f.takeError();
-    if (!glErr.empty()) {
-        m.error = "uploading the " + mib(gridBytes) + " sparse grid failed (" + glErr
-            + "); the previous grid is kept";
-        return false;
-    }
-    m.releaseGrid();
-    m.coeffTex = std::move(coeff);
-    m.brickSlotTex = std::move(slots);
-    m.cellRangeTex = std::move(cellRange);
-    m.pyramidBuf = std::move(pbuf);
-    m.pyramidTex = std::move(ptex);
-    m.levelDims = std::move(levelDims);
-    m.levelOffset = std::move(levelOffset);
-    m.levelBrick = std::move(levelBrick);
-    m.atlasSlots = as;
-    m.sparseBrick = B;
-    m.sparseSubLevel = subLevel;
-    m.spec = spec;
-    m.mem.coefficients = atlasBytes;
-    m.mem.cellBounds = cellBytes;
-    m.mem.pyramid = pyrBytes;
-    m.mem.brickSlots = slotBytes;
-    m.paperError = "PaperMarch needs the dense grid (27 monomials per cell); this grid is sparse";
-    m.sparse = true;
-    m.sparseHalf = useHalf;
-    m.hasGrid = true;
-    return true;
-}
-
 bool Renderer::isSparse() const { return d->sparse; }
 bool Renderer::isSparseHalfFloat() const { return d->sparseHalf; }
 const std::string& Renderer::halfFloatError() const { return d->halfError; }
@@ -773,10 +239,9 @@ bool Renderer::draw(const FrameParams& p)
         return false;
     }
 
-    Program* prog = m.program(p.mode);
+    RaycastProgram* prog = m.program(p.mode);
     if (!prog)
         return false;
-    const GLuint pr = prog->id();
 
     // Surfaces: the opaque one first, then the transparent ones in a canonical order (so the
     // frame does not depend on the order of the input list; compositing follows hit order).
@@ -800,13 +265,13 @@ bool Renderer::draw(const FrameParams& p)
         return std::tie(a.iso, a.opacity, a.color.r, a.color.g, a.color.b) < std::tie(b.iso, b.opacity, b.color.r, b.color.g, b.color.b);
     });
     surfs.insert(surfs.end(), trans.begin(), trans.end());
-    std::vector<float> isoU(kMaxTransparentSurfaces + 1, 0.0f);
-    std::vector<glm::vec4> colU(kMaxTransparentSurfaces + 1, glm::vec4(0.0f));
+    IsovalueParameters iso;
+    iso.count = int(surfs.size());
     for (std::size_t i = 0; i < surfs.size(); ++i) {
-        isoU[i] = float(surfs[i].iso);
+        iso.isovalue[i] = float(surfs[i].iso);
         // An opacity that rounds to 1 in float but is not the opaque surface stays translucent.
         const float a = i == 0 && p.opaqueEnabled ? 1.0f : std::min(float(surfs[i].opacity), 0.99999f);
-        colU[i] = glm::vec4(f3(surfs[i].color), a);
+        iso.color[i] = glm::vec4(f3(surfs[i].color), a);
     }
 
     const GridSpec& spec = m.spec;
@@ -829,14 +294,15 @@ bool Renderer::draw(const FrameParams& p)
         oy = r01.origin - r00.origin;
         d0 = r00.dir;
     }
-    m.uni(pr, "uViewOrigin", glm::vec2(0.0f));
-    m.uni(pr, "uViewSize", glm::vec2(float(W), float(H)));
-    m.uni(pr, "uOrigin0GS", f3((o0 - lo) / cs));
-    m.uni(pr, "uOriginDxGS", f3(ox / cs));
-    m.uni(pr, "uOriginDyGS", f3(oy / cs));
-    m.uni(pr, "uDir0WS", f3(d0));
-    m.uni(pr, "uDirDxWS", f3(dx));
-    m.uni(pr, "uDirDyWS", f3(dy));
+    RayUniforms rays;
+    rays.viewOrigin = glm::vec2(0.0f);
+    rays.viewSize = glm::vec2(float(W), float(H));
+    rays.origin0GS = f3((o0 - lo) / cs);
+    rays.originDxGS = f3(ox / cs);
+    rays.originDyGS = f3(oy / cs);
+    rays.dir0WS = f3(d0);
+    rays.dirDxWS = f3(dx);
+    rays.dirDyWS = f3(dy);
 
     glm::dvec3 rlo(0.0), rhi = glm::dvec3(spec.dims);
     if (p.clipEnabled) {
@@ -847,33 +313,22 @@ bool Renderer::draw(const FrameParams& p)
         rlo = glm::max(rlo, (p.clipBox.lo - lo) / cs);
         rhi = glm::min(rhi, (p.clipBox.hi - lo) / cs);
     }
-    m.uni(pr, "uDims", spec.dims);
-    m.uni(pr, "uGridLoWS", f3(lo));
-    m.uni(pr, "uCellSizeWS", f3(cs));
-    m.uni(pr, "uInvCellSizeWS", f3(1.0 / cs));
-    m.uni(pr, "uRangeLoGS", f3(rlo));
-    m.uni(pr, "uRangeHiGS", f3(rhi));
-    m.uni(pr, "uBackground", f3(glm::clamp(p.shading.backgroundColor, 0.0, 1.0)));
+    const GridUniforms gridU{spec.dims, f3(lo), f3(cs), f3(1.0 / cs), f3(rlo), f3(rhi)};
 
     // Shading: the light as core shadeBlinnPhong builds it from the camera frame.
     const glm::dvec3 right = glm::normalize(glm::cross(fwd, cam.up));
     const glm::dvec3 upv = glm::cross(right, fwd);
     const glm::dvec3 ld = p.shading.lightDirView;
     const glm::dvec3 L = glm::normalize(ld.x * right + ld.y * upv - ld.z * fwd);
-    m.uni(pr, "uLightWS", f3(L));
-    m.uni(pr, "uAmbient", float(p.shading.ambient));
-    m.uni(pr, "uDiffuse", float(p.shading.diffuse));
-    m.uni(pr, "uSpecular", float(p.shading.specular));
-    m.uni(pr, "uShininess", float(p.shading.shininess));
+    const ShadingUniforms shading{f3(L),
+                                  float(p.shading.ambient),
+                                  float(p.shading.diffuse),
+                                  float(p.shading.specular),
+                                  float(p.shading.shininess),
+                                  f3(glm::clamp(p.shading.backgroundColor, 0.0, 1.0))};
 
-    m.uni(pr, "uSurfaceCount", int(surfs.size()));
-    m.f.ProgramUniform1fv(pr, m.f.GetUniformLocation(pr, "uSurfaceIso"), GLsizei(isoU.size()), isoU.data());
-    m.f.ProgramUniform4fv(pr, m.f.GetUniformLocation(pr, "uSurfaceColor"), GLsizei(colU.size()), &colU[0].x);
-
-    std::vector<glm::vec4> planes(kMaxSlices, glm::vec4(0.0f));
-    std::vector<glm::vec2> windows(kMaxSlices, glm::vec2(0.0f));
-    std::vector<int> maps(kMaxSlices, 0);
-    std::vector<float> opac(kMaxSlices, 0.0f);
+    SliceParameters slices;
+    slices.count = int(p.slices.size());
     for (std::size_t i = 0; i < p.slices.size(); ++i) {
         const Slice& s = p.slices[i];
         if (!finite3(s.normalWS) || glm::length(s.normalWS) == 0.0 || !std::isfinite(s.offset)
@@ -882,16 +337,11 @@ bool Renderer::draw(const FrameParams& p)
             return false;
         }
         const glm::dvec3 n = glm::normalize(s.normalWS);
-        planes[i] = glm::vec4(f3(n * cs), float(s.offset - glm::dot(n, lo)));
-        windows[i] = glm::vec2(s.window);
-        maps[i] = std::clamp(int(s.colorMap), 0, colorMapCount() - 1);
-        opac[i] = float(std::clamp(s.opacity, 0.0, 1.0));
+        slices.planeGS[i] = glm::vec4(f3(n * cs), float(s.offset - glm::dot(n, lo)));
+        slices.window[i] = glm::vec2(s.window);
+        slices.colorMap[i] = std::clamp(int(s.colorMap), 0, colorMapCount() - 1);
+        slices.opacity[i] = float(std::clamp(s.opacity, 0.0, 1.0));
     }
-    m.uni(pr, "uSliceCount", int(p.slices.size()));
-    m.f.ProgramUniform4fv(pr, m.f.GetUniformLocation(pr, "uSlicePlaneGS"), kMaxSlices, &planes[0].x);
-    m.f.ProgramUniform2fv(pr, m.f.GetUniformLocation(pr, "uSliceWindow"), kMaxSlices, &windows[0].x);
-    m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uSliceMap"), kMaxSlices, maps.data());
-    m.f.ProgramUniform1fv(pr, m.f.GetUniformLocation(pr, "uSliceOpacity"), kMaxSlices, opac.data());
 
     // gl_FragDepth: the host's view-projection with the requested depth range.
     const double aspect = double(W) / double(H);
@@ -903,39 +353,20 @@ bool Renderer::draw(const FrameParams& p)
         const double hw = cam.orthoHalfWidth > 0.0 ? cam.orthoHalfWidth : hh * aspect;
         proj = glm::ortho(-hw, hw, -hh, hh, p.nearPlane, p.farPlane);
     }
-    const glm::mat4 viewProj = glm::mat4(proj * glm::lookAt(cam.eye, cam.target, cam.up));
-    m.f.ProgramUniformMatrix4fv(pr, m.f.GetUniformLocation(pr, "uViewProj"), 1, GL_FALSE, glm::value_ptr(viewProj));
+    rays.viewProj = glm::mat4(proj * glm::lookAt(cam.eye, cam.target, cam.up));
 
-    // Textures: 0 coefficients, 1 pyramid, 2 colour maps, 3 monomials, 4 cell ranges.
-    m.uni(pr, "uCoeffTex", 0);
-    m.uni(pr, "uColorMaps", 2);
-    if (p.mode == RenderMode::Exact) {
-        m.uni(pr, "uPyramid", 1);
-        m.uni(pr, "uCellRange", 4);
-        const int nl = int(m.levelDims.size());
-        m.uni(pr, "uLevelCount", nl);
-        m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uLevelDims"), nl, &m.levelDims[0].x);
-        m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uLevelOffset"), nl, m.levelOffset.data());
-        m.f.ProgramUniform1iv(pr, m.f.GetUniformLocation(pr, "uLevelBrick"), nl, m.levelBrick.data());
-    } else {
-        m.uni(pr, "uMonomials", 3);
-        m.uni(pr, "uMaxSteps", p.maxSteps);
-        m.uni(pr, "uSphereCenterGS", f3((spec.box.center() - lo) / cs));
-        m.uni(pr, "uSphereRadiusWS", float(0.5 * spec.box.diagonal()));
-    }
-    m.f.BindTextureUnit(0, m.coeffTex.id());
-    m.f.BindTextureUnit(1, m.pyramidTex.id());
-    m.f.BindTextureUnit(2, m.colorMaps.id());
-    m.f.BindTextureUnit(3, m.monoTex ? m.monoTex.id() : 0);
-    m.f.BindTextureUnit(4, m.cellRangeTex.id());
-    if (m.sparse) {
-        // 5: per-brick slot texture of the sparse atlas.
-        m.uni(pr, "uBrickSlot", 5);
-        m.f.ProgramUniform3iv(pr, m.f.GetUniformLocation(pr, "uAtlasSlots"), 1, &m.atlasSlots.x);
-        m.uni(pr, "uSparseBrick", m.sparseBrick);
-        m.uni(pr, "uSubBrickLevel", m.sparseSubLevel);
-        m.f.BindTextureUnit(5, m.brickSlotTex.id());
-    }
+    prog->setRays(rays);
+    prog->setGrid(gridU);
+    prog->setShading(shading);
+    prog->setIsovalues(iso);
+    prog->setSlices(slices);
+    if (p.mode == RenderMode::Exact)
+        prog->setPyramid(m.pyramid);
+    else
+        prog->setPaper({p.maxSteps, f3((spec.box.center() - lo) / cs), float(0.5 * spec.box.diagonal())});
+    if (m.sparse)
+        prog->setSparse(m.sparseParams);
+    m.bindTextures();
 
     // Target.
     GLint prevDraw = 0;
@@ -953,7 +384,7 @@ bool Renderer::draw(const FrameParams& p)
     m.f.DepthFunc(GL_ALWAYS);
     m.f.DepthMask(GL_TRUE);
     m.f.Viewport(0, 0, W, H);
-    m.f.UseProgram(pr);
+    m.f.UseProgram(prog->id());
     m.f.BindVertexArray(m.vao.id());
     m.f.DrawArrays(GL_TRIANGLES, 0, 3);
     m.f.BindVertexArray(0);
@@ -1054,14 +485,14 @@ bool Renderer::reloadShaders()
         return false;
     }
     // Rebuild every cached variant into a new map; only replace the programs if all succeed.
-    std::map<std::string, Program> rebuilt;
+    std::map<std::string, RaycastProgram> rebuilt;
     ShaderSourceLoader loader;
     for (RenderMode mode : {RenderMode::Exact, RenderMode::PaperMarch}) {
         const ShaderDefines defs = m.definesFor(mode);
         if (!m.programs.count(defs.key()))
             continue;
-        Program p;
-        if (!buildProgram(m.f, loader, "raycast.vert", "raycast.frag", defs, p, m.error)) {
+        RaycastProgram p;
+        if (!RaycastProgram::build(m.f, loader, defs, p, m.error)) {
             m.error = "shader reload failed, keeping the last good program: " + m.error;
             return false;
         }

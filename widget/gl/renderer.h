@@ -15,6 +15,7 @@
 #include "core/camera.h"
 #include "core/tracer.h"
 #include "gl/glfunctions.h"
+#include "gl/raycastprogram.h"
 #include "sparse/sparsegrid.h"
 
 #include <glm/glm.hpp>
@@ -26,11 +27,6 @@
 #include <vector>
 
 namespace polyiso::gl {
-
-/// Transparent isosurfaces per frame at most (compile-time maximum of the shaders).
-inline constexpr int kMaxTransparentSurfaces = 6;
-/// Slices per frame at most.
-inline constexpr int kMaxSlices = 4;
 
 enum class RenderMode {
     Exact,      ///< cell DDA + pyramid skipping + Bernstein root isolation (default)
@@ -147,8 +143,8 @@ public:
     /// True when the current grid came from setSparseGrid().
     bool isSparse() const;
     bool hasGrid() const;
-    /// Upper bound of GPU bytes the renderer may allocate for one grid (default 4 GiB; 0 = no
-    /// limit other than the driver's).
+    /// Upper bound of GPU bytes the renderer may allocate for one grid (default
+    /// kDefaultGpuBudget, 4 GiB; 0 = no limit other than the driver's).
     void setMemoryBudget(std::int64_t bytes);
     /// If false, setGrid() does not build the PaperMarch monomials (saves 27 floats per cell).
     void setPaperMarchEnabled(bool enabled);
@@ -171,7 +167,7 @@ public:
     std::string rendererString() const;
     GpuMemory gpuMemory() const;
     GlLimits limits() const;
-    /// PaperMarch bytes for a grid of `dims` cells (27 floats per cell).
+    /// PaperMarch bytes for a grid of `dims` cells (27 floats per cell, gpu::paperMonomialBytes).
     static std::int64_t paperMonomialBytes(const glm::ivec3& dims);
     /// Error of the PaperMarch upload of the current grid ("" if it is available).
     const std::string& paperMarchError() const;

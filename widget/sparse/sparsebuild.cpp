@@ -75,9 +75,8 @@ public:
         m_bdims = (m_d + B - 1) / B;
         m_vr = roi.valueRange();
         m_nb = std::int64_t(m_bdims.x) * m_bdims.y * m_bdims.z;
-        const std::int64_t edge = B + 2;
-        m_slotBytes = edge * edge * edge * 4 + cellRangeBytesPerSlot(B); // float atlas slot + cell ranges
-        m_fixedBytes = m_nb * 12; // int32 indirection + float2 bounds
+        m_slotBytes = gpu::sparseSlotBytes(B);              // float atlas slot + cell ranges
+        m_fixedBytes = gpu::sparseBrickTableBytes(m_bdims); // slot table + pyramid
         // Before the per-brick tables are allocated: they grow with the box, not the scene.
         if (sopt.memoryBudget > 0 && m_fixedBytes > sopt.memoryBudget)
             throw InputError(budgetMessage(0));
@@ -537,7 +536,7 @@ BuiltSparse rebrickTiled(const TileInput& in, const BuiltSparse& prevBuilt, cons
         ++stored;
     }
     const std::int64_t edge = B + 2, slotSize = edge * edge * edge;
-    const std::int64_t bytes = stored * (slotSize * 4 + cellRangeBytesPerSlot(B)) + nb * 12;
+    const std::int64_t bytes = gpu::sparseGpuBytes(stored, B, bd).total();
     if (sopt.memoryBudget > 0 && bytes > sopt.memoryBudget)
         throw InputError("sparse grid of " + std::to_string(in.grid.dims.x) + "x" + std::to_string(in.grid.dims.y) + "x"
                          + std::to_string(in.grid.dims.z) + " cells keeps " + std::to_string(stored) + " of " + std::to_string(nb)

@@ -171,7 +171,7 @@ SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest
         throw InputError("sparse grid: " + std::to_string(stored) + " bricks are more than an int32 indirection can address");
     const std::int64_t edge = B + 2;
     const std::int64_t slotSize = edge * edge * edge;
-    const std::int64_t bytes = stored * (slotSize * 4 + cellRangeBytesPerSlot(B)) + nb * 12;
+    const std::int64_t bytes = gpu::sparseGpuBytes(stored, B, g.m_brickDims).total();
     if (opt.memoryBudget > 0 && bytes > opt.memoryBudget)
         throw InputError("sparse grid of " + std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z)
                          + " cells keeps " + std::to_string(stored) + " of " + std::to_string(nb) + " bricks and needs "
@@ -260,26 +260,9 @@ std::optional<Hit> traceFirstHit(const SparseGrid& g, const Ray& rayWS, double i
                               });
 }
 
-std::int64_t cellRangeBytesPerSlot(int B)
-{
-    int levels = 0; // as the renderer: up to two halvings while B stays divisible
-    while (levels < 2 && B % (2 << levels) == 0)
-        ++levels;
-    std::int64_t cells = 0;
-    for (int l = 0; l <= levels; ++l)
-        cells += std::int64_t(B >> l) * (B >> l) * (B >> l);
-    return cells * 4;
-}
+std::int64_t SparseGrid::gpuBytes() const { return gpu::sparseGpuBytes(storedCount(), m_brick, m_brickDims).total(); }
 
-std::int64_t SparseGrid::gpuBytes() const
-{
-    return std::int64_t(m_atlas.size()) * 4 + storedCount() * cellRangeBytesPerSlot(m_brick) + brickCount() * 12;
-}
-
-std::int64_t SparseGrid::gpuBytesHalf() const
-{
-    return std::int64_t(m_atlas.size()) * 2 + storedCount() * cellRangeBytesPerSlot(m_brick) + brickCount() * 12;
-}
+std::int64_t SparseGrid::gpuBytesHalf() const { return gpu::sparseGpuBytes(storedCount(), m_brick, m_brickDims, true).total(); }
 
 double SparseGrid::halfFloatError() const
 {
@@ -293,13 +276,9 @@ double SparseGrid::halfFloatError() const
     return worst;
 }
 
-std::int64_t SparseGrid::denseCoefficientBytes() const
-{
-    const glm::ivec3 cd = m_grid.dims + 2;
-    return std::int64_t(cd.x) * cd.y * cd.z * 4;
-}
+std::int64_t SparseGrid::denseCoefficientBytes() const { return gpu::denseCoefficientBytes(m_grid.dims); }
 
-std::int64_t SparseGrid::denseGpuBytes() const { return denseCoefficientBytes() + m_grid.cellCount() * 8; }
+std::int64_t SparseGrid::denseGpuBytes() const { return gpu::denseGpuBytes(m_grid.dims).exact(); }
 
 std::vector<float> SparseGrid::atlasFloat() const
 {

@@ -21,6 +21,7 @@
 #include "core/bspline.h"
 #include "core/tracer.h"
 #include "core/types.h"
+#include "sparse/gpulayout.h"
 
 #include <glm/glm.hpp>
 
@@ -51,8 +52,8 @@ struct RangeOfInterest {
 
 struct SparseOptions {
     int brickCells = 8;           ///< cells per brick edge, in [1, 64]
-    /// GPU bytes (SparseGrid::gpuBytes(): float atlas, cell ranges, indirection, brick bounds)
-    /// the sparse grid may take; 0 = no limit. build() throws InputError with the numbers when
+    /// GPU bytes (SparseGrid::gpuBytes(): float atlas, cell ranges, slot table, pyramid) the
+    /// sparse grid may take; 0 = no limit. build() throws InputError with the numbers when
     /// the kept bricks exceed it.
     std::int64_t memoryBudget = 0;
 };
@@ -136,9 +137,9 @@ public:
     glm::dvec3 gradGS(const glm::dvec3& sGS) const;
     double evalWS(const glm::dvec3& pWS) const { return evalGS(m_grid.worldToGrid(pWS)); }
 
-    /// GPU bytes of the sparse grid as the Exact renderer holds it: the float atlas, the
-    /// per-slot cell ranges (cellRangeBytesPerSlot() per stored brick), the int32 indirection and
-    /// the float2 brick bounds (texture padding and the small pyramid left out).
+    /// GPU bytes of the sparse grid as the Exact renderer holds it (gpu::sparseGpuBytes): the
+    /// float atlas and cell ranges (gpu::sparseSlotBytes() per stored brick), the slot table and
+    /// the pyramid; the atlas layout's unused slots (a few, gpu::atlasLayout) left out.
     std::int64_t gpuBytes() const;
     /// The same with the atlas in half precision (Renderer's SparseUpload::halfFloat).
     std::int64_t gpuBytesHalf() const;
@@ -148,8 +149,8 @@ public:
     /// the B-spline weights are non-negative and sum to 1, it bounds |g - g_half| everywhere in
     /// the stored bricks. Infinity if a coefficient overflows half (|c| > 65504).
     double halfFloatError() const;
-    /// GPU bytes of the dense grid as the Exact renderer holds it: the (N+2)^3 R32F
-    /// coefficients and an RG32F range per cell (pyramid left out, as in gpuBytes()).
+    /// GPU bytes of the dense grid as the Exact renderer holds it (gpu::denseGpuBytes().exact()):
+    /// the (N+2)^3 R32F coefficients, an RG32F range per cell and the pyramid.
     std::int64_t denseGpuBytes() const;
     /// The dense (N+2)^3 R32F coefficient texture alone.
     std::int64_t denseCoefficientBytes() const;
@@ -173,10 +174,6 @@ private:
 /// Empty bricks cannot hold a covered isovalue; constant bricks have no defined normal and are
 /// skipped. For picking on a sparse grid.
 std::optional<Hit> traceFirstHit(const SparseGrid& grid, const Ray& rayWS, double iso);
-
-/// Bytes of the cell ranges the Exact renderer keeps per stored brick of `brickCells`^3 cells:
-/// RG16F per cell, plus the 2^3- and 4^3-cell sub-brick levels where the brick size allows.
-std::int64_t cellRangeBytesPerSlot(int brickCells);
 
 /// Throws InputError for a brick size outside [1, 64] cells or a slice of `roi` with a zero or
 /// non-finite normal or offset.
