@@ -12,10 +12,11 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #ifndef POLYISO_FUZZ_READER
-#error "define POLYISO_FUZZ_READER (nrrd, nifti, metaimage, mrc, cube, vdb, raw or expr)"
+#error "define POLYISO_FUZZ_READER (nrrd, nifti, metaimage, mrc, cube, vdb, raw, expr, dicom, tiff, vti or vtk)"
 #endif
 
 namespace {
@@ -35,6 +36,12 @@ const char* extension()
         return ".cube";
     if (r == "vdb")
         return ".vdb";
+    if (r == "tiff")
+        return ".tif";
+    if (r == "vti")
+        return ".vti";
+    if (r == "vtk")
+        return ".vtk";
     return ".raw";
 }
 
@@ -83,6 +90,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             const polyiso::FieldInput in = polyiso::openInput(spec, opt);
             if (in.source)
                 (void)in.source->value({0.25, -0.5, 0.75});
+            return 0;
+        }
+        if (reader == "dicom") {
+            // Two slices of a series in a private folder, so that decoding is reached: the
+            // first 4 bytes (little endian) give the first file's length, the rest is the second.
+            static const std::string dir = tempPath() + ".d";
+            static const int made = ::mkdir(dir.c_str(), 0700);
+            (void)made; // EEXIST on a rerun is fine; a failed write below aborts
+            std::size_t n = 0;
+            for (int i = 0; i < 4 && std::size_t(i) < size; ++i)
+                n |= std::size_t(data[i]) << (8 * i);
+            const std::size_t head = std::min<std::size_t>(size, 4);
+            n = std::min(n, size - head);
+            const std::uint8_t* parts[2] = {data + head, data + head + n};
+            const std::size_t lens[2] = {n, size - head - n};
+            for (int f = 0; f < 2; ++f) {
+                FILE* out = std::fopen((dir + (f ? "/b" : "/a")).c_str(), "wb");
+                if (!out)
+                    std::abort();
+                if (lens[f] && std::fwrite(parts[f], 1, lens[f], out) != lens[f])
+                    std::abort();
+                std::fclose(out);
+            }
+            spec = dir;
+            check(polyiso::openInput(dir, opt));
             return 0;
         }
         static const std::string path = tempPath();

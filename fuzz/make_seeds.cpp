@@ -3,6 +3,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+#include "formatwriters.h"
 #include "testwriters.h"
 
 #include <cstdio>
@@ -19,7 +20,7 @@ int main(int argc, char** argv)
         return 2;
     }
     const std::string root = argv[1];
-    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr"})
+    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr", "/dicom", "/tiff", "/vti", "/vtk"})
         ::mkdir((root + r).c_str(), 0755);
     const glm::ivec3 small(3, 2, 2);
     int n = 0;
@@ -99,6 +100,60 @@ int main(int argc, char** argv)
     n = 0;
     for (const char* e : exprs)
         writeText(root + "/expr/seed" + std::to_string(n++), e);
+    // dicom: two slices of a series as <4-byte length of the first><first><second>.
+    n = 0;
+    for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle"}) {
+        DicomSeriesSpec s;
+        s.dims = {4, 3, 2};
+        s.transferSyntax = ts;
+        s.slope = n % 2 ? 2.0 : 1.0;
+        s.modality = n % 2 ? "CT" : "MR";
+        const std::string dir = root + "/dicom";
+        const auto files = writeDicomSeries(dir, s, [](int k) { return "slice" + std::to_string(k); });
+        const auto a = readBytes(files[0]), b = readBytes(files[1]);
+        std::vector<unsigned char> seed = {static_cast<unsigned char>(a.size()), static_cast<unsigned char>(a.size() >> 8),
+                                           static_cast<unsigned char>(a.size() >> 16), static_cast<unsigned char>(a.size() >> 24)};
+        seed.insert(seed.end(), a.begin(), a.end());
+        seed.insert(seed.end(), b.begin(), b.end());
+        writeBytes(dir + "/seed" + std::to_string(n++), seed);
+        for (const auto& f : files)
+            std::remove(f.c_str());
+    }
+    n = 0;
+    for (const char* md : {"imagej", "ome", "cm", "none"})
+        for (ValueType t : {ValueType::UInt8, ValueType::Int16, ValueType::Float32}) {
+            TiffSpec s;
+            s.dims = {4, 3, 2};
+            s.type = t;
+            s.metadata = md;
+            s.compression = n % 3 == 0 ? "none" : n % 3 == 1 ? "lzw" : "deflate";
+            s.tiled = n % 4 == 3;
+            writeTiff(root + "/tiff/seed" + std::to_string(n++) + ".tif", s);
+        }
+    n = 0;
+    for (const char* f : {"ascii", "binary", "appended", "appended-base64"})
+        for (bool z : {false, true}) {
+            VtiSpec s;
+            s.dims = {3, 2, 2};
+            s.format = f;
+            s.zlib = z && std::string(f) != "ascii";
+            s.bigEndian = n % 3 == 1;
+            s.header64 = n % 2 == 1;
+            s.blockSize = 20;
+            s.direction = n % 4 == 2;
+            s.arrays = {"a", "b"};
+            s.activeScalars = "b";
+            writeVti(root + "/vti/seed" + std::to_string(n++) + ".vti", s);
+        }
+    n = 0;
+    for (bool bin : {false, true})
+        for (ValueType t : {ValueType::UInt8, ValueType::Int16, ValueType::Float32, ValueType::Float64}) {
+            VtkLegacySpec s;
+            s.dims = {3, 2, 2};
+            s.binary = bin;
+            s.type = t;
+            writeVtkLegacy(root + "/vtk/seed" + std::to_string(n++) + ".vtk", s);
+        }
     std::printf("seeds written to %s\n", root.c_str());
     return 0;
 }

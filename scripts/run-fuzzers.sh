@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 total=${1:-120}
 shift || true
 readers=("$@")
-[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr)
+[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk)
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 JOBS=${JOBS:-2}
 

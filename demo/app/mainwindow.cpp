@@ -481,6 +481,13 @@ void MainWindow::buildMenus()
     QAction* open = file->addAction(tr("&Open..."), this, &MainWindow::openFileDialog);
     open->setShortcut(QKeySequence::Open);
     file->addAction(tr("Open &raw volume..."), this, &MainWindow::openRawDialog);
+    file->addAction(tr("Open &folder (DICOM series, TIFF stack)..."), this, [this] {
+        const QString dir = QFileDialog::getExistingDirectory(this, tr("Open folder"), QSettings().value(QStringLiteral("lastDir")).toString());
+        if (dir.isEmpty())
+            return;
+        QSettings().setValue(QStringLiteral("lastDir"), dir);
+        openSource(dir);
+    });
     m_recentMenu = file->addMenu(tr("Open &recent"));
     rebuildRecentMenu();
     file->addSeparator();
@@ -673,6 +680,20 @@ bool MainWindow::applyScene(const QJsonObject& scene, QString* error)
         if (ok && value >= 0)
             m_view->setReconstruction(PolyIsoWidget::Reconstruction(value));
     }
+    // And how a point set is fitted.
+    if (props.contains(QStringLiteral("pointMethod"))) {
+        const QMetaEnum me = QMetaEnum::fromType<PolyIsoWidget::PointMethod>();
+        bool ok = false;
+        const int value = me.keyToValue(props.value(QStringLiteral("pointMethod")).toString().toLatin1().constData(), &ok);
+        if (ok && value >= 0)
+            m_view->setPointMethod(PolyIsoWidget::PointMethod(value));
+    }
+    if (props.contains(QStringLiteral("pointBand")))
+        m_view->setPointBand(props.value(QStringLiteral("pointBand")).toDouble());
+    if (props.contains(QStringLiteral("pointTolerance")))
+        m_view->setPointTolerance(props.value(QStringLiteral("pointTolerance")).toDouble());
+    if (props.contains(QStringLiteral("pointNeighbours")))
+        m_view->setPointNeighbours(props.value(QStringLiteral("pointNeighbours")).toInt());
     if (props.contains(QStringLiteral("memoryBudget")))
         m_view->setMemoryBudget(props.value(QStringLiteral("memoryBudget")).toInteger());
     const QJsonArray range = props.value(QStringLiteral("isoRange")).toArray();
@@ -892,8 +913,8 @@ void MainWindow::pushIsoRange()
 void MainWindow::openFileDialog()
 {
     const QString filters = tr("All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw "
-                               "*.xyz *.pwn *.ply *.csv *.txt *.pts);;"
-                               "Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;"
+                               "*.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;"
+                               "Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;"
                                "OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)");
     const QString path = QFileDialog::getOpenFileName(this, tr("Open data"), QSettings().value(QStringLiteral("lastDir")).toString(), filters);
     if (path.isEmpty())

@@ -371,7 +371,7 @@ void writeVti(const std::string& path, const VtiSpec& s)
         const std::string close = "\n  </AppendedData>\n";
         out.insert(out.end(), close.begin(), close.end());
     }
-    const std::string end = "</VTKFile>\n";
+    const std::string end = "</VTKFile>"; // no newline: cutting the last byte damages the file
     out.insert(out.end(), end.begin(), end.end());
     writeBytes(path, out);
 }
@@ -406,7 +406,6 @@ void writeVtkLegacy(const std::string& path, const VtkLegacySpec& s)
     if (s.binary) {
         const auto data = encode(s.type, vals, true);
         out.insert(out.end(), data.begin(), data.end());
-        out.push_back('\n');
     } else {
         std::ostringstream d;
         d.precision(17);

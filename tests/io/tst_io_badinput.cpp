@@ -5,6 +5,7 @@
 // give an InputError that names the file (and, where stated, the problem); none may crash
 // (CI also runs this under ASan/UBSan).
 #include "iotest.h"
+#include "formatwriters.h"
 #include "testwriters.h"
 
 #include "io/open.h"
@@ -323,6 +324,78 @@ private slots:
             add("vdb-metalength.vdb", lie, "metadata value of 2147483647 bytes");
         }
 
+        // ------------------------------------------------------------ DICOM, TIFF, VTK (issue 18)
+        // DICOM and TIFF cases live in their own folders: a DICOM file opens its folder's series,
+        // and a folder holding TIFF files is a stack (the scratch folder itself must stay neither).
+        QDir().mkpath(QString::fromStdString(path("dicom")));
+        QDir().mkpath(QString::fromStdString(path("tiff")));
+        {
+            DicomSeriesSpec d;
+            d.dims = {4, 3, 1};
+            const std::string tmp = path("dicom-good");
+            QDir().mkpath(QString::fromStdString(tmp));
+            const auto f = writeDicomSeries(tmp, d, [](int) { return "slice.dcm"; });
+            const auto dcm = readBytes(f[0]);
+            addGeneric("dicom/dicom", ".dcm", dcm, 300, 128);
+            auto b = dcm;
+            poke<std::uint32_t>(b, 132 + 8, 0x7FFFFFF0u); // file meta group length
+            add("dicom/dicom-metalength.dcm", b, "");
+            QDir().mkpath(QString::fromStdString(path("dicom-single")));
+            add("dicom-single/one.dcm", dcm, "single 2D DICOM image");
+            writeDicomNonImage(path("dicom/dicom-sr.dcm"));
+            m_cases.push_back({"dicom/dicom-sr.dcm", "without image data"});
+            d.dims = {24, 20, 1};
+            d.transferSyntax = "jpegls";
+            const auto jf = writeDicomSeries(tmp, d, [](int) { return "jls.dcm"; });
+            d.dims.z = 2;
+            const std::string two = path("dicom-two");
+            QDir().mkpath(QString::fromStdString(two));
+            writeDicomSeries(two, d, [](int k) { return k ? "b.dcm" : "a.dcm"; });
+            const auto jls = readBytes(jf[0]);
+            auto jc = jls;
+            for (std::size_t i = jls.size() - 120; i < jls.size() - 12; i += 3)
+                jc[i] ^= 0x5A;
+            add("dicom/dicom-jlscorrupt.dcm", jc, "");
+        }
+        {
+            TiffSpec t;
+            writeTiff(path("tiff/good.tif"), t);
+            const auto tif = readBytes(path("tiff/good.tif"));
+            addGeneric("tiff/tiff", ".tif", tif, 8, 0);
+            TiffSpec c = t;
+            c.compression = "lzw";
+            writeTiff(path("tiff/lzw.tif"), c);
+            auto lz = readBytes(path("tiff/lzw.tif"));
+            for (std::size_t i = 8; i < lz.size() / 2; i += 2)
+                lz[i] ^= 0xA5;
+            add("tiff/tiff-lzwcorrupt.tif", lz, "");
+            add("tiff/tiff-empty.tif", {}, "");
+        }
+        {
+            VtiSpec v;
+            v.format = "appended";
+            v.zlib = true;
+            writeVti(path("vti-good.vti"), v);
+            const auto vti = readBytes(path("vti-good.vti"));
+            const std::string vt(vti.begin(), vti.end());
+            addGeneric("vti", ".vti", vti, 300, vt.find("VTKFile"));
+            addText("vti-huge.vti", replaceOnce(replaceOnce(vt, "WholeExtent=\"0 4 0 3 0 2\"", "WholeExtent=\"0 999999 0 999999 0 999999\""),
+                                                "Extent=\"0 4 0 3 0 2\"", "Extent=\"0 999999 0 999999 0 999999\""),
+                    "1000000x1000000x1000000");
+            addText("vti-zero.vti", replaceOnce(replaceOnce(vt, "WholeExtent=\"0 4 0 3 0 2\"", "WholeExtent=\"0 4 3 0 0 2\""),
+                                                "Extent=\"0 4 0 3 0 2\"", "Extent=\"0 4 3 0 0 2\""),
+                    "at least 1");
+            addText("vti-blocks.vti", replaceOnce(vt, "<AppendedData encoding=\"raw\">\n   _\x01", "<AppendedData encoding=\"raw\">\n   _\xff"), "");
+            VtkLegacySpec l;
+            l.binary = true;
+            writeVtkLegacy(path("vtk-good.vtk"), l);
+            const auto vtk = readBytes(path("vtk-good.vtk"));
+            addGeneric("vtk", ".vtk", vtk, 150, 2);
+            const std::string lt(vtk.begin(), vtk.end());
+            addText("vtk-huge.vtk", replaceOnce(lt, "DIMENSIONS 5 4 3", "DIMENSIONS 1000000 1000000 1000000"), "1000000x1000000x1000000");
+            addText("vtk-negative.vtk", replaceOnce(lt, "DIMENSIONS 5 4 3", "DIMENSIONS 5 -4 3"), "");
+        }
+
         // ------------------------------------------------------------ unknown, empty
         add("unknown.xyz", std::vector<unsigned char>(2000, 'q'), "unknown file format");
         add("empty.nrrd", {}, "not a NRRD file");
@@ -407,16 +480,23 @@ private slots:
         // exception type.
         std::mt19937 rng(12345);
         int errors = 0, opened = 0;
-        for (const char* good : {"good.nrrd", "gz.nrrd", "good.nii", "good2.nii", "good.mha", "z.mha", "good.mrc", "good.cube"}) {
-            const auto base = readBytes(path(good));
+        for (const char* good : {"good.nrrd", "gz.nrrd", "good.nii", "good2.nii", "good.mha", "z.mha", "good.mrc", "good.cube",
+                                 "vti-good.vti", "vtk-good.vtk", "tiff/good.tif", "dicom-two/b.dcm"}) {
+            const auto base = readBytes(path(std::string(good)));
             const std::string name(good);
             const std::string ext = name.substr(name.find('.'));
+            // DICOM: the damaged slice next to an intact one of its series, so that decoding is reached.
+            const std::string sub = name.rfind("tiff", 0) == 0 ? "tiff/" : name.rfind("dicom", 0) == 0 ? "dicom-flip/" : "";
+            if (sub == "dicom-flip/") {
+                QDir().mkpath(QString::fromStdString(path(sub)));
+                writeBytes(path(sub + "a.dcm"), readBytes(path("dicom-two/a.dcm")));
+            }
             for (int trial = 0; trial < 60; ++trial) {
                 auto b = base;
                 const int flips = 1 + int(rng() % 8);
                 for (int f = 0; f < flips; ++f)
                     b[rng() % b.size()] = static_cast<unsigned char>(rng());
-                const std::string p = path("flip" + ext);
+                const std::string p = path(sub + "flip" + ext);
                 writeBytes(p, b);
                 try {
                     OpenOptions opt;
@@ -452,14 +532,31 @@ private slots:
 #endif
             // The file name is <reader>-<id>; the reader's extension picks the format.
             const QString reader = QFileInfo(f).fileName().section('-', 0, 0);
-            const std::string ext = reader == "nifti" ? ".nii" : reader == "metaimage" ? ".mha" : "." + reader.toStdString();
-            const std::string p = path("regression" + ext);
+            const std::string ext = reader == "nifti"       ? ".nii"
+                                    : reader == "metaimage" ? ".mha"
+                                    : reader == "tiff"      ? ".tif"
+                                                            : "." + reader.toStdString();
+            const std::string p = path((reader == "tiff" ? "tiff/regression" : "regression") + ext);
             writeBytes(p, readBytes(f.toStdString()));
+            std::string spec = p;
+            if (reader == "dicom") {
+                // fuzz_reader.cpp's layout: a 4-byte length, then two slices written into one folder.
+                const auto all = readBytes(f.toStdString());
+                std::size_t first = 0;
+                for (std::size_t i = 0; i < 4 && i < all.size(); ++i)
+                    first |= std::size_t(all[i]) << (8 * i);
+                const std::size_t head = std::min<std::size_t>(all.size(), 4);
+                first = std::min(first, all.size() - head);
+                spec = path("regression-dicom");
+                QDir().mkpath(QString::fromStdString(spec));
+                writeBytes(spec + "/a", std::vector<unsigned char>(all.begin() + std::ptrdiff_t(head), all.begin() + std::ptrdiff_t(head + first)));
+                writeBytes(spec + "/b", std::vector<unsigned char>(all.begin() + std::ptrdiff_t(head + first), all.end()));
+            }
             const auto bytes = readBytes(f.toStdString());
             try {
                 OpenOptions opt;
                 opt.memoryLimitBytes = 64 << 20;
-                openInput(reader == "expr" ? "expr:" + std::string(bytes.begin(), bytes.end()) : p, opt);
+                openInput(reader == "expr" ? "expr:" + std::string(bytes.begin(), bytes.end()) : spec, opt);
             } catch (const InputError& e) {
                 QVERIFY2(validUtf8(e.what()), e.what());
             }

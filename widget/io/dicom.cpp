@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iomanip>
@@ -182,6 +183,12 @@ private:
         return big ? std::uint32_t(u16(p, true)) << 16 | u16(p + 2, true) : std::uint32_t(u16(p + 2, false)) << 16 | u16(p, false);
     }
     static std::string at(std::size_t p) { return " at byte " + std::to_string(p); }
+    static std::string hex4(std::uint16_t v)
+    {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "%04X", unsigned(v));
+        return buf;
+    }
     static void need(std::size_t start, std::size_t len, std::size_t end)
     {
         if (start > end || len > end - start)
@@ -199,6 +206,14 @@ private:
             return start;
         }
         const char vr[2] = {char(m_b[p + 4]), char(m_b[p + 5])};
+        // An unknown VR makes GDCM guess (and assert in its implicit-VR fallback): refuse it here.
+        static const char* vrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT", "OB", "OD", "OF", "OL", "OV",
+                                    "OW", "PN", "SH", "SL", "SQ", "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
+        bool known = false;
+        for (const char* k : vrs)
+            known = known || (vr[0] == k[0] && vr[1] == k[1]);
+        if (!known)
+            throw std::string("element (") + hex4(g) + "," + hex4(u16(p + 2, big)) + ")" + at(p) + " has an invalid VR";
         static const char* longVrs[] = {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "UC", "UR", "UT", "UN", "SV", "UV"};
         bool longForm = false;
         for (const char* l : longVrs)
@@ -248,7 +263,7 @@ private:
                 }
             } else {
                 if (undefined)
-                    throw std::string("element (") + std::to_string(g) + "," + std::to_string(e) + ") has an undefined length" + at(pos);
+                    throw std::string("element (") + hex4(g) + "," + hex4(e) + ") has an undefined length" + at(pos);
                 need(start, len, end);
                 pos = start + len;
             }

@@ -236,6 +236,9 @@ FileVolume readVti(const std::string& path, const OpenOptions& opt)
         if (underscore == std::string::npos)
             fail(path, "the <AppendedData> element has no '_' before its data");
         appendedStart = underscore + 1;
+        const std::size_t closeData = all.rfind("</AppendedData>"), closeFile = all.rfind("</VTKFile>");
+        if (closeData == std::string::npos || closeData < appendedStart || closeFile == std::string::npos || closeFile < closeData)
+            fail(path, "the file ends without </AppendedData> and </VTKFile> (truncated?)");
         xml = all.substr(0, app) + "</VTKFile>";
     }
     tinyxml2::XMLDocument doc;
@@ -511,7 +514,8 @@ FileVolume readVtkLegacy(const std::string& path, const OpenOptions& opt)
                            " bytes), but only " + std::to_string(pos > file.size() ? 0 : file.size() - pos) + " bytes of data follow");
         convertToFloat(file.data() + pos, count, *type, !hostIsBigEndian(), v.values.data()); // legacy binary is big-endian
     } else {
-        asciiValues(path, reinterpret_cast<const char*>(file.data()) + pos, file.size() - pos, count, v.values.data(), true);
+        const std::size_t from = std::min(pos, file.size()); // the last header line may end the file without '\n'
+        asciiValues(path, reinterpret_cast<const char*>(file.data()) + from, file.size() - from, count, v.values.data(), true);
     }
     return v;
 }
