@@ -6,6 +6,8 @@
 
 #include "core/build.h"
 #include "core/fielderror.h"
+#include "core/mesher.h"
+#include "core/meshio.h"
 #include "core/parallel.h"
 #include "core/reconstruct.h"
 #include "core/tracer.h"
@@ -14,6 +16,7 @@
 #include "sparse/resolution.h"
 #include "sparse/sparsebuild.h"
 #include "sparse/sparsegrid.h"
+#include "sparse/sparsemesh.h"
 
 #include <QCommandLineParser>
 #include <QCoreApplication>
@@ -77,6 +80,9 @@ struct Options {
     std::int64_t memoryBudget = 0;    // --memory-budget: GPU bytes (0 = the renderer's default)
     double errorTarget = 0.0;         // --error-target: choose N from a relative field error (0 = off)
     ReconstructOptions reconstruct;   // --reconstruct, --label (sampled volumes)
+    QString exportMesh;               // --export-mesh FILE.{ply,obj,stl}: write the mesh, no rendering
+    MeshInside meshInside = MeshInside::Auto; // --inside
+    int meshRefine = 0;               // --mesh-refine (0 = automatic)
 };
 
 double parseNumber(const QString& text, const char* what)
@@ -135,9 +141,12 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption reconstructOpt(QStringLiteral("reconstruct"), QStringLiteral("volumes: the field the spline represents: auto (default: labels for masks and label maps of at most 16 integer values, interpolate otherwise), interpolate (exact at the samples), approximate (B-spline approximation), smooth[:S] (Gaussian of S voxels, default 1, without shrinking shapes), labels (smooth surface that keeps inside voxels inside and outside voxels outside)"), QStringLiteral("MODE"));
     const QCommandLineOption labelOpt(QStringLiteral("label"), QStringLiteral("label maps: render label K alone (its indicator, isovalue 0.5)"), QStringLiteral("K"));
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
+    const QCommandLineOption exportMeshOpt(QStringLiteral("export-mesh"), QStringLiteral("write the isosurface of the opaque --iso as a mesh on the spline (binary PLY with normals, OBJ or binary STL, by extension; cut at --clip) instead of rendering; needs no GL"), QStringLiteral("FILE"));
+    const QCommandLineOption insideOpt(QStringLiteral("inside"), QStringLiteral("--export-mesh: the side the normals face away from: auto (default: the side away from the domain boundary), above (g > iso) or below (g < iso)"), QStringLiteral("auto|above|below"));
+    const QCommandLineOption meshRefineOpt(QStringLiteral("mesh-refine"), QStringLiteral("--export-mesh: lattice steps per cell edge, 1-8 (default: automatic, 1 refined to 2 and 4 while cubes disagree with the exact surface in topology)"), QStringLiteral("K"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
                   slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt,
-                  reconstructOpt, labelOpt});
+                  reconstructOpt, labelOpt, exportMeshOpt, insideOpt, meshRefineOpt});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -314,6 +323,33 @@ Options parseOptions(const QCoreApplication& app)
         throw UsageError("--iso-range, --compare-dense, --sparse-build and --half need --sparse");
     if (o.sparse && (o.reference || o.mode == gl::RenderMode::PaperMarch || o.fieldError))
         throw UsageError("--sparse renders with the GL Exact mode; it excludes --reference, --mode paper and --field-error");
+    o.exportMesh = p.value(exportMeshOpt);
+    if (!o.exportMesh.isEmpty()) {
+        try {
+            meshFormatForPath(o.exportMesh.toStdString());
+        } catch (const InputError& e) {
+            throw UsageError(e.what());
+        }
+        if (o.reference || o.fieldError || !o.out.isEmpty() || !o.depth.isEmpty() || !o.transparent.empty() || !o.slices.empty()
+            || o.compareDense || o.half)
+            throw UsageError("--export-mesh writes one opaque isosurface; it excludes --reference, --field-error, --out, --depth, "
+                             "transparent --iso, --slice, --slice-plane, --compare-dense and --half");
+    }
+    if (p.isSet(insideOpt)) {
+        const QString v = p.value(insideOpt);
+        if (v == QLatin1String("auto"))
+            o.meshInside = MeshInside::Auto;
+        else if (v == QLatin1String("above"))
+            o.meshInside = MeshInside::Above;
+        else if (v == QLatin1String("below"))
+            o.meshInside = MeshInside::Below;
+        else
+            throw UsageError("bad --inside '" + v.toStdString() + "' (expected auto, above or below)");
+    }
+    if (p.isSet(meshRefineOpt))
+        o.meshRefine = int(parseInteger(p.value(meshRefineOpt), "--mesh-refine", 1, 8));
+    if ((p.isSet(insideOpt) || p.isSet(meshRefineOpt)) && o.exportMesh.isEmpty())
+        throw UsageError("--inside and --mesh-refine need --export-mesh");
     return o;
 }
 
@@ -462,6 +498,54 @@ int run(const Options& o)
         j[QStringLiteral("error_target")] = o.errorTarget;
         j[QStringLiteral("chosen_n")] = chosen->cellsLongest;
         j[QStringLiteral("error_estimate")] = chosen->estimatedError;
+    }
+
+    if (!o.exportMesh.isEmpty()) {
+        // The mesh on the spline (issue 19): CPU only, no GL context.
+        MeshOptions mo;
+        mo.isovalue = iso;
+        mo.regionWS = o.clip;
+        mo.inside = o.meshInside;
+        mo.refine = o.meshRefine;
+        const auto tMesh = std::chrono::steady_clock::now();
+        const MeshResult mr = o.sparse ? extractMesh(*sparseBuilt.grid, mo) : extractMesh(*built.grid, mo);
+        const double meshMs = msSince(tMesh);
+        const auto tWrite = std::chrono::steady_clock::now();
+        writeMesh(mr.mesh, o.exportMesh.toStdString());
+        const double writeMs = msSince(tWrite);
+        const double range = sampleRange.y - sampleRange.x;
+        const double relResidual = range > 0.0 ? mr.report.maxResidual / range : mr.report.maxResidual;
+        QJsonArray cells;
+        for (const glm::ivec3& c : mr.report.topologyCells)
+            cells.append(QJsonArray{c.x, c.y, c.z});
+        QJsonObject m{{QStringLiteral("file"), o.exportMesh},
+                      {QStringLiteral("format"), QString::fromLatin1(meshFormatName(meshFormatForPath(o.exportMesh.toStdString())))},
+                      {QStringLiteral("isovalue"), iso},
+                      {QStringLiteral("vertices"), double(mr.mesh.vertexCount())},
+                      {QStringLiteral("triangles"), double(mr.mesh.triangleCount())},
+                      {QStringLiteral("max_residual"), mr.report.maxResidual},
+                      {QStringLiteral("max_residual_rel"), relResidual},
+                      {QStringLiteral("inside"), mr.report.insideAbove ? QStringLiteral("above") : QStringLiteral("below")},
+                      {QStringLiteral("refine"), mr.report.refine},
+                      {QStringLiteral("topology_cubes"), double(mr.report.topologyCubes)},
+                      {QStringLiteral("topology_cells"), cells},
+                      {QStringLiteral("unresolved_cubes"), double(mr.report.unresolvedCubes)},
+                      {QStringLiteral("mesh_ms"), meshMs},
+                      {QStringLiteral("write_ms"), writeMs},
+                      {QStringLiteral("export_ms"), meshMs + writeMs}};
+        if (mr.report.topologyCubesAtRefine1 >= 0)
+            m[QStringLiteral("topology_cubes_at_refine_1")] = double(mr.report.topologyCubesAtRefine1);
+        j[QStringLiteral("mesh")] = m;
+        if (o.json)
+            QTextStream(stdout) << QJsonDocument(j).toJson(QJsonDocument::Compact) << '\n';
+        else
+            QTextStream(stdout) << QStringLiteral("%1: %2 vertices, %3 triangles, max residual %4 of the value range, %5 ms\n")
+                                       .arg(o.exportMesh)
+                                       .arg(mr.mesh.vertexCount())
+                                       .arg(mr.mesh.triangleCount())
+                                       .arg(relResidual, 0, 'e', 2)
+                                       .arg(meshMs + writeMs, 0, 'f', 1);
+        return 0;
     }
 
     if (o.fieldError) {

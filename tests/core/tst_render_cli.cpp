@@ -182,6 +182,42 @@ private slots:
         const double ml = QJsonDocument::fromJson(m.out).object().value("field_error_max").toDouble();
         QVERIFY(ml > 1e-3 && ml < 1.0); // Marschner-Lobb is badly under-resolved at N=16
     }
+
+    void exportMesh()
+    {
+        // --export-mesh renders nothing (no GL context): the mesh on the spline and its numbers.
+        const QString ply = QStringLiteral(POLYISO_TEST_OUT "/cli-sphere.ply");
+        QFile::remove(ply);
+        const Result r = runTool({"analytic:sphere", "--grid", "24", "--export-mesh", ply, "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject m = QJsonDocument::fromJson(r.out).object().value("mesh").toObject();
+        QVERIFY(m.value("vertices").toDouble() > 500);
+        QCOMPARE(m.value("triangles").toDouble(), 2 * m.value("vertices").toDouble() - 4); // a closed genus-0 mesh
+        QVERIFY(m.value("max_residual_rel").toDouble() < 1e-6);
+        QCOMPARE(m.value("inside").toString(), QStringLiteral("below"));
+        QVERIFY(m.value("export_ms").toDouble() > 0.0);
+        QVERIFY(QFile(ply).size() > 1000);
+        // Cut at the clip box; OBJ and STL by extension.
+        const QString obj = QStringLiteral(POLYISO_TEST_OUT "/cli-half.obj");
+        QCOMPARE(runTool({"analytic:sphere", "--grid", "16", "--clip", "-1,-1,-1,0,1,1", "--export-mesh", obj}).code, 0);
+        QVERIFY(QFile(obj).size() > 1000);
+        // Bad requests: one line, exit 2, no file.
+        const QString bad = QStringLiteral(POLYISO_TEST_OUT "/cli-bad.stl");
+        QFile::remove(bad);
+        const Result outside = runTool({"analytic:sphere", "--grid", "8", "--iso", "9", "--export-mesh", bad});
+        QCOMPARE(outside.code, 2);
+        QVERIFY2(outside.err.contains("outside"), outside.err.constData());
+        const Result empty = runTool({"analytic:sphere", "--grid", "8", "--clip", "0.8,0.8,0.8,1,1,1", "--export-mesh", bad});
+        QCOMPARE(empty.code, 2);
+        QVERIFY2(empty.err.contains("empty"), empty.err.constData());
+        const Result unwritable = runTool({"analytic:sphere", "--grid", "8", "--export-mesh", "/nonexistent-dir/s.stl"});
+        QCOMPARE(unwritable.code, 2);
+        QVERIFY2(unwritable.err.contains("cannot write"), unwritable.err.constData());
+        QVERIFY(!QFile::exists(bad));
+        QCOMPARE(runTool({"analytic:sphere", "--export-mesh", "s.vtk"}).code, 2);
+        QCOMPARE(runTool({"analytic:sphere", "--export-mesh", bad, "--reference"}).code, 2);
+        QCOMPARE(runTool({"analytic:sphere", "--mesh-refine", "2"}).code, 2);
+    }
 };
 
 QTEST_GUILESS_MAIN(TestRenderCli)

@@ -315,6 +315,12 @@ struct Plane {
     std::vector<double> raw, Q, R, T, mn, mx;
 };
 
+/// A lattice cube that disagrees with the exact surface: its cell and its box in the cell.
+struct FlaggedCube {
+    glm::ivec3 cell;
+    double ua[3], ub[3];
+};
+
 struct ChunkOut {
     std::vector<glm::vec3> positions, normals;
     std::vector<std::uint32_t> indices;
@@ -322,6 +328,7 @@ struct ChunkOut {
     double maxResidual = 0.0;
     std::int64_t topologyCubes = 0, unresolvedCubes = 0;
     std::vector<glm::ivec3> topologyCells;
+    std::vector<FlaggedCube> flagged;
 };
 
 struct Mesher {
@@ -420,6 +427,9 @@ struct Mesher {
 
     void run(int z0, int z1, ChunkOut& out, Interrupter* intr) const;
     int checkCube(const int ix, const int iy, const int L, const std::uint8_t corners) const;
+    /// 0 = agrees, 1 = disagrees (proven), 2 = undecided; c = the cell's coefficients, the cube
+    /// [ua, ub] in its local coordinates, config = its corners' inside bits.
+    int checkSubCube(const double c[27], const double ua[3], const double ub[3], const std::uint8_t config) const;
 };
 
 void Mesher::run(int z0, int z1, ChunkOut& out, Interrupter* intr) const
@@ -544,6 +554,10 @@ void Mesher::run(int z0, int z1, ChunkOut& out, Interrupter* intr) const
                     const int r = checkCube(ix, iy, L, std::uint8_t(config));
                     if (r == 1) {
                         ++out.topologyCubes;
+                        FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]},
+                                       {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]},
+                                       {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]}};
+                        out.flagged.push_back(fc);
                         if (out.topologyCells.size() < 256)
                             out.topologyCells.push_back(
                                 {ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]});
@@ -600,38 +614,13 @@ int Mesher::checkCube(const int ix, const int iy, const int L, const std::uint8_
         return 0;
     const double ua[3] = {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]};
     const double ub[3] = {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]};
-    auto ins = [this](double v) { return inside(v); };
-    int result = 0;
-    // Edges: g on an edge is one quadratic; two crossings between equal corner signs are hidden.
-    for (int e = 0; e < 12; ++e) {
-        const int axis = e / 4;
-        const int o1 = axis == 0 ? 1 : 0, o2 = axis == 2 ? 1 : 2;
-        const int b1 = e & 1, b2 = (e >> 1) & 1;
-        const int c0 = (b1 << o1) | (b2 << o2);
-        const bool f0 = (config >> c0) & 1, f1 = (config >> (c0 | (1 << axis))) & 1;
-        if (f0 != f1)
-            continue;
-        double w1[3], w2[3];
-        bsplineWeights(b1 ? ub[o1] : ua[o1], w1);
-        bsplineWeights(b2 ? ub[o2] : ua[o2], w2);
-        const int st[3] = {1, 3, 9};
-        double d[3] = {0, 0, 0};
-        for (int m = 0; m < 3; ++m)
-            for (int p = 0; p < 3; ++p)
-                for (int q = 0; q < 3; ++q)
-                    d[m] += w1[p] * w2[q] * c[m * st[axis] + p * st[o1] + q * st[o2]];
-        const double B = d[1] - d[0], A = 0.5 * d[0] - d[1] + 0.5 * d[2];
-        if (A == 0.0)
-            continue;
-        const double um = -B / (2.0 * A);
-        if (um > ua[axis] && um < ub[axis]) {
-            double w[3];
-            bsplineWeights(um, w);
-            if (inside(w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) != f0)
-                return 1;
-        }
-    }
-    // The cube's Bernstein net (the cell's, restricted to the lattice cube).
+    return checkSubCube(c, ua, ub, config);
+}
+
+int Mesher::checkSubCube(const double c[27], const double ua[3], const double ub[3], const std::uint8_t config) const
+{
+    // The cube's Bernstein net (the cell's, restricted to the lattice cube): its corners are the
+    // values at the cube's corners, its edge rows, face nets and whole net bound g there.
     double b[27];
     cellBernstein27(c, b);
     for (int a = 0; a < 3; ++a) {
@@ -646,6 +635,35 @@ int Mesher::checkCube(const int ix, const int iy, const int L, const std::uint8_
                 restrict3(b[base], b[base + st], b[base + 2 * st], ua[a], ub[a]);
             }
     }
+    bool anyIn = false, anyOut = false;
+    for (double v : b)
+        (inside(v) ? anyIn : anyOut) = true;
+    if (!(anyIn && anyOut))
+        return 0; // the net stays on one side: g does too
+    auto ins = [this](double v) { return inside(v); };
+    const int st[3] = {1, 3, 9};
+    int result = 0;
+    // Edges: g on an edge is one quadratic (Bernstein b0, b1, b2); two crossings between equal
+    // corner signs are hidden.
+    for (int e = 0; e < 12; ++e) {
+        const int axis = e / 4;
+        const int o1 = axis == 0 ? 1 : 0, o2 = axis == 2 ? 1 : 2;
+        const int b1 = e & 1, b2 = (e >> 1) & 1;
+        const int c0 = (b1 << o1) | (b2 << o2);
+        const bool f0 = (config >> c0) & 1, f1 = (config >> (c0 | (1 << axis))) & 1;
+        if (f0 != f1)
+            continue;
+        const int base = 2 * b1 * st[o1] + 2 * b2 * st[o2];
+        const double p0 = b[base], p1 = b[base + st[axis]], p2 = b[base + 2 * st[axis]];
+        if (inside(p1) == f0)
+            continue; // the control polygon stays on the corners' side
+        const double den = p0 - 2.0 * p1 + p2;
+        if (den == 0.0)
+            continue;
+        const double t = (p0 - p1) / den;
+        if (t > 0.0 && t < 1.0 && inside((1 - t) * (1 - t) * p0 + 2 * t * (1 - t) * p1 + t * t * p2) != f0)
+            return 1;
+    }
     // Faces whose four corners agree: a closed curve of the surface on the face is hidden.
     for (int f = 0; f < 6; ++f) {
         const auto q = faceCorners(f);
@@ -654,7 +672,6 @@ int Mesher::checkCube(const int ix, const int iy, const int L, const std::uint8_
             continue;
         const int a = f / 2, side = f % 2;
         const int o1 = a == 0 ? 1 : 0, o2 = a == 2 ? 1 : 2;
-        const int st[3] = {1, 3, 9};
         double face[27] = {};
         for (int j = 0; j < 3; ++j)
             for (int i = 0; i < 3; ++i)
@@ -683,8 +700,44 @@ std::string num(double v)
     return buf;
 }
 
+/// How many of the halved sub-cubes of the flagged cubes still disagree (a cheap forecast of the
+/// count at twice the refinement, from the flagged cells alone).
+std::int64_t forecastHalved(const MeshField& field, double iso, bool insideAbove, const std::vector<FlaggedCube>& flagged)
+{
+    Mesher m{field, iso, insideAbove, {}, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, field.grid().cellSizeWS(), field.grid()};
+    std::int64_t n = 0;
+    for (const FlaggedCube& f : flagged) {
+        double c[27];
+        if (!field.cellCoefficients(f.cell, c))
+            continue;
+        bool in[27];
+        for (int z = 0; z < 3; ++z)
+            for (int y = 0; y < 3; ++y)
+                for (int x = 0; x < 3; ++x) {
+                    const glm::dvec3 u(f.ua[0] + 0.5 * x * (f.ub[0] - f.ua[0]), f.ua[1] + 0.5 * y * (f.ub[1] - f.ua[1]),
+                                       f.ua[2] + 0.5 * z * (f.ub[2] - f.ua[2]));
+                    in[x + 3 * y + 9 * z] = m.inside(evalCell27(c, u));
+                }
+        for (int sub = 0; sub < 8; ++sub) {
+            const int sx = sub & 1, sy = (sub >> 1) & 1, sz = (sub >> 2) & 1;
+            double ua[3], ub[3];
+            const int s3[3] = {sx, sy, sz};
+            for (int a = 0; a < 3; ++a) {
+                const double h = 0.5 * (f.ub[a] - f.ua[a]);
+                ua[a] = f.ua[a] + s3[a] * h;
+                ub[a] = ua[a] + h;
+            }
+            int config = 0;
+            for (int corner = 0; corner < 8; ++corner)
+                config |= int(in[(sx + (corner & 1)) + 3 * (sy + ((corner >> 1) & 1)) + 9 * (sz + ((corner >> 2) & 1))]) << corner;
+            n += m.checkSubCube(c, ua, ub, std::uint8_t(config)) == 1;
+        }
+    }
+    return n;
+}
+
 MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool insideAbove, const glm::dvec3& lo,
-                     const glm::dvec3& hi, Interrupter* intr)
+                     const glm::dvec3& hi, Interrupter* intr, std::vector<FlaggedCube>* flaggedOut = nullptr)
 {
     const auto t0 = std::chrono::steady_clock::now();
     const GridSpec& spec = field.grid();
@@ -757,6 +810,8 @@ MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool
         for (const glm::ivec3& cell : o.topologyCells)
             if (rep.topologyCells.size() < 256)
                 rep.topologyCells.push_back(cell);
+        if (flaggedOut)
+            flaggedOut->insert(flaggedOut->end(), o.flagged.begin(), o.flagged.end());
         o = ChunkOut(); // free the chunk before the next one is copied
     }
     rep.refine = k;
@@ -822,20 +877,30 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
     if (opt.refine > 0) {
         res = extractAt(field, opt, opt.refine, insideAbove, lo, hi, intr);
     } else {
+        // Refine while it resolves the disagreements (a thin shell between the corners); keep
+        // the coarser mesh where it does not (a surface tangent to a lattice plane stays on
+        // one at every k).
+        // A forecast from the flagged cubes alone (halved) skips the finer run where it would not
+        // help.
         int k = 1;
-        res = extractAt(field, opt, k, insideAbove, lo, hi, intr);
-        res.report.topologyCubesAtRefine1 = res.report.topologyCubes;
+        std::vector<FlaggedCube> flagged;
+        res = extractAt(field, opt, k, insideAbove, lo, hi, intr, &flagged);
+        const std::int64_t first = res.report.topologyCubes;
         while (res.report.topologyCubes > 0 && k < 4) {
             const int nk = 2 * k;
             const glm::dvec3 e = (hi - lo) * double(nk) + 3.0;
             if (e.x * e.y * e.z > double(opt.maxAutoLatticePoints))
                 break;
+            if (forecastHalved(field, iso, insideAbove, flagged) * 4 > res.report.topologyCubes)
+                break;
+            flagged.clear();
+            MeshResult finer = extractAt(field, opt, nk, insideAbove, lo, hi, intr, &flagged);
+            if (finer.report.topologyCubes * 4 > res.report.topologyCubes)
+                break;
+            res = std::move(finer);
             k = nk;
-            const std::int64_t first = res.report.topologyCubesAtRefine1;
-            res = MeshResult(); // free the coarser mesh first
-            res = extractAt(field, opt, k, insideAbove, lo, hi, intr);
-            res.report.topologyCubesAtRefine1 = first;
         }
+        res.report.topologyCubesAtRefine1 = first;
     }
     if (res.mesh.triangleCount() == 0)
         throw InputError("the isosurface at " + num(iso) + " is empty" + std::string(opt.regionWS ? " inside the clip box" : "") +

@@ -83,7 +83,9 @@ struct MeshOptions {
     std::optional<Box3> regionWS;
     MeshInside inside = MeshInside::Auto;
     /// Lattice steps per cell edge, in [1, 8]; 0 = automatic: 1, then 2 and 4 while cubes disagree
-    /// with the exact surface in topology and the lattice stays under maxAutoLatticePoints.
+    /// with the exact surface in topology, each step kept only if it cuts their number by 4 or
+    /// more (it does for thin shells; a surface tangent to a cell face stays tangent to the
+    /// lattice) and the lattice stays under maxAutoLatticePoints.
     int refine = 0;
     std::int64_t maxAutoLatticePoints = std::int64_t(1) << 26;
 };
