@@ -2,7 +2,8 @@
 // sanitizer builds; an unused function otherwise). They cover leaks inside third-party
 // libraries on their error paths, which PolyIso cannot free:
 //  - Teem leaks its gzip/bzip2 decoder state and an airArray when an encoded NRRD is corrupt;
-//  - OpenVDB leaks tree nodes when readTopology throws on a corrupt file.
+//  - OpenVDB leaks tree nodes when readTopology throws on a corrupt file;
+//  - GDCM's JPEG-LS codec leaks its buffers when a slice's JPEG-LS stream is corrupt.
 extern "C" const char* __lsan_default_suppressions();
 extern "C" const char* __lsan_default_suppressions()
 {
@@ -12,5 +13,7 @@ extern "C" const char* __lsan_default_suppressions()
            "leak:BZ2_bzReadOpen\n"
            "leak:libteem.so\n"
            "leak:readTopology\n"
-           "leak:libopenvdb.so\n";
+           "leak:libopenvdb.so\n"
+           "leak:JPEGLSCodec\n"
+           "leak:libgdcmMSFF.so\n";
 }
