@@ -166,7 +166,8 @@ bool applySceneProperties(PolyIsoWidget* view, const QJsonObject& scene, QString
 {
     QJsonObject props = scene.value(QStringLiteral("properties")).toObject();
     // Applied before the build by the caller: the grid is built for them.
-    for (const char* key : {"gridResolution", "sparse", "isoRange", "memoryBudget", "reconstruction", "smoothing"})
+    for (const char* key : {"gridResolution", "sparse", "isoRange", "memoryBudget", "reconstruction", "smoothing",
+                            "pointMethod", "pointBand", "pointTolerance", "pointNeighbours"})
         props.remove(QLatin1String(key));
     return apply(view, PolyIsoWidget::staticMetaObject, props, error)
         && apply(view->camera(), PolyIsoCamera::staticMetaObject, scene.value(QStringLiteral("camera")).toObject(), error);
