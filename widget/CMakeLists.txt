@@ -10,7 +10,8 @@ polyiso_warnings(polyiso_gl_present)
 add_library(PolyIsoWidget SHARED
   polyiso/polyisowidget.h polyiso/polyisocamera.h polyiso/polyisotypes.h
   polyisowidget.cpp polyisocamera.cpp
-  gridbuilder.cpp gridbuilder.h)
+  gridbuilder.cpp gridbuilder.h
+  meshexporter.cpp meshexporter.h)
 add_library(PolyIso::Widget ALIAS PolyIsoWidget)
 set_target_properties(PolyIsoWidget PROPERTIES
   OUTPUT_NAME polyiso-widget

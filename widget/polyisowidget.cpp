@@ -6,6 +6,7 @@
 #include <polyiso/polyisowidget.h>
 
 #include "gridbuilder.h"
+#include "meshexporter.h"
 
 #include "core/analytic.h"
 #include "core/ray.h"
@@ -156,6 +157,7 @@ public:
 
     // Build state
     widget::GridBuilder* builder;
+    widget::MeshExporter* exporter = nullptr; ///< created with the widget (issue 19)
     widget::BuildJob::OpenFn lastOpen; ///< the latest request (re-sent when N changes mid-build)
     bool lastOpenIsNewSource = false;
     QString lastLabel;
@@ -680,6 +682,14 @@ PolyIsoWidget::PolyIsoWidget(QWidget* parent) : QOpenGLWidget(parent), d(std::ma
     connect(d->camera, &PolyIsoCamera::changed, this, [this] { update(); });
     connect(d->builder, &widget::GridBuilder::progress, this, [this](quint64 g, int p) { d->onProgress(g, p); });
     connect(d->builder, &widget::GridBuilder::done, this, [this](std::shared_ptr<widget::BuildJob> j) { d->onDone(j); });
+    d->exporter = new widget::MeshExporter(this);
+    connect(d->exporter, &widget::MeshExporter::progress, this, &PolyIsoWidget::exportProgressChanged);
+    connect(d->exporter, &widget::MeshExporter::done, this, [this](std::shared_ptr<widget::ExportJob> j) {
+        if (j->ok)
+            emit exportFinished(j->path, j->vertices, j->triangles);
+        else
+            emit exportFailed(j->error);
+    });
 }
 
 PolyIsoWidget::~PolyIsoWidget()
@@ -688,6 +698,8 @@ PolyIsoWidget::~PolyIsoWidget()
     // result can arrive during destruction), then release GL with the context current.
     delete d->builder;
     d->builder = nullptr;
+    delete d->exporter; // cancels and joins a running export
+    d->exporter = nullptr;
     // ~QOpenGLWidget destroys the context and would call back into the (then destroyed)
     // private part through aboutToBeDestroyed: release GL here and drop the connection.
     QObject::disconnect(d->contextConnection);
@@ -1387,4 +1399,40 @@ void PolyIsoWidget::keyPressEvent(QKeyEvent* e)
     default: QOpenGLWidget::keyPressEvent(e); return;
     }
     e->accept();
+}
+
+bool PolyIsoWidget::exportMesh(const QString& path, double isovalue)
+{
+    QString why;
+    if (!d->shown.valid())
+        why = tr("There is no surface to export: no field is loaded");
+    else if (d->exporter->busy())
+        why = tr("An export is already running");
+    else if (!std::isfinite(isovalue))
+        why = tr("The isovalue must be finite");
+    else if (d->shown.sparse && !d->shown.sparse->covers(isovalue))
+        why = tr("The sparse grid on screen does not cover the isovalue %1").arg(isovalue);
+    if (!why.isEmpty()) {
+        emit exportFailed(why);
+        return false;
+    }
+    auto job = std::make_shared<widget::ExportJob>();
+    job->dense = d->shown.sparse ? nullptr : d->shown.dense;
+    job->sparse = d->shown.sparse;
+    job->options.isovalue = isovalue;
+    if (d->clipEnabled) {
+        const Box3 box = d->domain();
+        job->options.regionWS = Box3{box.lo + toGlm(d->clipMin) * box.extent(), box.lo + toGlm(d->clipMax) * box.extent()};
+    }
+    job->path = path;
+    d->exporter->submit(job);
+    return true;
+}
+
+bool PolyIsoWidget::isExporting() const { return d->exporter && d->exporter->busy(); }
+
+void PolyIsoWidget::cancelExport()
+{
+    if (d->exporter)
+        d->exporter->cancel();
 }

@@ -362,6 +362,16 @@ public:
     /// the widget must have been shown once). Returns a null image and sets errorString on failure.
     QImage renderToImage(const QSize& size);
 
+    /// Writes the isosurface g = `isovalue` of the grid on screen as a mesh whose vertices lie on
+    /// the spline (binary PLY with normals, OBJ or binary STL by the extension of `path`), cut at
+    /// the clip box when clipping is on, on a background thread: exportProgressChanged(),
+    /// then exportFinished() or exportFailed() (cancelExport() gives "cancelled"). The file
+    /// appears only when complete. Returns false, after emitting exportFailed(), when there is
+    /// no grid, an export is already running, or a sparse grid does not cover the isovalue.
+    bool exportMesh(const QString& path, double isovalue);
+    /// True while an export runs.
+    bool isExporting() const;
+
 public slots:
     /// A file path, "analytic:NAME" or "expr:EXPRESSION[@xmin,ymin,zmin,xmax,ymax,zmax]".
     void setSource(const QString& source);
@@ -409,6 +419,8 @@ public slots:
     void viewAlongAxis(Axis axis, bool fromPositive = true);
     /// Cancels a running build (buildFailed("cancelled") follows; the current grid stays).
     void cancelBuild();
+    /// Cancels a running exportMesh() (exportFailed("cancelled") follows; no file is written).
+    void cancelExport();
     /// While true, frames are rendered at interactiveScale (for animations driven by the app).
     void setInteractive(bool interactive);
 
@@ -462,6 +474,12 @@ signals:
     /// "cancelled"); the previous grid stays on screen. For a failed re-brick it is emitted while
     /// isRebricking() is still true (it turns false right after).
     void buildFailed(const QString& message);
+    /// Progress of the running mesh export in percent (0..100, never decreasing within one).
+    void exportProgressChanged(int percent);
+    /// exportMesh() wrote `path`: `vertices` vertices and `triangles` triangles.
+    void exportFinished(const QString& path, qint64 vertices, qint64 triangles);
+    /// exportMesh() failed or was cancelled ("cancelled"); no file was written.
+    void exportFailed(const QString& message);
     /// @name Status change notifications
 
     /// @{
