@@ -32,6 +32,7 @@
 #include <QMetaEnum>
 #include <QMimeData>
 #include <QProgressBar>
+#include <QProgressDialog>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
@@ -494,6 +495,34 @@ void MainWindow::buildMenus()
     file->addAction(tr("Open &scene..."), this, &MainWindow::openSceneDialog)->setShortcut(QKeySequence(tr("Ctrl+Shift+O")));
     file->addAction(tr("Sa&ve scene..."), this, &MainWindow::saveSceneDialog)->setShortcut(QKeySequence::Save);
     file->addAction(tr("Save screens&hot..."), this, &MainWindow::screenshotDialog)->setShortcut(QKeySequence(tr("Ctrl+Shift+S")));
+    // The opaque isosurface on screen as a mesh on the spline (issue 19), in the background.
+    file->addAction(tr("&Export surface..."), this, [this] {
+        QString path = QFileDialog::getSaveFileName(this, tr("Export surface"), QStringLiteral("surface.ply"),
+                                                    tr("Meshes (*.ply *.obj *.stl);;PLY with normals (*.ply);;OBJ (*.obj);;STL (*.stl)"));
+        if (path.isEmpty())
+            return;
+        const QString suffix = QFileInfo(path).suffix().toLower();
+        if (suffix != QLatin1String("ply") && suffix != QLatin1String("obj") && suffix != QLatin1String("stl"))
+            path += QStringLiteral(".ply");
+        auto* progress = new QProgressDialog(tr("Exporting the surface at %1...").arg(m_view->isovalue()), tr("Cancel"), 0, 100, this);
+        progress->setWindowTitle(tr("Export surface"));
+        progress->setAttribute(Qt::WA_DeleteOnClose);
+        progress->setMinimumDuration(500);
+        connect(progress, &QProgressDialog::canceled, m_view, &PolyIsoWidget::cancelExport);
+        connect(m_view, &PolyIsoWidget::exportProgressChanged, progress, &QProgressDialog::setValue);
+        connect(m_view, &PolyIsoWidget::exportFinished, progress, [this, progress](const QString& file, qint64 v, qint64 t) {
+            progress->close();
+            statusBar()->showMessage(tr("Exported %1: %2 vertices, %3 triangles.").arg(QFileInfo(file).fileName()).arg(v).arg(t), 8000);
+        });
+        connect(m_view, &PolyIsoWidget::exportFailed, progress, [this, progress](const QString& why) {
+            progress->close();
+            if (why == QLatin1String("cancelled"))
+                statusBar()->showMessage(tr("Export cancelled; no file was written."), 5000);
+            else
+                showError(tr("Export surface"), why);
+        });
+        m_view->exportMesh(path, m_view->isovalue()); // a refusal arrives as exportFailed (closes the dialog)
+    });
     file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
