@@ -1,5 +1,5 @@
 # The demo's main window driven as a person uses it (Xvfb, xcb), and the translations.
-polyiso_add_test(tst_demo SOURCES tst_demo.cpp LIBS polyiso_demo_app polyiso_sources polyiso_core TIMEOUT 900)
+polyiso_add_test(tst_demo SOURCES tst_demo.cpp LIBS polyiso_demo_app polyiso_sources polyiso_core polyiso_framecompare TIMEOUT 900)
 polyiso_add_test(tst_translations SOURCES tst_translations.cpp LIBS Qt6::Core)
 list(JOIN POLYISO_LUPDATE_SOURCES "|" _lupdate_sources)
 list(JOIN POLYISO_TS_FILES "|" _ts_files)

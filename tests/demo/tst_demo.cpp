@@ -8,6 +8,7 @@
 
 #include "core/build.h"
 #include "core/tracer.h"
+#include "framecompare.h"
 #include "sources/sources.h"
 
 #include <QtTest>
@@ -68,23 +69,8 @@ QPair<double, double> compareWithReference(const QImage& frameIn, const PolyIsoW
     s.backgroundColor = glm::dvec3(w->backgroundColor().redF(), w->backgroundColor().greenF(), w->backgroundColor().blueF());
     s.lightDirView = glm::dvec3(w->lightDirection().x(), w->lightDirection().y(), w->lightDirection().z());
     const RenderImage ref = renderReference(*b.grid, b.pyramid.get(), expectedCamera(w), frame.width(), frame.height(), w->isovalue(), s);
-    const QColor bg = w->backgroundColor();
-    std::int64_t mismatch = 0, both = 0;
-    double sum = 0;
-    for (int y = 0; y < frame.height(); ++y)
-        for (int x = 0; x < frame.width(); ++x) {
-            const QColor a = frame.pixelColor(x, y);
-            const bool frameHit = std::abs(a.red() - bg.red()) + std::abs(a.green() - bg.green()) + std::abs(a.blue() - bg.blue()) > 6;
-            const bool refHit = std::isfinite(ref.depth[std::size_t(y) * ref.width + x]);
-            if (frameHit != refHit) {
-                ++mismatch;
-            } else if (refHit) {
-                const std::uint8_t* r = ref.rgba.data() + (std::size_t(y) * ref.width + x) * 4;
-                sum += std::max({std::abs(a.red() - r[0]), std::abs(a.green() - r[1]), std::abs(a.blue() - r[2])});
-                ++both;
-            }
-        }
-    return {double(mismatch) / double(frame.width() * frame.height()), both ? sum / double(both) : 0.0};
+    const polyiso::test::ImageDiff d = polyiso::test::compareWithReference(frame, ref, w->backgroundColor());
+    return {d.mismatchFraction(), d.meanAbs};
 }
 
 QList<QMessageBox*> messageBoxes(QWidget* parent)
@@ -285,7 +271,7 @@ private slots:
         int nonBackground = 0;
         for (int y = 0; y < img.height(); ++y)
             for (int x = 0; x < img.width(); ++x)
-                nonBackground += img.pixelColor(x, y).rgb() != bg.rgb();
+                nonBackground += polyiso::test::isHit(img.pixelColor(x, y), bg);
         QVERIFY(nonBackground > 320 * 200 / 20);
     }
 

@@ -2,13 +2,15 @@
 # fail (POLYISO_ALLOW_NO_GL=1 turns that into a skip, for machines that cannot have GL).
 set(CMAKE_AUTOMOC ON)
 add_library(polyiso_gl_testhelpers STATIC glhelpers.cpp glhelpers.h)
-target_link_libraries(polyiso_gl_testhelpers PUBLIC polyiso_gl_osmesa Qt6::Gui Qt6::Test)
+target_link_libraries(polyiso_gl_testhelpers PUBLIC polyiso_gl_osmesa polyiso_framecompare Qt6::Gui Qt6::Test)
 target_compile_definitions(polyiso_gl_testhelpers PRIVATE POLYISO_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
 polyiso_warnings(polyiso_gl_testhelpers)
 
 polyiso_add_test(tst_gl_frames SOURCES tst_gl_frames.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
 polyiso_add_test(tst_gl_errors SOURCES tst_gl_errors.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 polyiso_add_test(tst_gl_sparse SOURCES tst_gl_sparse.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
+polyiso_add_test(tst_gl_kernels SOURCES tst_gl_kernels.cpp LIBS polyiso_gl_testhelpers TIMEOUT 60)
+target_compile_definitions(tst_gl_kernels PRIVATE POLYISO_KERNEL_SHADER="${CMAKE_CURRENT_SOURCE_DIR}/shaders/kernels.frag")
 polyiso_add_test(tst_gl_shaders SOURCES tst_gl_shaders.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 target_compile_definitions(tst_gl_shaders PRIVATE POLYISO_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shaders")
 if(TARGET polyiso-render)

@@ -94,14 +94,6 @@ FrameDiff compareFrames(const RenderImage& g, const RenderImage& r)
     return d;
 }
 
-static QImage toImage(const RenderImage& im)
-{
-    QImage img(im.width, im.height, QImage::Format_RGBA8888);
-    for (int y = 0; y < im.height; ++y)
-        std::copy_n(im.rgba.data() + std::size_t(y) * im.width * 4, std::size_t(im.width) * 4, img.scanLine(y));
-    return img;
-}
-
 QString writeFailureImages(const QString& tag, const RenderImage& g, const RenderImage& r)
 {
     const QString dir = QStringLiteral(POLYISO_TEST_OUT);

@@ -6,6 +6,7 @@
 #include "core/build.h"
 #include "core/tracer.h"
 #include "gl/offscreencontext.h"
+#include "framecompare.h"
 #include "gl/renderer.h"
 
 #include <QString>

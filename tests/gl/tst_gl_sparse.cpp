@@ -146,10 +146,7 @@ private slots:
         QVERIFY(render(p, sparse));
         int differ = 0, coloured = 0;
         for (std::size_t i = 0; i < dense.rgba.size(); i += 4) {
-            int dmax = 0;
-            for (int c = 0; c < 3; ++c)
-                dmax = std::max(dmax, std::abs(int(dense.rgba[i + std::size_t(c)]) - int(sparse.rgba[i + std::size_t(c)])));
-            differ += dmax > 1;
+            differ += maxChannelDiff(dense, sparse, i / 4) > 1;
             coloured += dense.rgba[i] != dense.rgba[0] || dense.rgba[i + 1] != dense.rgba[1] || dense.rgba[i + 2] != dense.rgba[2];
         }
         QVERIFY2(coloured > 64 * 64 / 10, "the slice must cover the view");
@@ -337,12 +334,6 @@ private slots:
         const glm::dvec3 constColor = colorMapValue(sl.colorMap, kConst / 1.5) * 255.0;
         const GridSpec& spec = grid.grid();
         const glm::dvec3 cs = spec.cellSizeWS();
-        auto maxDiff = [](const RenderImage& a, const RenderImage& b, std::size_t i) {
-            int m = 0;
-            for (int ch = 0; ch < 3; ++ch)
-                m = std::max(m, std::abs(int(a.rgba[4 * i + std::size_t(ch)]) - int(b.rgba[4 * i + std::size_t(ch)])));
-            return m;
-        };
         int counts[3] = {0, 0, 0}, bad[3] = {0, 0, 0}, constShown = 0, constBad = 0;
         for (int y = 0; y < p.height; ++y)
             for (int x = 0; x < p.width; ++x) {
@@ -361,7 +352,7 @@ private slots:
                 const BrickKind kind = s.kind(s.brickOfCell(cell));
                 const int k = int(kind);
                 ++counts[k];
-                bad[k] += maxDiff(sparse, kind == BrickKind::Empty ? noSlice : withSlice, i) > 1;
+                bad[k] += maxChannelDiff(sparse, kind == BrickKind::Empty ? noSlice : withSlice, i) > 1;
                 if (kind == BrickKind::Constant && !(double(noSlice.depth[i]) < t)) {
                     // Nothing in front of the slice: the constant's colour.
                     ++constShown;

@@ -4,7 +4,7 @@
 # find_package(PolyIso), run it under the suite's X display and check its grabbed frame
 # against the CPU reference tracer.
 polyiso_add_test(tst_package_install SOURCES tst_package_install.cpp
-  LIBS PolyIso::Widget polyiso_sources polyiso_core TIMEOUT 300)
+  LIBS PolyIso::Widget polyiso_sources polyiso_core polyiso_framecompare TIMEOUT 300)
 target_compile_definitions(tst_package_install PRIVATE
   POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   POLYISO_BUILD_DIR="${CMAKE_BINARY_DIR}"

@@ -7,6 +7,7 @@
 #include "core/build.h"
 #include "core/camera.h"
 #include "core/tracer.h"
+#include "framecompare.h"
 #include "sources/sources.h"
 
 #include <QtTest>
@@ -259,7 +260,7 @@ private slots:
                 const Ray ray = cam.rayForPixel(x, y, frame.width(), frame.height());
                 const auto hit = traceFirstHit(*built.grid, built.pyramid.get(), ray, in.defaultIsovalue);
                 const QColor a = frame.pixelColor(x, y);
-                const bool frameHit = std::abs(a.red() - bg.red()) + std::abs(a.green() - bg.green()) + std::abs(a.blue() - bg.blue()) > 6;
+                const bool frameHit = polyiso::test::isHit(a, bg);
                 ++samples;
                 refHits += bool(hit);
                 if (bool(hit) != frameHit) {

@@ -6,6 +6,7 @@
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/tracer.h"
+#include "framecompare.h"
 
 #include <QtTest>
 
@@ -20,6 +21,12 @@
 #include <memory>
 
 using namespace polyiso;
+using polyiso::test::compareImages;
+using polyiso::test::compareWithReference;
+using polyiso::test::FrameTolerance;
+using polyiso::test::ImageDiff;
+using polyiso::test::saveFailureImages;
+using polyiso::test::toImage;
 
 namespace {
 
@@ -54,47 +61,19 @@ Camera expectedCamera(const PolyIsoWidget& w)
     return cam;
 }
 
-struct Diff {
-    double maskMismatch = 0; ///< fraction of pixels where one image has a hit and the other not
-    double meanAbs = 0;      ///< mean |difference| (0..255) over pixels where both have a hit
-    int maxAbs = 0;
-    double hitFraction = 0;
-};
+// Frame tolerances (framecompare), per data row. Against the CPU reference: the widget's frame
+// comes from the float GL ray caster (llvmpipe in CI), the reference from the double tracer, so
+// silhouette pixels may flip and shading differs by float rounding. Sparse against dense: the
+// same float ray caster on the same coefficients (any driver); the brick walk meets the cell
+// faces in another order, which moves a few silhouette and grazing pixels.
+const FrameTolerance kVsReference{0.005, 3.0, 255, 0.05, "llvmpipe: float GL frame vs the double CPU reference"};
+const FrameTolerance kSparseVsDense{0.002, 0.5, 24, 0.05, "any driver: sparse vs dense frames of the same ray caster"};
 
-/// Compares a grabbed frame with the reference. A pixel is a hit in the frame if it differs
-/// from the background colour.
-Diff compare(const QImage& frameIn, const RenderImage& ref, const QColor& bg, const QString& name)
+/// A grabbed frame against the reference (framecompare's rule); images as widget_<name>-*.png.
+ImageDiff compare(const QImage& frame, const RenderImage& ref, const QColor& bg, const QString& name)
 {
-    const QImage frame = frameIn.convertToFormat(QImage::Format_RGBA8888);
-    Diff d;
-    QImage diff(ref.width, ref.height, QImage::Format_RGBA8888);
-    QImage expected(ref.rgba.data(), ref.width, ref.height, ref.width * 4, QImage::Format_RGBA8888);
-    std::int64_t mismatch = 0, both = 0, hits = 0;
-    double sum = 0;
-    for (int y = 0; y < ref.height; ++y)
-        for (int x = 0; x < ref.width; ++x) {
-            const QColor a = frame.pixelColor(x, y);
-            const std::uint8_t* b = ref.rgba.data() + (std::size_t(y) * ref.width + x) * 4;
-            const bool refHit = std::isfinite(ref.depth[std::size_t(y) * ref.width + x]);
-            const bool frameHit = std::abs(a.red() - bg.red()) + std::abs(a.green() - bg.green()) + std::abs(a.blue() - bg.blue()) > 6;
-            hits += refHit;
-            int m = std::max({std::abs(a.red() - b[0]), std::abs(a.green() - b[1]), std::abs(a.blue() - b[2])});
-            if (refHit != frameHit)
-                ++mismatch;
-            else if (refHit) {
-                ++both;
-                sum += m;
-                d.maxAbs = std::max(d.maxAbs, m);
-            }
-            diff.setPixelColor(x, y, QColor(std::min(255, m * 4), refHit != frameHit ? 255 : 0, 0));
-        }
-    d.maskMismatch = double(mismatch) / double(ref.width * ref.height);
-    d.meanAbs = both ? sum / double(both) : 0;
-    d.hitFraction = double(hits) / double(ref.width * ref.height);
-    QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT));
-    frame.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_actual.png").arg(name));
-    expected.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_expected.png").arg(name));
-    diff.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_diff.png").arg(name));
+    const ImageDiff d = compareWithReference(frame, ref, bg);
+    saveFailureImages(QStringLiteral("widget_") + name, frame, toImage(ref), d);
     return d;
 }
 
@@ -111,50 +90,11 @@ RenderImage referenceFor(const PolyIsoWidget& w, const char* analytic, int n, in
     return renderReference(*b.grid, b.pyramid.get(), expectedCamera(w), width, height, w.isovalue(), s);
 }
 
-/// Pixel differences between two frames of the widget (a sparse and a dense one): a pixel is a
-/// hit where it differs from the background.
-struct FrameDiff {
-    double maskMismatch = 0; ///< fraction of pixels that are a hit in one frame only
-    double meanAbs = 0;      ///< mean max-channel |difference| (0..255) where both hit
-    int maxAbs = 0;
-    double hitFraction = 0;  ///< hits of `b`
-};
-
-FrameDiff compareFrames(const QImage& aIn, const QImage& bIn, const QColor& bg, const QString& name)
+/// Two frames of the widget (a sparse and a dense one); images as widget_<name>_sparse-*.png.
+ImageDiff compareFrames(const QImage& sparse, const QImage& dense, const QColor& bg, const QString& name)
 {
-    const QImage a = aIn.convertToFormat(QImage::Format_RGBA8888), b = bIn.convertToFormat(QImage::Format_RGBA8888);
-    FrameDiff d;
-    if (a.size() != b.size())
-        return FrameDiff{1.0, 255.0, 255, 0.0};
-    auto isHit = [&bg](const QColor& c) {
-        return std::abs(c.red() - bg.red()) + std::abs(c.green() - bg.green()) + std::abs(c.blue() - bg.blue()) > 6;
-    };
-    QImage diff(a.size(), QImage::Format_RGBA8888);
-    std::int64_t mismatch = 0, both = 0, hits = 0;
-    double sum = 0;
-    for (int y = 0; y < a.height(); ++y)
-        for (int x = 0; x < a.width(); ++x) {
-            const QColor ca = a.pixelColor(x, y), cb = b.pixelColor(x, y);
-            const bool ha = isHit(ca), hb = isHit(cb);
-            hits += hb;
-            const int m = std::max({std::abs(ca.red() - cb.red()), std::abs(ca.green() - cb.green()), std::abs(ca.blue() - cb.blue())});
-            if (ha != hb)
-                ++mismatch;
-            else if (hb) {
-                ++both;
-                sum += m;
-                d.maxAbs = std::max(d.maxAbs, m);
-            }
-            diff.setPixelColor(x, y, QColor(std::min(255, m * 4), ha != hb ? 255 : 0, 0));
-        }
-    const double n = double(a.width()) * a.height();
-    d.maskMismatch = double(mismatch) / n;
-    d.meanAbs = both ? sum / double(both) : 0;
-    d.hitFraction = double(hits) / n;
-    QDir().mkpath(QStringLiteral(POLYISO_TEST_OUT));
-    a.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_sparse.png").arg(name));
-    b.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_dense.png").arg(name));
-    diff.save(QStringLiteral(POLYISO_TEST_OUT "/widget_%1_sparse_diff.png").arg(name));
+    const ImageDiff d = compareImages(sparse, dense, bg);
+    saveFailureImages(QStringLiteral("widget_%1_sparse").arg(name), sparse, dense, d);
     return d;
 }
 
@@ -207,9 +147,10 @@ private slots:
         QTest::addColumn<int>("n");
         QTest::addColumn<double>("iso");
         QTest::addColumn<bool>("ortho");
-        QTest::newRow("sphere") << "sphere" << 24 << 0.36 << false;
-        QTest::newRow("torus ortho") << "torus" << 32 << 0.0625 << true;
-        QTest::newRow("tangle") << "tangle" << 32 << 0.0 << false;
+        QTest::addColumn<FrameTolerance>("tolerance");
+        QTest::newRow("sphere") << "sphere" << 24 << 0.36 << false << kVsReference;
+        QTest::newRow("torus ortho") << "torus" << 32 << 0.0625 << true << kVsReference;
+        QTest::newRow("tangle") << "tangle" << 32 << 0.0 << false << kVsReference;
     }
     void frameMatchesReference()
     {
@@ -217,6 +158,7 @@ private slots:
         QFETCH(int, n);
         QFETCH(double, iso);
         QFETCH(bool, ortho);
+        QFETCH(FrameTolerance, tolerance);
         auto w = shownWidget("analytic:" + field, n);
         QVERIFY2(w, "widget did not show or build");
         QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
@@ -226,12 +168,10 @@ private slots:
         const QImage frame = w->grabFramebuffer();
         QCOMPARE(frame.size(), QSize(kSize, kSize));
         const RenderImage ref = referenceFor(*w, field.toLatin1().constData(), n, kSize, kSize);
-        const Diff d = compare(frame, ref, w->backgroundColor(), field);
-        qInfo("%s: mask mismatch %.4f, colour mean %.2f max %d, hits %.3f", qPrintable(field), d.maskMismatch, d.meanAbs,
-              d.maxAbs, d.hitFraction);
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY2(d.maskMismatch <= 0.005, "hit masks differ beyond the silhouette band");
-        QVERIFY2(d.meanAbs <= 3.0, "mean colour error too large");
+        const ImageDiff d = compare(frame, ref, w->backgroundColor(), field);
+        qInfo("%s: %s", qPrintable(field), qPrintable(polyiso::test::describe(d)));
+        const QString why = polyiso::test::exceeds(d, tolerance);
+        QVERIFY2(why.isEmpty(), qPrintable(why));
     }
 
     void propertyContracts()
@@ -660,10 +600,9 @@ private slots:
         QVERIFY2(!img.isNull(), qPrintable(w->errorString()));
         QCOMPARE(img.size(), QSize(160, 90));
         const RenderImage ref = referenceFor(*w, "torus", 24, 160, 90);
-        const Diff d = compare(img, ref, w->backgroundColor(), QStringLiteral("offscreen"));
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY(d.maskMismatch <= 0.005);
-        QVERIFY(d.meanAbs <= 3.0);
+        const ImageDiff d = compare(img, ref, w->backgroundColor(), QStringLiteral("offscreen"));
+        const QString why = polyiso::test::exceeds(d, kVsReference);
+        QVERIFY2(why.isEmpty(), qPrintable(why));
         QVERIFY(w->renderToImage(QSize(0, 10)).isNull());
         QVERIFY(!w->errorString().isEmpty());
     }
@@ -731,9 +670,10 @@ private slots:
         QTest::addColumn<int>("n");
         QTest::addColumn<double>("iso");
         QTest::addColumn<bool>("withSurfaceAndSlice");
-        QTest::newRow("sphere") << "sphere" << 32 << 0.36 << false;
-        QTest::newRow("torus, transparent surface, slice") << "torus" << 40 << 0.0625 << true;
-        QTest::newRow("tangle") << "tangle" << 48 << 0.0 << false;
+        QTest::addColumn<FrameTolerance>("tolerance");
+        QTest::newRow("sphere") << "sphere" << 32 << 0.36 << false << kSparseVsDense;
+        QTest::newRow("torus, transparent surface, slice") << "torus" << 40 << 0.0625 << true << kSparseVsDense;
+        QTest::newRow("tangle") << "tangle" << 48 << 0.0 << false << kSparseVsDense;
     }
     void sparseFrameEqualsDense()
     {
@@ -741,6 +681,7 @@ private slots:
         QFETCH(int, n);
         QFETCH(double, iso);
         QFETCH(bool, withSurfaceAndSlice);
+        QFETCH(FrameTolerance, tolerance);
         auto w = std::make_unique<PolyIsoWidget>();
         w->setGridResolution(n);
         w->setSparse(true);
@@ -770,13 +711,11 @@ private slots:
         const QImage sparseFrame = w->grabFramebuffer();
         const QImage dense = denseFrameOf(*w);
         QVERIFY2(!dense.isNull(), qPrintable(w->errorString()));
-        const FrameDiff d = compareFrames(sparseFrame, dense, w->backgroundColor(), field);
+        const ImageDiff d = compareFrames(sparseFrame, dense, w->backgroundColor(), field);
         qInfo("%s: bricks %d/%d, mask mismatch %.4f, colour mean %.3f max %d, hits %.3f", qPrintable(field), bricks.x(),
-              bricks.y(), d.maskMismatch, d.meanAbs, d.maxAbs, d.hitFraction);
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY2(d.maskMismatch <= 0.002, "sparse and dense hit masks differ");
-        QVERIFY2(d.meanAbs <= 0.5, "sparse and dense colours differ");
-        QVERIFY2(d.maxAbs <= 24, "a sparse pixel differs from the dense one beyond float tolerance");
+              bricks.y(), d.mismatchFraction(), d.meanAbs, d.maxAbs, d.hitFraction());
+        const QString why = polyiso::test::exceeds(d, tolerance);
+        QVERIFY2(why.isEmpty(), qPrintable(why));
         // Back on the sparse grid, the same picture again.
         QCOMPARE(w->grabFramebuffer(), sparseFrame);
     }
@@ -820,9 +759,9 @@ private slots:
         QVERIFY(after != at038);
         const QImage dense = denseFrameOf(*w);
         QVERIFY2(!dense.isNull(), qPrintable(w->errorString()));
-        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("rebricked"));
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY(d.maskMismatch <= 0.002);
+        const ImageDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("rebricked"));
+        QVERIFY(d.hitFraction() > 0.05);
+        QVERIFY(d.mismatchFraction() <= 0.002);
         QVERIFY(d.meanAbs <= 0.5);
     }
 
@@ -845,8 +784,8 @@ private slots:
         QVERIFY(after != before);
         const QImage dense = denseFrameOf(*w);
         QVERIFY(!dense.isNull());
-        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("surface"));
-        QVERIFY(d.maskMismatch <= 0.002);
+        const ImageDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("surface"));
+        QVERIFY(d.mismatchFraction() <= 0.002);
         QVERIFY(d.meanAbs <= 0.5);
     }
 
@@ -919,8 +858,8 @@ private slots:
         QVERIFY(after != inside);
         const QImage dense = denseFrameOf(*w);
         QVERIFY(!dense.isNull());
-        const FrameDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("slice"));
-        QVERIFY(d.maskMismatch <= 0.002);
+        const ImageDiff d = compareFrames(after, dense, w->backgroundColor(), QStringLiteral("slice"));
+        QVERIFY(d.mismatchFraction() <= 0.002);
         QVERIFY(d.meanAbs <= 0.5);
 
         // Turning the slice off never needs bricks.
@@ -962,9 +901,9 @@ private slots:
         const QImage frame = w->grabFramebuffer();
         const QImage dense = denseFrameOf(*w);
         QVERIFY(!dense.isNull());
-        const FrameDiff d = compareFrames(frame, dense, w->backgroundColor(), QStringLiteral("coalesced"));
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY(d.maskMismatch <= 0.002);
+        const ImageDiff d = compareFrames(frame, dense, w->backgroundColor(), QStringLiteral("coalesced"));
+        QVERIFY(d.hitFraction() > 0.05);
+        QVERIFY(d.mismatchFraction() <= 0.002);
         QVERIFY(d.meanAbs <= 0.5);
     }
 
@@ -982,9 +921,9 @@ private slots:
         const QImage paper = w->grabFramebuffer();
         QVERIFY2(w->errorString().isEmpty(), qPrintable(w->errorString()));
         const RenderImage ref = referenceFor(*w, "sphere", 24, kSize, kSize);
-        const Diff d = compare(paper, ref, w->backgroundColor(), QStringLiteral("paper_sparse_on"));
-        QVERIFY(d.hitFraction > 0.05);
-        QVERIFY(d.maskMismatch <= 0.01);
+        const ImageDiff d = compare(paper, ref, w->backgroundColor(), QStringLiteral("paper_sparse_on"));
+        QVERIFY(d.hitFraction() > 0.05);
+        QVERIFY(d.mismatchFraction() <= 0.01);
         // An isovalue change in PaperMarch never re-bricks.
         w->setIsovalue(0.16);
         QVERIFY(!w->isBuilding());
