@@ -327,6 +327,11 @@ private slots:
         v->setRenderMode(PolyIsoWidget::RenderMode::PaperMarch);
         v->setMaxSteps(150);
         v->setGridResolution(40);
+        v->setSmoothing(2.0);
+        v->setReconstruction(PolyIsoWidget::Reconstruction::Smooth);
+        v->setPointMethod(PolyIsoWidget::PointMethod::Mls);
+        v->setPointBand(4.0);
+        v->setPointNeighbours(24);
         QVERIFY(waitForBuild(v));
         v->setBackgroundColor(QColor(40, 40, 60));
         v->setLightDirection(QVector3D(1, 1, 1));
