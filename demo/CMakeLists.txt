@@ -6,7 +6,7 @@ add_executable(polyiso-render
 target_include_directories(polyiso-render PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(polyiso-render PRIVATE polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-render)
-add_subdirectory(bench) # polyiso-bench: speed against error (issue 8)
+add_subdirectory(bench) # the benchmarks: speed against error
 
 # polyiso-demo: the Qt Widgets application.
 if(TARGET PolyIso::Widget)

@@ -3,7 +3,7 @@ include(PolyIsoTesting)
 
 add_subdirectory(common)
 add_subdirectory(core)
-foreach(part io scattered gl widget demo package sparse)
+foreach(part io scattered gl widget demo package sparse bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

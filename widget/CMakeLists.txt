@@ -34,7 +34,7 @@ target_link_libraries(PolyIsoWidget
 target_link_options(PolyIsoWidget PRIVATE -Wl,--as-needed)
 polyiso_warnings(PolyIsoWidget)
 
-# ---- Install and CMake package (issue 10) -------------------------------------------------
+# ---- Install and CMake package --------------------------------------------------------------
 # `cmake --install` puts the shared library (SOVERSION), the public headers and a relocatable
 # package config; consumers do find_package(PolyIso) and link PolyIso::Widget. The shaders are
 # embedded resources inside the library. The static layers linked PRIVATELY above stay inside

@@ -7,8 +7,8 @@ target_compile_definitions(polyiso-bench PRIVATE POLYISO_SOURCE_DIR="${PROJECT_S
 target_link_libraries(polyiso-bench PRIVATE polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-bench)
 
-# polyiso-bench-sparse: sparse bricked grids against dense ones (issue 9); makes its own
-# OpenVDB level set with OpenVDB's tools.
+# polyiso-bench-sparse: sparse bricked grids against dense ones; makes its own OpenVDB level
+# set with OpenVDB's tools.
 if(NOT TARGET OpenVDB::openvdb)
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
   find_package(OpenVDB REQUIRED)
@@ -18,18 +18,18 @@ target_compile_definitions(polyiso-bench-sparse PRIVATE POLYISO_SOURCE_DIR="${PR
 target_link_libraries(polyiso-bench-sparse PRIVATE polyiso_core polyiso_sparse polyiso_gl_osmesa polyiso_sources OpenVDB::openvdb Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-bench-sparse)
 
-# polyiso-bench-reconstruct: every reconstruction of a sampled volume (issue 15), speed against
-# error (CPU only).
+# polyiso-bench-reconstruct: every reconstruction of a sampled volume, speed against error
+# (CPU only).
 add_executable(polyiso-bench-reconstruct reconstruct_bench.cpp)
 target_compile_definitions(polyiso-bench-reconstruct PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(polyiso-bench-reconstruct PRIVATE polyiso_core polyiso_sources Qt6::Core)
 polyiso_warnings(polyiso-bench-reconstruct)
 
-# Its smoke test lives in tests/bench (tests/CMakeLists.txt has no entry for it, so it is
-# added from here, into its own binary folder so that a later add_subdirectory(bench) in
-# tests/ stays harmless; enable_testing() has already run at the top level).
-if(POLYISO_BUILD_TESTS AND EXISTS "${PROJECT_SOURCE_DIR}/tests/bench/CMakeLists.txt")
-  include(PolyIsoTesting)
-  add_subdirectory("${PROJECT_SOURCE_DIR}/tests/bench" "${CMAKE_CURRENT_BINARY_DIR}/tests")
-endif()
 
+# polyiso-bench-scattered: build time and peak memory of every interpolant for 10^3 .. 10^6
+# points (a table on stdout); with --fidelity, the surface each method renders against the true
+# one.
+add_executable(polyiso-bench-scattered scattered_scale.cpp scattered_fidelity.cpp scattered_fidelity.h)
+target_compile_definitions(polyiso-bench-scattered PRIVATE POLYISO_POINTS_DIR="${PROJECT_SOURCE_DIR}/tests/data/points")
+target_link_libraries(polyiso-bench-scattered PRIVATE polyiso_scattered)
+polyiso_warnings(polyiso-bench-scattered)

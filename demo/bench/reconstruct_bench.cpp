@@ -1,5 +1,5 @@
 // polyiso-bench-reconstruct: speed against error for every reconstruction of a sampled volume
-// (core/reconstruct.h, issue 15). The smoothing is a modelling choice, so its error against the
+// (core/reconstruct.h). The smoothing is a modelling choice, so its error against the
 // samples is shown next to what it buys:
 //   rec ms       time the reconstruction adds to the build (reading excluded)
 //   build ms     prefilter + bounds of the dense grid afterwards

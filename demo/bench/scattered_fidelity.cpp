@@ -6,7 +6,7 @@
 // face is axis-aligned. Two sets: the "tune" shapes are the ones a method may be tuned on, the
 // "judge" shapes (other shapes, other parameters) are the ones a method is judged by.
 //
-// From each mesh, oriented points are sampled as /work/shared/tools/surface-metrics/mesh_points.py
+// From each mesh, oriented points are sampled as the external surface-metrics tool mesh_points.py
 // does: area-weighted, face normals (outwards), optionally Gaussian noise of F times the mesh's
 // bounding-box diagonal on every coordinate; and a dense sample of the true surface (1.5M
 // points). Each method fits the points through fitScattered, the N = 64 grid is built, and the
@@ -535,7 +535,7 @@ void writeMarkdown(const std::string& path, const Settings& s, const std::vector
       << "`poisson` is CGAL 5.5's Poisson reconstruction, the peer, through the same data band as every oriented method; "
       << "`poisson (no band)` is CGAL's own surface. The *tune* shapes are the ones methods may be tuned on; "
       << "the *judge* shapes (other shapes and parameters) are the ones they are judged by.\n\n"
-      << "Targets (issue 14): IoU >= 0.97, p99 <= 0.5%, far <= 0.1%; 20k-point fit + N = 64 build <= 1.0 s on 2 cores.\n\n";
+      << "Targets: IoU >= 0.97, p99 <= 0.5%, far <= 0.1%; 20k-point fit + N = 64 build <= 1.0 s on 2 cores.\n\n";
 
     std::vector<std::string> methodOrder;
     for (const auto& r : rows)

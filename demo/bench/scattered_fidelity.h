@@ -1,4 +1,4 @@
-// polyiso-bench-scattered --fidelity: is the reconstructed surface the right one? (issue 14)
+// polyiso-bench-scattered --fidelity: is the reconstructed surface the right one?
 #pragma once
 
 namespace polyiso {

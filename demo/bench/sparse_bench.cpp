@@ -1,4 +1,4 @@
-// polyiso-bench-sparse: what sparse bricked grids (issue 9) cost and save, next to their error.
+// polyiso-bench-sparse: what sparse bricked grids cost and save, next to their error.
 // For each case (the MRI brain at a typical iso range, the thin analytic shell at several N, a
 // narrow-band OpenVDB level set made here with OpenVDB's own tools, and with --full a thin
 // shell at N = 1024 whose dense grid does not fit the memory limit) it builds the sparse grid

@@ -1,6 +1,6 @@
-# Smoke test of polyiso-bench: a tiny run checked against docs/bench/schema.md and known answers.
-# Added from demo/bench/CMakeLists.txt; the guard keeps a second add_subdirectory harmless.
-if(TARGET tst_bench OR NOT TARGET polyiso-bench)
+# Smoke tests of the benchmark tools (demo/bench): tiny runs checked against
+# docs/bench/schema.md and known answers.
+if(NOT TARGET polyiso-bench)
   return()
 endif()
 polyiso_add_test(tst_bench SOURCES tst_bench.cpp LIBS Qt6::Core Qt6::Gui TIMEOUT 180)

@@ -1,5 +1,5 @@
 // Smoke test of polyiso-bench-reconstruct --quick: it runs, writes its table and JSON, and the
-// numbers say what issue 15 promises (auto smooths the mask within 2 degrees without a voxel on
+// numbers say what the reconstructions promise (auto smooths the mask within 2 degrees without a voxel on
 // the wrong side, and leaves the smooth float volume exactly as the interpolating spline).
 #include <QtTest>
 

@@ -1,4 +1,4 @@
-// The mesher (issue 19) against analytic surfaces: vertices on the spline and on the true
+// The mesher against analytic surfaces: vertices on the spline and on the true
 // surface, closed and consistently oriented meshes, thin shells kept connected, cuts at the clip
 // box, the topology report, the writers read back, and clear errors that leave no file.
 #include "core/analytic.h"

@@ -89,7 +89,7 @@ private slots:
         QVERIFY2(c.red() > c.green() && c.green() >= c.blue(), qPrintable(c.name()));
     }
 
-    // Issue 9: --sparse renders the same picture as the dense grid from fewer GPU bytes, the
+    // --sparse renders the same picture as the dense grid from fewer GPU bytes, the
     // JSON reports bricks and both runs' bytes and frame times, the budget is enforced.
     void sparseOptions()
     {

@@ -1,4 +1,4 @@
-// Sparse bricked grids on the GPU (issue 9): for isovalues inside the range of interest the
+// Sparse bricked grids on the GPU: for isovalues inside the range of interest the
 // sparse frame (brick atlas + slot texture, empty bricks skipped by the pyramid) equals the
 // dense frame within float tolerance and matches the CPU reference; GPU bytes follow the
 // kept bricks; PaperMarch refuses a sparse grid with a message; dense uploads still work after.

@@ -23,7 +23,7 @@ if(POLYISO_SANITIZE)
   # See widget/io/CMakeLists.txt: TBB's sentinel downcast in OpenVDB code.
   set_source_files_properties(tst_io_vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=alignment")
 endif()
-# DICOM, TIFF and VTK writers through the libraries that own those formats (issue 18).
+# DICOM, TIFF and VTK writers through the libraries that own those formats.
 find_package(GDCM CONFIG REQUIRED)
 add_library(polyiso_io_formatwriters STATIC formatwriters.cpp formatwriters.h)
 target_include_directories(polyiso_io_formatwriters PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

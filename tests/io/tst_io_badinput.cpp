@@ -324,7 +324,7 @@ private slots:
             add("vdb-metalength.vdb", lie, "metadata value of 2147483647 bytes");
         }
 
-        // ------------------------------------------------------------ DICOM, TIFF, VTK (issue 18)
+        // ------------------------------------------------------------ DICOM, TIFF, VTK
         // DICOM and TIFF cases live in their own folders: a DICOM file opens its folder's series,
         // and a folder holding TIFF files is a stack (the scratch folder itself must stay neither).
         QDir().mkpath(QString::fromStdString(path("dicom")));

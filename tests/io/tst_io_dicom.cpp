@@ -1,4 +1,4 @@
-// DICOM series (issue 18) written through GDCM: axial, coronal (flipped axis) and oblique MR
+// DICOM series written through GDCM: axial, coronal (flipped axis) and oblique MR
 // series with files named out of order and slice thickness different from the slice step,
 // CT with rescale slope/intercept, uncompressed (explicit, implicit, big endian) and compressed
 // (JPEG-LS, RLE, JPEG 2000) transfer syntaxes, several series in one folder, dicom:UID|PATH;

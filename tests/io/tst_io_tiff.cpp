@@ -1,4 +1,4 @@
-// TIFF stacks (issue 18) written through libtiff: multi-page files and folders of single pages
+// TIFF stacks written through libtiff: multi-page files and folders of single pages
 // (natural sort), every sample type, strips and tiles, LZW/deflate/PackBits, ImageJ, OME-TIFF
 // and centimetre-resolution calibration; dimensions, spacing (within 0.2%) and every voxel
 // against what was written, a reference-traced frame, and one clear error per broken stack.

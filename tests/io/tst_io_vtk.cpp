@@ -1,4 +1,4 @@
-// VTK image data (issue 18): .vti written from VTK's file-format specification (ascii, base64,
+// VTK image data: .vti written from VTK's file-format specification (ascii, base64,
 // appended raw and base64, zlib blocks, UInt32/UInt64 headers, both byte orders, a Direction
 // matrix, an extent that does not start at 0, several arrays with active scalars or
 // vti:ARRAY|PATH) and legacy .vtk STRUCTURED_POINTS (ascii, binary); dimensions, spacing,

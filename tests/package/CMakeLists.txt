@@ -1,4 +1,4 @@
-# Package tests (issue 10): the installed CMake package, the Qt Designer plugin, the API docs.
+# Package tests: the installed CMake package, the Qt Designer plugin, the API docs.
 
 # (1) Install into a temporary prefix, move the prefix, build examples/embed against it with
 # find_package(PolyIso), run it under the suite's X display and check its grabbed frame

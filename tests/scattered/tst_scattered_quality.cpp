@@ -1,4 +1,4 @@
-// Right surfaces from point clouds (issue 14), against independent answers: the data band
+// Right surfaces from point clouds, against independent answers: the data band
 // keeps an open scan open and the field outside beyond it; the partition of unity invents no
 // zero set far from the data; ray-parity orientation repairs whole faces that point inward
 // (cube.pwn, checked against the box's true outward normals); robust MLS keeps a cube's edges

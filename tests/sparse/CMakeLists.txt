@@ -1,4 +1,4 @@
-# Sparse bricked grids (issue 9).
+# Sparse bricked grids: storage, tiled builds, resolution from an error target, OpenVDB input.
 polyiso_add_test(tst_sparsegrid SOURCES tst_sparsegrid.cpp LIBS polyiso_sparse polyiso_io TIMEOUT 120)
 polyiso_add_test(tst_sparsebuild SOURCES tst_sparsebuild.cpp LIBS polyiso_sparse TIMEOUT 120)
 polyiso_add_test(tst_gpulayout SOURCES tst_gpulayout.cpp LIBS polyiso_sparse TIMEOUT 60)

@@ -1,4 +1,4 @@
-// OpenVDB level sets stay sparse end to end (issue 9): a narrow-band sphere made with OpenVDB's
+// OpenVDB level sets stay sparse end to end: a narrow-band sphere made with OpenVDB's
 // own tools, opened through openInput (a BlockVolume over the tree) and built with the tiled
 // buildSparse, never becomes dense memory: nothing reads the whole box, no read is larger than
 // one tile window, the tiles whose window no leaf touches become constant bricks without being
@@ -154,7 +154,7 @@ private slots:
               100.0 * double(s.gpuBytesHalf()) / double(s.denseGpuBytes()), 100.0 * coeffFrac, (long long)isoOnly, 100.0 * isoOnlyFrac);
 
         QVERIFY(b.tiled);
-        // Issue 9's target: <= 10% of dense, GPU bytes as each renderer holds them. The
+        // The target: <= 10% of dense, GPU bytes as each renderer holds them. The
         // coefficient texture alone (with the brick tables) is at 10.29% for +-half a voxel
         // (9.55% for the isovalue alone): 8^3 bricks carry a (10/8)^3 apron; a regression limit
         // just above.

@@ -212,8 +212,8 @@ private slots:
         for (const char* m : {"interpolate", "approximate", "smooth:1.5", "labels", "auto"})
             QTest::newRow(m) << QString(m);
     }
-    /// Every reconstruction gives the same coefficients by tiles as by the dense path (issue 15:
-    /// within 1e-9 of max|c|): it rewrites the samples once, before any build path.
+    /// Every reconstruction gives the same coefficients by tiles as by the dense path (within
+    /// 1e-9 of max|c|): it rewrites the samples once, before any build path.
     void reconstructionsTiledMatchDense()
     {
         QFETCH(QString, mode);

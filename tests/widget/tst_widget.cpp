@@ -624,7 +624,7 @@ private slots:
         QCOMPARE(w->grabFramebuffer(), full);
     }
 
-    // ---- sparse bricked grids (issue 9) ------------------------------------------------------
+    // ---- sparse bricked grids ------------------------------------------------------------------
 
     void sparsePropertyContracts()
     {

@@ -1,4 +1,4 @@
-// PolyIsoWidget::exportMesh (issue 19): the mesh of the surface on screen written in the
+// PolyIsoWidget::exportMesh: the mesh of the surface on screen written in the
 // background, with progress, cancel, and failures that leave no file.
 #include <polyiso/polyisowidget.h>
 

@@ -1,7 +1,7 @@
 // Field descriptions: a source of values anywhere (FieldSource), a regular grid over a box
 // (GridSpec), and a sampled volume at cell centres (SampledField).
 //
-// Coordinate spaces (STYLE.md §9): WS = world, GS = grid, where a point p has grid coordinates
+// Coordinate spaces: WS = world, GS = grid, where a point p has grid coordinates
 // s = dims * (p - box.lo) / box.extent() per axis; cell j covers s in [j, j+1) and its centre
 // (the sample position) is s = j + 1/2.
 #pragma once

@@ -1,4 +1,4 @@
-// Isosurface meshes that lie on the spline (issue 19): marching cubes on a lattice of points
+// Isosurface meshes that lie on the spline: marching cubes on a lattice of points
 // aligned with the spline's cells, every vertex the exact root of g = iso on its lattice edge.
 //
 // Along a lattice edge the other two grid coordinates are fixed, so g restricted to the edge is

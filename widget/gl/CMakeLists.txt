@@ -1,6 +1,6 @@
 # polyiso_gl: the only code that calls GL. Static with PIC (a shared widget library links it).
 # It does not link libOSMesa: libOSMesa exports every gl* symbol, and loaded into a Qt GUI
-# process it can capture Qt's own GL calls (HEADLESS.md). The OSMesa context lives in
+# process it can capture Qt's own GL calls (docs/HEADLESS.md). The OSMesa context lives in
 # polyiso_gl_osmesa, linked only by tools and tests that render without a display.
 add_library(polyiso_gl STATIC
   colormaps.cpp colormaps.h

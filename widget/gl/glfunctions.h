@@ -1,7 +1,7 @@
 // The GL 4.5 core entry points PolyIso uses, resolved through the *current context's*
 // get-proc-address (OSMesaGetProcAddress, eglGetProcAddress, QOpenGLContext::getProcAddress)
 // into one table. Direct gl* calls are never made: libOSMesa and GLVND's libOpenGL both export
-// gl* symbols, and in one process a direct call may go to the wrong library (HEADLESS.md).
+// gl* symbols, and in one process a direct call may go to the wrong library (docs/HEADLESS.md).
 #pragma once
 
 #include <GL/glcorearb.h>

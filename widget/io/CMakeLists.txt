@@ -1,5 +1,5 @@
 # polyiso_io: field sources (volume file readers, analytic and expression fields).
-# Debian's TeemConfig.cmake and NIFTIConfig.cmake are broken (see DEPENDENCIES.md), so both are
+# Debian's TeemConfig.cmake and NIFTIConfig.cmake are broken (docs/DEPENDENCIES.md), so both are
 # found by header + library.
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
@@ -35,8 +35,3 @@ if(POLYISO_SANITIZE)
   set_source_files_properties(vdb.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=alignment")
 endif()
 
-# libFuzzer targets, one per reader (clang only): see scripts/run-fuzzers.sh.
-option(POLYISO_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
-if(POLYISO_FUZZ)
-  add_subdirectory("${PROJECT_SOURCE_DIR}/fuzz" "${CMAKE_BINARY_DIR}/fuzz")
-endif()

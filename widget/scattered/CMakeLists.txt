@@ -25,10 +25,3 @@ target_link_libraries(polyiso_scattered PRIVATE $<LINK_ONLY:CGAL::CGAL>)
 target_link_libraries(polyiso_scattered PUBLIC polyiso_core Eigen3::Eigen nanoflann::nanoflann)
 polyiso_warnings(polyiso_scattered)
 
-# Build time and peak memory of every interpolant for 10^3 .. 10^6 points (a table on stdout);
-# with --fidelity, the surface each method renders against the true one (issue 14).
-add_executable(polyiso-bench-scattered "${PROJECT_SOURCE_DIR}/demo/bench/scattered_scale.cpp"
-  "${PROJECT_SOURCE_DIR}/demo/bench/scattered_fidelity.cpp" "${PROJECT_SOURCE_DIR}/demo/bench/scattered_fidelity.h")
-target_compile_definitions(polyiso-bench-scattered PRIVATE POLYISO_POINTS_DIR="${PROJECT_SOURCE_DIR}/tests/data/points")
-target_link_libraries(polyiso-bench-scattered PRIVATE polyiso_scattered)
-polyiso_warnings(polyiso-bench-scattered)

@@ -1,4 +1,4 @@
-// Resolution from an error target (issue 9): instead of asking for N, choose the smallest N
+// Resolution from an error target: instead of asking for N, choose the smallest N
 // (cells along the longest axis) whose estimated relative field error meets a tolerance.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Building a sparse grid without the dense one (issue 9): the domain is cut into tiles of T^3
+// Building a sparse grid without the dense one: the domain is cut into tiles of T^3
 // cells; each tile is sampled with a margin of M samples on every side, prefiltered on its own
 // (the collocation solve of bspline.h restricted to the window), bricked, and only the bricks
 // the range of interest needs are kept. Host memory is one window per thread plus the kept

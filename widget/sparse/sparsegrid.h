@@ -1,4 +1,4 @@
-// Sparse bricked coefficient grids (issue 9): the coefficient grid split into bricks of B^3
+// Sparse bricked coefficient grids: the coefficient grid split into bricks of B^3
 // cells, each stored with the one-coefficient apron its cells need ((B+2)^3 coefficients), and
 // only the bricks that the scene's range of interest needs are kept.
 //

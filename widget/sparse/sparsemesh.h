@@ -1,4 +1,4 @@
-// Meshing a sparse bricked grid (issue 19): the stored bricks give the same coefficients as the
+// Meshing a sparse bricked grid: the stored bricks give the same coefficients as the
 // dense grid, so the mesh is the dense grid's; empty and constant bricks only say which side of
 // the isovalue they are on.
 #pragma once
