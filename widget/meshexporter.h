@@ -1,4 +1,4 @@
-// Background mesh export for PolyIsoWidget (issue 19): a worker object in its own QThread runs
+// Background mesh export for PolyIsoWidget: a worker object in its own QThread runs
 // the core's extractMesh + writeMesh on the grid on screen, with progress and cancellation.
 // Private header.
 #pragma once

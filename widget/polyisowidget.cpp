@@ -157,7 +157,7 @@ public:
 
     // Build state
     widget::GridBuilder* builder;
-    widget::MeshExporter* exporter = nullptr; ///< created with the widget (issue 19)
+    widget::MeshExporter* exporter = nullptr; ///< created with the widget
     widget::BuildJob::OpenFn lastOpen; ///< the latest request (re-sent when N changes mid-build)
     bool lastOpenIsNewSource = false;
     QString lastLabel;

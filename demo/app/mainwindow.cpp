@@ -495,7 +495,7 @@ void MainWindow::buildMenus()
     file->addAction(tr("Open &scene..."), this, &MainWindow::openSceneDialog)->setShortcut(QKeySequence(tr("Ctrl+Shift+O")));
     file->addAction(tr("Sa&ve scene..."), this, &MainWindow::saveSceneDialog)->setShortcut(QKeySequence::Save);
     file->addAction(tr("Save screens&hot..."), this, &MainWindow::screenshotDialog)->setShortcut(QKeySequence(tr("Ctrl+Shift+S")));
-    // The opaque isosurface on screen as a mesh on the spline (issue 19), in the background.
+    // The opaque isosurface on screen as a mesh on the spline, in the background.
     file->addAction(tr("&Export surface..."), this, [this] {
         QString path = QFileDialog::getSaveFileName(this, tr("Export surface"), QStringLiteral("surface.ply"),
                                                     tr("Meshes (*.ply *.obj *.stl);;PLY with normals (*.ply);;OBJ (*.obj);;STL (*.stl)"));

@@ -72,7 +72,7 @@ struct Options {
     std::int64_t memoryLimit = std::int64_t(8) << 30;
     SourceOptions sources; // reader / interpolant options (render/inputs.h)
     bool info = false;
-    bool sparse = false;              // --sparse: bricked grid (issue 9); default dense
+    bool sparse = false;              // --sparse: bricked grid; default dense
     bool compareDense = false;        // --compare-dense: also time the dense grid in this run
     std::optional<glm::dvec2> isoRange; // --iso-range LO:HI (range of interest of --sparse)
     SparseBuildOptions::Method sparseBuild = SparseBuildOptions::Method::Auto; // --sparse-build
@@ -501,7 +501,7 @@ int run(const Options& o)
     }
 
     if (!o.exportMesh.isEmpty()) {
-        // The mesh on the spline (issue 19): CPU only, no GL context.
+        // The mesh on the spline: CPU only, no GL context.
         MeshOptions mo;
         mo.isovalue = iso;
         mo.regionWS = o.clip;
