@@ -507,10 +507,6 @@
         <translation>%1 ms</translation>
     </message>
     <message>
-        <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
-        <translation>Alle unterstützten Dateien (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumen (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;Punktmengen (*.xyz *.pwn *.ply *.csv *.txt *.pts);;Alle Dateien (*)</translation>
-    </message>
-    <message>
         <source>Open data</source>
         <translation>Daten öffnen</translation>
     </message>
@@ -782,6 +778,42 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
         <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus den Daten bestimmt)</translation>
     </message>
+    <message>
+        <source>Open &amp;folder (DICOM series, TIFF stack)...</source>
+        <translation>&amp;Ordner öffnen (DICOM-Serie, TIFF-Stapel)...</translation>
+    </message>
+    <message>
+        <source>Open folder</source>
+        <translation>Ordner öffnen</translation>
+    </message>
+    <message>
+        <source>&amp;Export surface...</source>
+        <translation>Oberfläche &amp;exportieren...</translation>
+    </message>
+    <message>
+        <source>Export surface</source>
+        <translation>Oberfläche exportieren</translation>
+    </message>
+    <message>
+        <source>Meshes (*.ply *.obj *.stl);;PLY with normals (*.ply);;OBJ (*.obj);;STL (*.stl)</source>
+        <translation>Netze (*.ply *.obj *.stl);;PLY mit Normalen (*.ply);;OBJ (*.obj);;STL (*.stl)</translation>
+    </message>
+    <message>
+        <source>Exporting the surface at %1...</source>
+        <translation>Die Oberfläche bei %1 wird exportiert...</translation>
+    </message>
+    <message>
+        <source>Exported %1: %2 vertices, %3 triangles.</source>
+        <translation>%1 exportiert: %2 Eckpunkte, %3 Dreiecke.</translation>
+    </message>
+    <message>
+        <source>Export cancelled; no file was written.</source>
+        <translation>Export abgebrochen; es wurde keine Datei geschrieben.</translation>
+    </message>
+    <message>
+        <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
+        <translation>Alle unterstützten Dateien (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumen (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Punktmengen (*.xyz *.pwn *.ply *.csv *.txt *.pts);;Alle Dateien (*)</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -821,6 +853,22 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>Cannot re-brick the sparse grid for the new isovalue or slice (the last grid stays): %1</source>
         <translation>Das dünnbesetzte Raster kann für den neuen Isowert oder Schnitt nicht neu in Blöcke aufgeteilt werden (das letzte Raster bleibt): %1</translation>
     </message>
+    <message>
+        <source>There is no surface to export: no field is loaded</source>
+        <translation>Es gibt keine Oberfläche zum Exportieren: kein Feld geladen</translation>
+    </message>
+    <message>
+        <source>An export is already running</source>
+        <translation>Ein Export läuft bereits</translation>
+    </message>
+    <message>
+        <source>The isovalue must be finite</source>
+        <translation>Der Isowert muss endlich sein</translation>
+    </message>
+    <message>
+        <source>The sparse grid on screen does not cover the isovalue %1</source>
+        <translation>Das angezeigte dünn besetzte Gitter deckt den Isowert %1 nicht ab</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -847,6 +895,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; use sparse bricks or fewer cells</source>
         <translation>Ein volles Raster aus %1x%2x%3 Zellen braucht %4 MiB GPU-Speicher, mehr als das Budget von %5 MiB; verwenden Sie dünnbesetzte Blöcke oder weniger Zellen</translation>
+    </message>
+    <message>
+        <source>Not enough memory to export the mesh</source>
+        <translation>Nicht genug Speicher, um das Netz zu exportieren</translation>
     </message>
 </context>
 <context>

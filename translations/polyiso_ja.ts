@@ -507,10 +507,6 @@
         <translation>%1 ms</translation>
     </message>
     <message>
-        <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
-        <translation>サポートされているすべてのファイル (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.xyz *.pwn *.ply *.csv *.txt *.pts);;ボリューム (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw);;OpenVDB (*.vdb);;点群 (*.xyz *.pwn *.ply *.csv *.txt *.pts);;すべてのファイル (*)</translation>
-    </message>
-    <message>
         <source>Open data</source>
         <translation>データを開く</translation>
     </message>
@@ -782,6 +778,42 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
         <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = データから決定）</translation>
     </message>
+    <message>
+        <source>Open &amp;folder (DICOM series, TIFF stack)...</source>
+        <translation>フォルダーを開く (DICOM シリーズ、TIFF スタック)(&amp;F)...</translation>
+    </message>
+    <message>
+        <source>Open folder</source>
+        <translation>フォルダーを開く</translation>
+    </message>
+    <message>
+        <source>&amp;Export surface...</source>
+        <translation>表面をエクスポート(&amp;E)...</translation>
+    </message>
+    <message>
+        <source>Export surface</source>
+        <translation>表面をエクスポート</translation>
+    </message>
+    <message>
+        <source>Meshes (*.ply *.obj *.stl);;PLY with normals (*.ply);;OBJ (*.obj);;STL (*.stl)</source>
+        <translation>メッシュ (*.ply *.obj *.stl);;法線付き PLY (*.ply);;OBJ (*.obj);;STL (*.stl)</translation>
+    </message>
+    <message>
+        <source>Exporting the surface at %1...</source>
+        <translation>等値 %1 の表面をエクスポートしています...</translation>
+    </message>
+    <message>
+        <source>Exported %1: %2 vertices, %3 triangles.</source>
+        <translation>%1 をエクスポートしました: 頂点 %2、三角形 %3。</translation>
+    </message>
+    <message>
+        <source>Export cancelled; no file was written.</source>
+        <translation>エクスポートを取り消しました。ファイルは書き込まれていません。</translation>
+    </message>
+    <message>
+        <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
+        <translation>サポートされているすべてのファイル (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;ボリューム (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;点群 (*.xyz *.pwn *.ply *.csv *.txt *.pts);;すべてのファイル (*)</translation>
+    </message>
 </context>
 <context>
     <name>PolyIsoWidget</name>
@@ -821,6 +853,22 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>Cannot re-brick the sparse grid for the new isovalue or slice (the last grid stays): %1</source>
         <translation>新しい等値またはスライスに合わせて疎グリッドを再ブリック化できません (直前のグリッドが残ります): %1</translation>
     </message>
+    <message>
+        <source>There is no surface to export: no field is loaded</source>
+        <translation>エクスポートする表面がありません: フィールドが読み込まれていません</translation>
+    </message>
+    <message>
+        <source>An export is already running</source>
+        <translation>エクスポートはすでに実行中です</translation>
+    </message>
+    <message>
+        <source>The isovalue must be finite</source>
+        <translation>等値は有限でなければなりません</translation>
+    </message>
+    <message>
+        <source>The sparse grid on screen does not cover the isovalue %1</source>
+        <translation>表示中の疎グリッドは等値 %1 をカバーしていません</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -847,6 +895,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>A dense grid of %1x%2x%3 cells needs %4 MiB of GPU memory, more than the budget of %5 MiB; use sparse bricks or fewer cells</source>
         <translation>%1x%2x%3 セルの密なグリッドには %4 MiB の GPU メモリが必要で、予算の %5 MiB を超えています。疎ブリックを使うか、セル数を減らしてください</translation>
+    </message>
+    <message>
+        <source>Not enough memory to export the mesh</source>
+        <translation>メッシュをエクスポートするためのメモリが足りません</translation>
     </message>
 </context>
 <context>
