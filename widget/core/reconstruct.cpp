@@ -13,13 +13,6 @@ namespace polyiso {
 
 namespace {
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::string number(double v)
 {
     std::ostringstream os;
@@ -330,7 +323,7 @@ const char* reconstructionName(Reconstruction r)
 
 void parseReconstruction(const std::string& text, ReconstructOptions& opt)
 {
-    const std::string t = lower(text);
+    const std::string t = toLowerAscii(text);
     const auto colon = t.find(':');
     const std::string name = t.substr(0, colon);
     if (name == "smooth") {

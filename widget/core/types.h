@@ -66,6 +66,15 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// `s` with ASCII letters in lower case (names, extensions, options; locale-independent).
+inline std::string toLowerAscii(std::string s)
+{
+    for (char& c : s)
+        if (c >= 'A' && c <= 'Z')
+            c = char(c - 'A' + 'a');
+    return s;
+}
+
 /// Largest number of cells (or samples) along one axis that the core accepts. Beyond this the
 /// (N+2)^3 double-precision working set alone exceeds any machine we target.
 inline constexpr int kMaxCellsPerAxis = 4096;

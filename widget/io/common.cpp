@@ -53,13 +53,6 @@ int valueTypeSize(ValueType t)
 
 namespace {
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::vector<std::string> split(const std::string& s, char sep)
 {
     std::vector<std::string> out;
@@ -120,7 +113,7 @@ RawLayout parseRawLayout(const std::string& text)
     if (fields.size() < 2)
         throw bad("needs at least dimensions and a value type");
     RawLayout l;
-    const auto dims = split(lower(fields[0]), 'x');
+    const auto dims = split(toLowerAscii(fields[0]), 'x');
     if (dims.size() != 3)
         throw bad("dimensions must be three numbers separated by 'x'");
     for (int a = 0; a < 3; ++a) {
@@ -135,7 +128,7 @@ RawLayout parseRawLayout(const std::string& text)
         throw bad("unknown value type \"" + fields[1] + "\"");
     l.type = *t;
     for (std::size_t f = 2; f < fields.size(); ++f) {
-        const std::string item = lower(fields[f]);
+        const std::string item = toLowerAscii(fields[f]);
         if (item == "le" || item == "little") {
             l.bigEndian = false;
         } else if (item == "be" || item == "big") {
@@ -374,7 +367,7 @@ void convertToFloat(const unsigned char* src, std::int64_t count, ValueType t, b
 
 std::optional<ValueType> valueTypeFromName(const std::string& name)
 {
-    const std::string n = lower(name);
+    const std::string n = toLowerAscii(name);
     struct Alias {
         const char* name;
         ValueType type;

@@ -30,13 +30,6 @@ std::string trim(const std::string& s)
     return s.substr(b, e - b);
 }
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::vector<double> numbers(const std::string& path, const std::string& key, const std::string& value)
 {
     std::vector<double> out;
@@ -61,7 +54,7 @@ std::vector<double> numbers(const std::string& path, const std::string& key, con
 
 bool isTrue(const std::string& v)
 {
-    const std::string s = lower(v);
+    const std::string s = toLowerAscii(v);
     return s == "true" || s == "1" || s == "yes";
 }
 
@@ -117,7 +110,7 @@ FileVolume readMetaImage(const std::string& path, const OpenOptions& opt)
             fail(path, "the MetaImage header ends (binary data follows) without an ElementDataFile key");
         if (eq == std::string::npos)
             fail(path, "is not a MetaImage header: line \"" + displayPath(t.substr(0, 60)) + "\" has no '='");
-        const std::string key = lower(trim(t.substr(0, eq)));
+        const std::string key = toLowerAscii(trim(t.substr(0, eq)));
         const std::string value = trim(t.substr(eq + 1));
         if (key.empty())
             fail(path, "is not a MetaImage header: a line has no key");
@@ -132,7 +125,7 @@ FileVolume readMetaImage(const std::string& path, const OpenOptions& opt)
         fail(path, "is not a MetaImage header (no ObjectType or NDims key)");
     if (!sawDataFile)
         fail(path, "the MetaImage header has no ElementDataFile key");
-    if (keys.count("objecttype") && lower(keys["objecttype"]) != "image")
+    if (keys.count("objecttype") && toLowerAscii(keys["objecttype"]) != "image")
         fail(path, "has MetaImage ObjectType \"" + keys["objecttype"] + "\"; only Image can be opened");
     if (!keys.count("ndims"))
         fail(path, "the MetaImage header has no NDims key");
@@ -222,11 +215,11 @@ FileVolume readMetaImage(const std::string& path, const OpenOptions& opt)
     const std::string dataFile = keys["elementdatafile"];
     std::string dataPath;
     std::int64_t offset = 0;
-    if (lower(dataFile) == "local") {
+    if (toLowerAscii(dataFile) == "local") {
         dataPath = path;
         offset = dataStart;
     } else {
-        if (lower(dataFile) == "list" || dataFile.find('%') != std::string::npos || dataFile.find(' ') != std::string::npos)
+        if (toLowerAscii(dataFile) == "list" || dataFile.find('%') != std::string::npos || dataFile.find(' ') != std::string::npos)
             fail(path, "uses ElementDataFile = " + dataFile + "; only LOCAL or a single data file is supported");
         if (dataFile.empty())
             fail(path, "has an empty ElementDataFile");

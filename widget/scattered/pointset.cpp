@@ -21,20 +21,13 @@ namespace polyiso {
 
 namespace {
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::string extensionOf(const std::string& path)
 {
     const auto slash = path.find_last_of("/\\");
     const auto dot = path.find_last_of('.');
     if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
         return {};
-    return lower(path.substr(dot + 1));
+    return toLowerAscii(path.substr(dot + 1));
 }
 
 bool parseDouble(const char* b, const char* e, double& out)
@@ -225,7 +218,7 @@ PointSet parsePointCsv(const std::string& text, const std::string& source, const
             for (char c : cell)
                 if (c != '"' && c != '\'' && c != '\r' && !std::isspace(static_cast<unsigned char>(c)))
                     n += c;
-            names.push_back(lower(n));
+            names.push_back(toLowerAscii(n));
         }
     }
     auto find = [&](const std::string& n) -> int {
@@ -244,7 +237,7 @@ PointSet parsePointCsv(const std::string& text, const std::string& source, const
     const bool oriented = valueColumn.empty() && inx >= 0 && iny >= 0 && inz >= 0;
     if (!oriented) {
         if (!valueColumn.empty()) {
-            iv = find(lower(valueColumn));
+            iv = find(toLowerAscii(valueColumn));
             if (iv < 0)
                 throw InputError(source + ": the CSV header has no column '" + valueColumn + "'");
         } else {

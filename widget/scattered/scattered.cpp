@@ -15,13 +15,6 @@ namespace polyiso {
 
 namespace {
 
-std::string lower(std::string s)
-{
-    for (char& c : s)
-        c = char(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
 std::string baseName(const std::string& path)
 {
     const auto slash = path.find_last_of("/\\");
@@ -45,7 +38,7 @@ bool isScatteredPath(const std::string& path)
     const auto dot = path.find_last_of('.');
     if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
         return false;
-    const std::string ext = lower(path.substr(dot + 1));
+    const std::string ext = toLowerAscii(path.substr(dot + 1));
     for (const char* e : {"xyz", "pwn", "ply", "csv", "txt", "pts", "asc", "xyzn"})
         if (ext == e)
             return true;
@@ -67,7 +60,7 @@ const char* methodName(ScatteredMethod m)
 
 ScatteredMethod parseScatteredMethod(const std::string& name)
 {
-    const std::string n = lower(name);
+    const std::string n = toLowerAscii(name);
     if (n == "auto")
         return ScatteredMethod::Auto;
     if (n == "wendland" || n == "rbf-wendland" || n == "rbfwendland" || n == "csrbf")
