@@ -243,6 +243,8 @@ private:
             if (g == 0xFFFE && e == 0xE00D) {
                 if (!delimited)
                     throw std::string("an item delimiter") + at(pos) + " outside an item";
+                if (u32(pos + 4, big) != 0)
+                    throw std::string("an item delimiter has a non-zero length") + at(pos);
                 return pos + 8;
             }
             if (g == 0xFFFE)
@@ -279,8 +281,12 @@ private:
             need(pos, 8, end);
             const std::uint16_t g = u16(pos, big), e = u16(pos + 2, big);
             const std::size_t len = u32(pos + 4, big);
-            if (g == 0xFFFE && e == 0xE0DD)
+            if (g == 0xFFFE && e == 0xE0DD) {
+                // GDCM reads a delimiter's length as a fragment length (and allocates it).
+                if (len != 0)
+                    throw std::string("a sequence delimiter has a length of ") + std::to_string(len) + " bytes" + at(pos) + " (it must be 0)";
                 return pos + 8;
+            }
             if (g != 0xFFFE || e != 0xE000)
                 throw std::string("a sequence holds something other than items") + at(pos);
             if (len == kUndefined) {
