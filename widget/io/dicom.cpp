@@ -145,18 +145,36 @@ public:
         try {
             std::size_t pos = 132;
             std::string ts;
-            // File meta group (0002): always explicit VR little endian.
-            while (pos + 4 <= m_b.size() && u16(pos, false) == 0x0002) {
+            // File meta group (0002): always explicit VR little endian, elements in ascending
+            // order, ending exactly where its group length (0002,0000) says (GDCM's meta reader
+            // trusts both and asserts otherwise).
+            std::size_t metaEnd = m_b.size();
+            bool haveGroupLength = false;
+            int prevElem = -1;
+            while (pos + 4 <= metaEnd && u16(pos, false) == 0x0002) {
                 const std::uint16_t elem = u16(pos + 2, false);
+                if (int(elem) <= prevElem)
+                    throw std::string("the file meta elements are not in ascending order") + at(pos);
+                prevElem = int(elem);
                 std::size_t start = 0, len = 0;
                 pos = header(pos, true, false, start, len);
                 if (len == kUndefined)
                     throw std::string("a file meta element has an undefined length");
-                need(start, len, m_b.size());
+                need(start, len, metaEnd);
+                if (elem == 0x0000) {
+                    if (len != 4)
+                        throw std::string("the file meta group length is not 4 bytes long");
+                    const std::size_t glen = u32(start, false);
+                    need(start + 4, glen, m_b.size());
+                    metaEnd = start + 4 + glen;
+                    haveGroupLength = true;
+                }
                 if (elem == 0x0010)
                     ts = trimmed(std::string(reinterpret_cast<const char*>(&m_b[start]), len));
                 pos = start + len;
             }
+            if (haveGroupLength && pos != metaEnd)
+                throw std::string("the file meta group does not end where its group length says") + at(pos);
             if (ts.empty())
                 throw std::string("the file meta information has no Transfer Syntax UID");
             if (ts == "1.2.840.10008.1.2.1.99")
