@@ -285,6 +285,12 @@ private:
                 if (undefined)
                     throw std::string("element (") + hex4(g) + "," + hex4(e) + ") has an undefined length" + at(pos);
                 need(start, len, end);
+                // GDCM asserts on other sample counts instead of failing.
+                if (g == 0x0028 && e == 0x0002 && depth == 0) {
+                    const unsigned spp = len == 2 ? u16(start, big) : 0;
+                    if (spp != 1 && spp != 3 && spp != 4)
+                        throw std::string("Samples per Pixel (0028,0002) is ") + std::to_string(spp) + " (1, 3 or 4 expected)";
+                }
                 pos = start + len;
             }
         }
