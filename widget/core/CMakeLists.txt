@@ -6,6 +6,7 @@ add_library(polyiso_core STATIC
   build.cpp build.h
   camera.cpp camera.h
   field.cpp field.h
+  framebudget.cpp framebudget.h
   mesher.cpp mesher.h
   meshio.cpp meshio.h
   fielderror.cpp fielderror.h
