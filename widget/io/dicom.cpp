@@ -246,10 +246,6 @@ private:
         }
         return start;
     }
-    bool isSequence(std::size_t p, bool explicitVr) const
-    {
-        return explicitVr && m_b[p + 4] == 'S' && m_b[p + 5] == 'Q';
-    }
     /// Elements from `pos` to `end` (or to an item delimiter if `delimited`); returns the end.
     std::size_t dataset(std::size_t pos, std::size_t end, bool explicitVr, bool big, int depth, bool delimited)
     {
@@ -270,12 +266,29 @@ private:
             std::size_t start = 0, len = 0;
             header(pos, explicitVr, big, start, len);
             const bool undefined = len == kUndefined;
-            const bool seq = isSequence(pos, explicitVr) || (undefined && !(g == 0x7FE0 && e == 0x0010));
-            if (undefined && g == 0x7FE0 && e == 0x0010) {
+            const bool pixelData = g == 0x7FE0 && e == 0x0010;
+            const char vr0 = explicitVr ? char(m_b[pos + 4]) : 0, vr1 = explicitVr ? char(m_b[pos + 5]) : 0;
+            const bool sq = vr0 == 'S' && vr1 == 'Q', un = vr0 == 'U' && vr1 == 'N';
+            const bool ob = vr0 == 'O' && (vr1 == 'B' || vr1 == 'W');
+            // GDCM asserts on an explicit-VR element of undefined length other than a sequence,
+            // an undefined-length UN (read as an implicit-VR sequence, CP-246) or encapsulated
+            // Pixel Data (OB/OW), and on Pixel Data given as a sequence.
+            if (pixelData && (sq || (undefined && explicitVr && !ob)))
+                throw std::string("the Pixel Data element") + at(pos) + " has the VR or length of a sequence";
+            if (undefined && explicitVr && !sq && !un && !pixelData)
+                throw std::string("element (") + hex4(g) + "," + hex4(e) + ") has an undefined length but is not a sequence" + at(pos);
+            // In implicit VR a value that starts with an item tag is read as a sequence.
+            const bool implicitSeq = !explicitVr && !undefined && len >= 8 && start + 4 <= end &&
+                                     u16(start, big) == 0xFFFE && u16(start + 2, big) == 0xE000;
+            if (implicitSeq && pixelData)
+                throw std::string("the Pixel Data element") + at(pos) + " holds sequence items in an implicit-VR file";
+            const bool seq = sq || implicitSeq || (undefined && !pixelData);
+            const bool nestedExplicit = explicitVr && !un; // CP-246: the items of an undefined-length UN are implicit VR
+            if (undefined && pixelData) {
                 pos = items(start, end, explicitVr, big, depth, true, true);
             } else if (seq) {
                 if (undefined) {
-                    pos = items(start, end, explicitVr, big, depth, true, false);
+                    pos = items(start, end, nestedExplicit, big, depth, true, false);
                 } else {
                     need(start, len, end);
                     items(start, start + len, explicitVr, big, depth, false, false);
