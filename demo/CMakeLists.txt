@@ -13,6 +13,12 @@ if(TARGET PolyIso::Widget)
   # The window and its parts, shared by the executable and the demo tests.
   add_library(polyiso_demo_app STATIC
     app/mainwindow.cpp app/mainwindow.h
+    app/controls.cpp app/controls.h
+    app/surfacepanel.cpp app/surfacepanel.h
+    app/slicepanel.cpp app/slicepanel.h
+    app/pointfitpanel.cpp app/pointfitpanel.h
+    app/renderpanel.cpp app/renderpanel.h
+    app/statuspanel.cpp app/statuspanel.h
     app/histogramslider.cpp app/histogramslider.h
     app/rawdialog.cpp app/rawdialog.h
     app/scenejson.cpp app/scenejson.h)

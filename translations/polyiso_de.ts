@@ -27,10 +27,6 @@
         <translation>Abbrechen</translation>
     </message>
     <message>
-        <source>Cancel the grid build (Esc); the current scene stays</source>
-        <translation>Rastererstellung abbrechen (Esc); die aktuelle Szene bleibt erhalten</translation>
-    </message>
-    <message>
         <source>Scene</source>
         <translation>Szene</translation>
     </message>
@@ -43,86 +39,6 @@
         <translation>Daten können nicht geöffnet werden</translation>
     </message>
     <message>
-        <source>Isosurface</source>
-        <translation>Isofläche</translation>
-    </message>
-    <message>
-        <source>Value:</source>
-        <translation>Wert:</translation>
-    </message>
-    <message>
-        <source>Colour of the main isosurface</source>
-        <translation>Farbe der Haupt-Isofläche</translation>
-    </message>
-    <message>
-        <source>Surface colour</source>
-        <translation>Flächenfarbe</translation>
-    </message>
-    <message>
-        <source>Colour:</source>
-        <translation>Farbe:</translation>
-    </message>
-    <message>
-        <source>Opacity of the main isosurface (1 = opaque)</source>
-        <translation>Deckkraft der Haupt-Isofläche (1 = undurchsichtig)</translation>
-    </message>
-    <message>
-        <source>Opacity:</source>
-        <translation>Deckkraft:</translation>
-    </message>
-    <message>
-        <source>More isosurfaces</source>
-        <translation>Weitere Isoflächen</translation>
-    </message>
-    <message>
-        <source>Value</source>
-        <translation>Wert</translation>
-    </message>
-    <message>
-        <source>Colour</source>
-        <translation>Farbe</translation>
-    </message>
-    <message>
-        <source>Opacity</source>
-        <translation>Deckkraft</translation>
-    </message>
-    <message>
-        <source>Transparent isosurfaces, composited front to back with the main one</source>
-        <translation>Transparente Isoflächen, die von vorne nach hinten mit der Haupt-Isofläche überlagert werden</translation>
-    </message>
-    <message>
-        <source>Add</source>
-        <translation>Hinzufügen</translation>
-    </message>
-    <message>
-        <source>Add a transparent isosurface at the current isovalue</source>
-        <translation>Transparente Isofläche beim aktuellen Isowert hinzufügen</translation>
-    </message>
-    <message>
-        <source>Remove</source>
-        <translation>Entfernen</translation>
-    </message>
-    <message>
-        <source>Remove the selected isosurface</source>
-        <translation>Ausgewählte Isofläche entfernen</translation>
-    </message>
-    <message>
-        <source>At most %1 extra isosurfaces.</source>
-        <translation>Höchstens %1 zusätzliche Isoflächen.</translation>
-    </message>
-    <message>
-        <source>Slice</source>
-        <translation>Schnitt</translation>
-    </message>
-    <message>
-        <source>Show slice</source>
-        <translation>Schnitt anzeigen</translation>
-    </message>
-    <message>
-        <source>An axis-aligned slice colour-mapped from the field (S)</source>
-        <translation>Achsenparalleler Schnitt, über die Farbtabelle aus dem Feld eingefärbt (S)</translation>
-    </message>
-    <message>
         <source>X</source>
         <translation>X</translation>
     </message>
@@ -133,146 +49,6 @@
     <message>
         <source>Z</source>
         <translation>Z</translation>
-    </message>
-    <message>
-        <source>Axis:</source>
-        <translation>Achse:</translation>
-    </message>
-    <message>
-        <source>Slice position across the domain</source>
-        <translation>Lage des Schnitts im Gebiet</translation>
-    </message>
-    <message>
-        <source>Position:</source>
-        <translation>Position:</translation>
-    </message>
-    <message>
-        <source>Slice opacity</source>
-        <translation>Deckkraft des Schnitts</translation>
-    </message>
-    <message>
-        <source>Grayscale</source>
-        <translation>Graustufen</translation>
-    </message>
-    <message>
-        <source>Viridis</source>
-        <translation>Viridis</translation>
-    </message>
-    <message>
-        <source>Cool to warm</source>
-        <translation>Kalt bis warm</translation>
-    </message>
-    <message>
-        <source>Colour map:</source>
-        <translation>Farbtabelle:</translation>
-    </message>
-    <message>
-        <source>Field value at the low end of the colour map</source>
-        <translation>Feldwert am unteren Ende der Farbtabelle</translation>
-    </message>
-    <message>
-        <source>Field value at the high end of the colour map</source>
-        <translation>Feldwert am oberen Ende der Farbtabelle</translation>
-    </message>
-    <message>
-        <source>Window:</source>
-        <translation>Fenster:</translation>
-    </message>
-    <message>
-        <source>Clip box</source>
-        <translation>Clipping-Box</translation>
-    </message>
-    <message>
-        <source>Clip to box</source>
-        <translation>Auf Box zuschneiden</translation>
-    </message>
-    <message>
-        <source>Clip box minimum along %1 (fraction of the domain)</source>
-        <translation>Minimum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
-    </message>
-    <message>
-        <source>Clip box maximum along %1 (fraction of the domain)</source>
-        <translation>Maximum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
-    </message>
-    <message>
-        <source>Min:</source>
-        <translation>Min:</translation>
-    </message>
-    <message>
-        <source>Max:</source>
-        <translation>Max:</translation>
-    </message>
-    <message>
-        <source>Rendering</source>
-        <translation>Darstellung</translation>
-    </message>
-    <message>
-        <source>Exact (cell roots)</source>
-        <translation>Exakt (Nullstellen je Zelle)</translation>
-    </message>
-    <message>
-        <source>Paper march (baseline)</source>
-        <translation>Paper-Marching (Referenz)</translation>
-    </message>
-    <message>
-        <source>Exact: every crossing of the spline. Paper march: the paper&apos;s fixed steps, for comparison</source>
-        <translation>Exakt: jeder Schnittpunkt mit dem Spline. Paper-Marching: die festen Schritte aus dem Paper, zum Vergleich</translation>
-    </message>
-    <message>
-        <source>Mode:</source>
-        <translation>Modus:</translation>
-    </message>
-    <message>
-        <source>Paper march: steps per ray (Mmax)</source>
-        <translation>Paper-Marching: Schritte pro Strahl (Mmax)</translation>
-    </message>
-    <message>
-        <source>Mmax:</source>
-        <translation>Mmax:</translation>
-    </message>
-    <message>
-        <source>native</source>
-        <translation>nativ</translation>
-    </message>
-    <message>
-        <source>Cells along the longest axis (0 = the volume&apos;s own resolution)</source>
-        <translation>Zellen entlang der längsten Achse (0 = Originalauflösung des Volumens)</translation>
-    </message>
-    <message>
-        <source>Build</source>
-        <translation>Erstellen</translation>
-    </message>
-    <message>
-        <source>Rebuild the grid at this resolution in the background</source>
-        <translation>Raster im Hintergrund mit dieser Auflösung neu erstellen</translation>
-    </message>
-    <message>
-        <source>Grid N:</source>
-        <translation>Raster N:</translation>
-    </message>
-    <message>
-        <source>GPU memory the grid will take (dense coefficients and bounds)</source>
-        <translation>GPU-Speicherbedarf des Rasters (dichte Koeffizienten und Schranken)</translation>
-    </message>
-    <message>
-        <source>Light direction: azimuth in view space (degrees)</source>
-        <translation>Lichtrichtung: Azimut im Sichtraum (Grad)</translation>
-    </message>
-    <message>
-        <source>Light direction: elevation in view space (degrees)</source>
-        <translation>Lichtrichtung: Höhenwinkel im Sichtraum (Grad)</translation>
-    </message>
-    <message>
-        <source>Light:</source>
-        <translation>Licht:</translation>
-    </message>
-    <message>
-        <source>Background colour</source>
-        <translation>Hintergrundfarbe</translation>
-    </message>
-    <message>
-        <source>Background:</source>
-        <translation>Hintergrund:</translation>
     </message>
     <message>
         <source>&amp;File</source>
@@ -471,42 +247,6 @@
         <translation>„%1“ kann nicht geschrieben werden</translation>
     </message>
     <message>
-        <source>Isovalue of this surface</source>
-        <translation>Isowert dieser Fläche</translation>
-    </message>
-    <message>
-        <source>Colour of this surface</source>
-        <translation>Farbe dieser Fläche</translation>
-    </message>
-    <message>
-        <source>Opacity of this surface</source>
-        <translation>Deckkraft dieser Fläche</translation>
-    </message>
-    <message>
-        <source>native resolution</source>
-        <translation>native Auflösung</translation>
-    </message>
-    <message>
-        <source>native: %1 on the GPU</source>
-        <translation>nativ: %1 auf der GPU</translation>
-    </message>
-    <message>
-        <source>%1 on the GPU (paper&apos;s layout: %2)</source>
-        <translation>%1 auf der GPU (Layout aus dem Paper: %2)</translation>
-    </message>
-    <message>
-        <source>grid %1x%2x%3</source>
-        <translation>Raster %1x%2x%3</translation>
-    </message>
-    <message>
-        <source>GPU %1</source>
-        <translation>GPU %1</translation>
-    </message>
-    <message>
-        <source>%1 ms</source>
-        <translation>%1 ms</translation>
-    </message>
-    <message>
         <source>Open data</source>
         <translation>Daten öffnen</translation>
     </message>
@@ -559,10 +299,6 @@
         <translation>Die Sprache wird beim nächsten Start von PolyIso umgestellt.</translation>
     </message>
     <message>
-        <source>value %1 at (%2, %3, %4)</source>
-        <translation>Wert %1 bei (%2, %3, %4)</translation>
-    </message>
-    <message>
         <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
 R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
 O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
@@ -575,120 +311,12 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
 %4: Bildschirmfoto    %5: Ausdrucksfeld</translation>
     </message>
     <message>
-        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
-        <translation>Dünnbesetztes Raster: auf der GPU gespeicherte Blöcke / alle Blöcke des Rasters</translation>
-    </message>
-    <message>
-        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
-        <translation>Dünnbesetzte Blöcke: die Blöcke für jeden Isowert in diesem Bereich behalten, damit sich der Isowert darin ohne Neuaufteilung bewegen lässt</translation>
-    </message>
-    <message>
-        <source>Lowest isovalue the sparse grid keeps bricks for</source>
-        <translation>Kleinster Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
-    </message>
-    <message>
-        <source>Highest isovalue the sparse grid keeps bricks for</source>
-        <translation>Größter Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
-    </message>
-    <message>
-        <source>Iso range:</source>
-        <translation>Isobereich:</translation>
-    </message>
-    <message>
-        <source> MiB</source>
-        <translation> MiB</translation>
-    </message>
-    <message>
-        <source>no limit</source>
-        <translation>keine Grenze</translation>
-    </message>
-    <message>
-        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
-        <translation>GPU-Speicher, den ein Raster belegen darf; ein Aufbau oder eine Neuaufteilung darüber schlägt fehl, und die aktuelle Szene bleibt erhalten</translation>
-    </message>
-    <message>
-        <source>GPU budget:</source>
-        <translation>GPU-Budget:</translation>
-    </message>
-    <message>
         <source>Sparse &amp;bricks</source>
         <translation>Dünnbesetzte &amp;Blöcke</translation>
     </message>
     <message>
         <source>Keep only the bricks the isovalues, the iso range and the slice need on the GPU (Exact mode; the paper&apos;s march draws the dense grid)</source>
         <translation>Nur die Blöcke auf der GPU halten, die die Isowerte, der Isobereich und der Schnitt brauchen (Modus Exakt; Paper-Marching zeichnet das volle Raster)</translation>
-    </message>
-    <message>
-        <source>bricks %1/%2, re-bricking...</source>
-        <translation>Blöcke %1/%2, Neuaufteilung läuft...</translation>
-    </message>
-    <message>
-        <source>bricks %1/%2</source>
-        <translation>Blöcke %1/%2</translation>
-    </message>
-    <message>
-        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
-        <translation>Punktwolke: die Methode, die sie angepasst hat, und der Anteil der Punkte, die sie innerhalb ihrer Toleranz trifft</translation>
-    </message>
-    <message>
-        <source>Point set fit</source>
-        <translation>Anpassung der Punktwolke</translation>
-    </message>
-    <message>
-        <source>Auto (best fit)</source>
-        <translation>Automatisch (beste Anpassung)</translation>
-    </message>
-    <message>
-        <source>Wendland RBF</source>
-        <translation>Wendland-RBF</translation>
-    </message>
-    <message>
-        <source>Thin-plate RBF</source>
-        <translation>Thin-Plate-RBF</translation>
-    </message>
-    <message>
-        <source>Robust MLS</source>
-        <translation>Robuste MLS</translation>
-    </message>
-    <message>
-        <source>Partition of unity</source>
-        <translation>Zerlegung der Eins</translation>
-    </message>
-    <message>
-        <source>Poisson (CGAL)</source>
-        <translation>Poisson (CGAL)</translation>
-    </message>
-    <message>
-        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
-        <translation>Wie aus Punktwolken ein Feld wird; Automatisch passt robuste MLS und Zerlegung der Eins an und behält die, die besser zu den Punkten passt</translation>
-    </message>
-    <message>
-        <source>Method:</source>
-        <translation>Methode:</translation>
-    </message>
-    <message>
-        <source>Band:</source>
-        <translation>Band:</translation>
-    </message>
-    <message>
-        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
-        <translation>Anpassungstoleranz als Anteil der Diagonale (0 = aus dem Rauschen der Daten)</translation>
-    </message>
-    <message>
-        <source>auto</source>
-        <translation>automatisch</translation>
-    </message>
-    <message>
-        <source>Tolerance:</source>
-        <translation>Toleranz:</translation>
-    </message>
-    <message>
-        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
-        <translation>Nachbarn je lokaler Anpassung (MLS, Zerlegung der Eins, Wendland; 0 = je nach Methode)</translation>
-    </message>
-    <message>
-        <source>Neighbours:</source>
-        <translation>Nachbarn:</translation>
     </message>
     <message>
         <source>&amp;Reconstruction</source>
@@ -727,58 +355,6 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <translation>Glättung der Rekonstruktion „Glätten“ (Voxel):</translation>
     </message>
     <message>
-        <source>label map: smoothed</source>
-        <translation>Label-Karte: geglättet</translation>
-    </message>
-    <message>
-        <source>labels: smoothed</source>
-        <translation>Labels: geglättet</translation>
-    </message>
-    <message>
-        <source>smoothed (%1 voxels)</source>
-        <translation>geglättet (%1 Voxel)</translation>
-    </message>
-    <message>
-        <source>B-spline approximation</source>
-        <translation>B-Spline-Approximation</translation>
-    </message>
-    <message>
-        <source>fit: %1 (auto), %2% of points within tolerance</source>
-        <translation>Anpassung: %1 (automatisch), %2 % der Punkte innerhalb der Toleranz</translation>
-    </message>
-    <message>
-        <source>fit: %1, %2% of points within tolerance</source>
-        <translation>Anpassung: %1, %2 % der Punkte innerhalb der Toleranz</translation>
-    </message>
-    <message>
-        <source>fit: %1 (auto)</source>
-        <translation>Anpassung: %1 (automatisch)</translation>
-    </message>
-    <message>
-        <source>fit: %1</source>
-        <translation>Anpassung: %1</translation>
-    </message>
-    <message>
-        <source>robust MLS</source>
-        <translation>robuste MLS</translation>
-    </message>
-    <message>
-        <source>partition of unity</source>
-        <translation>Zerlegung der Eins</translation>
-    </message>
-    <message>
-        <source>thin-plate RBF</source>
-        <translation>Thin-Plate-RBF</translation>
-    </message>
-    <message>
-        <source>Poisson</source>
-        <translation>Poisson</translation>
-    </message>
-    <message>
-        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
-        <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus den Daten bestimmt)</translation>
-    </message>
-    <message>
         <source>Open &amp;folder (DICOM series, TIFF stack)...</source>
         <translation>&amp;Ordner öffnen (DICOM-Serie, TIFF-Stapel)...</translation>
     </message>
@@ -813,6 +389,73 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
         <translation>Alle unterstützten Dateien (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumen (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Punktmengen (*.xyz *.pwn *.ply *.csv *.txt *.pts);;Alle Dateien (*)</translation>
+    </message>
+</context>
+<context>
+    <name>PointFitPanel</name>
+    <message>
+        <source>Point set fit</source>
+        <translation>Anpassung der Punktwolke</translation>
+    </message>
+    <message>
+        <source>Auto (best fit)</source>
+        <translation>Automatisch (beste Anpassung)</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland-RBF</translation>
+    </message>
+    <message>
+        <source>Thin-plate RBF</source>
+        <translation>Thin-Plate-RBF</translation>
+    </message>
+    <message>
+        <source>Robust MLS</source>
+        <translation>Robuste MLS</translation>
+    </message>
+    <message>
+        <source>Partition of unity</source>
+        <translation>Zerlegung der Eins</translation>
+    </message>
+    <message>
+        <source>Poisson (CGAL)</source>
+        <translation>Poisson (CGAL)</translation>
+    </message>
+    <message>
+        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
+        <translation>Wie aus Punktwolken ein Feld wird; Automatisch passt robuste MLS und Zerlegung der Eins an und behält die, die besser zu den Punkten passt</translation>
+    </message>
+    <message>
+        <source>Method:</source>
+        <translation>Methode:</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
+        <translation>Orientierte Punkte: weiter als so viele Punktabstände von den Daten entfernt ist das Feld außen, so entsteht keine Fläche fern der Punkte (0 = aus den Daten bestimmt)</translation>
+    </message>
+    <message>
+        <source>auto</source>
+        <translation>automatisch</translation>
+    </message>
+    <message>
+        <source>Band:</source>
+        <translation>Band:</translation>
+    </message>
+    <message>
+        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
+        <translation>Anpassungstoleranz als Anteil der Diagonale (0 = aus dem Rauschen der Daten)</translation>
+    </message>
+    <message>
+        <source>Tolerance:</source>
+        <translation>Toleranz:</translation>
+    </message>
+    <message>
+        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
+        <translation>Nachbarn je lokaler Anpassung (MLS, Zerlegung der Eins, Wendland; 0 = je nach Methode)</translation>
+    </message>
+    <message>
+        <source>Neighbours:</source>
+        <translation>Nachbarn:</translation>
     </message>
 </context>
 <context>
@@ -961,10 +604,406 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     </message>
 </context>
 <context>
+    <name>RenderPanel</name>
+    <message>
+        <source>Rendering</source>
+        <translation>Darstellung</translation>
+    </message>
+    <message>
+        <source>Exact (cell roots)</source>
+        <translation>Exakt (Nullstellen je Zelle)</translation>
+    </message>
+    <message>
+        <source>Paper march (baseline)</source>
+        <translation>Paper-Marching (Referenz)</translation>
+    </message>
+    <message>
+        <source>Exact: every crossing of the spline. Paper march: the paper&apos;s fixed steps, for comparison</source>
+        <translation>Exakt: jeder Schnittpunkt mit dem Spline. Paper-Marching: die festen Schritte aus dem Paper, zum Vergleich</translation>
+    </message>
+    <message>
+        <source>Mode:</source>
+        <translation>Modus:</translation>
+    </message>
+    <message>
+        <source>Paper march: steps per ray (Mmax)</source>
+        <translation>Paper-Marching: Schritte pro Strahl (Mmax)</translation>
+    </message>
+    <message>
+        <source>Mmax:</source>
+        <translation>Mmax:</translation>
+    </message>
+    <message>
+        <source>native</source>
+        <translation>nativ</translation>
+    </message>
+    <message>
+        <source>Cells along the longest axis (0 = the volume&apos;s own resolution)</source>
+        <translation>Zellen entlang der längsten Achse (0 = Originalauflösung des Volumens)</translation>
+    </message>
+    <message>
+        <source>Build</source>
+        <translation>Erstellen</translation>
+    </message>
+    <message>
+        <source>Rebuild the grid at this resolution in the background</source>
+        <translation>Raster im Hintergrund mit dieser Auflösung neu erstellen</translation>
+    </message>
+    <message>
+        <source>Grid N:</source>
+        <translation>Raster N:</translation>
+    </message>
+    <message>
+        <source>GPU memory the grid will take (dense coefficients and bounds)</source>
+        <translation>GPU-Speicherbedarf des Rasters (dichte Koeffizienten und Schranken)</translation>
+    </message>
+    <message>
+        <source>Iso range:</source>
+        <translation>Isobereich:</translation>
+    </message>
+    <message>
+        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
+        <translation>Dünnbesetzte Blöcke: die Blöcke für jeden Isowert in diesem Bereich behalten, damit sich der Isowert darin ohne Neuaufteilung bewegen lässt</translation>
+    </message>
+    <message>
+        <source>Lowest isovalue the sparse grid keeps bricks for</source>
+        <translation>Kleinster Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
+    </message>
+    <message>
+        <source>Highest isovalue the sparse grid keeps bricks for</source>
+        <translation>Größter Isowert, für den das dünnbesetzte Raster Blöcke behält</translation>
+    </message>
+    <message>
+        <source> MiB</source>
+        <translation> MiB</translation>
+    </message>
+    <message>
+        <source>no limit</source>
+        <translation>keine Grenze</translation>
+    </message>
+    <message>
+        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
+        <translation>GPU-Speicher, den ein Raster belegen darf; ein Aufbau oder eine Neuaufteilung darüber schlägt fehl, und die aktuelle Szene bleibt erhalten</translation>
+    </message>
+    <message>
+        <source>GPU budget:</source>
+        <translation>GPU-Budget:</translation>
+    </message>
+    <message>
+        <source>Light direction: azimuth in view space (degrees)</source>
+        <translation>Lichtrichtung: Azimut im Sichtraum (Grad)</translation>
+    </message>
+    <message>
+        <source>Light direction: elevation in view space (degrees)</source>
+        <translation>Lichtrichtung: Höhenwinkel im Sichtraum (Grad)</translation>
+    </message>
+    <message>
+        <source>Light:</source>
+        <translation>Licht:</translation>
+    </message>
+    <message>
+        <source>Background colour</source>
+        <translation>Hintergrundfarbe</translation>
+    </message>
+    <message>
+        <source>Background:</source>
+        <translation>Hintergrund:</translation>
+    </message>
+    <message>
+        <source>native resolution</source>
+        <translation>native Auflösung</translation>
+    </message>
+    <message>
+        <source>native: %1 on the GPU</source>
+        <translation>nativ: %1 auf der GPU</translation>
+    </message>
+    <message>
+        <source>%1 on the GPU (paper&apos;s layout: %2)</source>
+        <translation>%1 auf der GPU (Layout aus dem Paper: %2)</translation>
+    </message>
+</context>
+<context>
     <name>Scene</name>
     <message>
         <source>bad value for property &apos;%1&apos;</source>
         <translation>ungültiger Wert für die Eigenschaft „%1“</translation>
+    </message>
+</context>
+<context>
+    <name>SlicePanel</name>
+    <message>
+        <source>Slice</source>
+        <translation>Schnitt</translation>
+    </message>
+    <message>
+        <source>Show slice</source>
+        <translation>Schnitt anzeigen</translation>
+    </message>
+    <message>
+        <source>An axis-aligned slice colour-mapped from the field (S)</source>
+        <translation>Achsenparalleler Schnitt, über die Farbtabelle aus dem Feld eingefärbt (S)</translation>
+    </message>
+    <message>
+        <source>X</source>
+        <translation>X</translation>
+    </message>
+    <message>
+        <source>Y</source>
+        <translation>Y</translation>
+    </message>
+    <message>
+        <source>Z</source>
+        <translation>Z</translation>
+    </message>
+    <message>
+        <source>Axis:</source>
+        <translation>Achse:</translation>
+    </message>
+    <message>
+        <source>Slice position across the domain</source>
+        <translation>Lage des Schnitts im Gebiet</translation>
+    </message>
+    <message>
+        <source>Position:</source>
+        <translation>Position:</translation>
+    </message>
+    <message>
+        <source>Slice opacity</source>
+        <translation>Deckkraft des Schnitts</translation>
+    </message>
+    <message>
+        <source>Opacity:</source>
+        <translation>Deckkraft:</translation>
+    </message>
+    <message>
+        <source>Grayscale</source>
+        <translation>Graustufen</translation>
+    </message>
+    <message>
+        <source>Viridis</source>
+        <translation>Viridis</translation>
+    </message>
+    <message>
+        <source>Cool to warm</source>
+        <translation>Kalt bis warm</translation>
+    </message>
+    <message>
+        <source>Colour map:</source>
+        <translation>Farbtabelle:</translation>
+    </message>
+    <message>
+        <source>Field value at the low end of the colour map</source>
+        <translation>Feldwert am unteren Ende der Farbtabelle</translation>
+    </message>
+    <message>
+        <source>Field value at the high end of the colour map</source>
+        <translation>Feldwert am oberen Ende der Farbtabelle</translation>
+    </message>
+    <message>
+        <source>Window:</source>
+        <translation>Fenster:</translation>
+    </message>
+    <message>
+        <source>Clip box</source>
+        <translation>Clipping-Box</translation>
+    </message>
+    <message>
+        <source>Clip to box</source>
+        <translation>Auf Box zuschneiden</translation>
+    </message>
+    <message>
+        <source>Clip box minimum along %1 (fraction of the domain)</source>
+        <translation>Minimum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
+    </message>
+    <message>
+        <source>Clip box maximum along %1 (fraction of the domain)</source>
+        <translation>Maximum der Clipping-Box entlang %1 (Anteil am Gebiet)</translation>
+    </message>
+    <message>
+        <source>Min:</source>
+        <translation>Min:</translation>
+    </message>
+    <message>
+        <source>Max:</source>
+        <translation>Max:</translation>
+    </message>
+</context>
+<context>
+    <name>StatusPanel</name>
+    <message>
+        <source>Cancel</source>
+        <translation>Abbrechen</translation>
+    </message>
+    <message>
+        <source>Cancel the grid build (Esc); the current scene stays</source>
+        <translation>Rastererstellung abbrechen (Esc); die aktuelle Szene bleibt erhalten</translation>
+    </message>
+    <message>
+        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
+        <translation>Dünnbesetztes Raster: auf der GPU gespeicherte Blöcke / alle Blöcke des Rasters</translation>
+    </message>
+    <message>
+        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
+        <translation>Punktwolke: die Methode, die sie angepasst hat, und der Anteil der Punkte, die sie innerhalb ihrer Toleranz trifft</translation>
+    </message>
+    <message>
+        <source>grid %1x%2x%3</source>
+        <translation>Raster %1x%2x%3</translation>
+    </message>
+    <message>
+        <source>GPU %1</source>
+        <translation>GPU %1</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2, re-bricking...</source>
+        <translation>Blöcke %1/%2, Neuaufteilung läuft...</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2</source>
+        <translation>Blöcke %1/%2</translation>
+    </message>
+    <message>
+        <source>label map: smoothed</source>
+        <translation>Label-Karte: geglättet</translation>
+    </message>
+    <message>
+        <source>labels: smoothed</source>
+        <translation>Labels: geglättet</translation>
+    </message>
+    <message>
+        <source>smoothed (%1 voxels)</source>
+        <translation>geglättet (%1 Voxel)</translation>
+    </message>
+    <message>
+        <source>B-spline approximation</source>
+        <translation>B-Spline-Approximation</translation>
+    </message>
+    <message>
+        <source>%1 ms</source>
+        <translation>%1 ms</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto), %2% of points within tolerance</source>
+        <translation>Anpassung: %1 (automatisch), %2 % der Punkte innerhalb der Toleranz</translation>
+    </message>
+    <message>
+        <source>fit: %1, %2% of points within tolerance</source>
+        <translation>Anpassung: %1, %2 % der Punkte innerhalb der Toleranz</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto)</source>
+        <translation>Anpassung: %1 (automatisch)</translation>
+    </message>
+    <message>
+        <source>fit: %1</source>
+        <translation>Anpassung: %1</translation>
+    </message>
+    <message>
+        <source>value %1 at (%2, %3, %4)</source>
+        <translation>Wert %1 bei (%2, %3, %4)</translation>
+    </message>
+    <message>
+        <source>robust MLS</source>
+        <translation>robuste MLS</translation>
+    </message>
+    <message>
+        <source>partition of unity</source>
+        <translation>Zerlegung der Eins</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland-RBF</translation>
+    </message>
+    <message>
+        <source>thin-plate RBF</source>
+        <translation>Thin-Plate-RBF</translation>
+    </message>
+    <message>
+        <source>Poisson</source>
+        <translation>Poisson</translation>
+    </message>
+</context>
+<context>
+    <name>SurfacePanel</name>
+    <message>
+        <source>Isosurface</source>
+        <translation>Isofläche</translation>
+    </message>
+    <message>
+        <source>Value:</source>
+        <translation>Wert:</translation>
+    </message>
+    <message>
+        <source>Colour of the main isosurface</source>
+        <translation>Farbe der Haupt-Isofläche</translation>
+    </message>
+    <message>
+        <source>Surface colour</source>
+        <translation>Flächenfarbe</translation>
+    </message>
+    <message>
+        <source>Colour:</source>
+        <translation>Farbe:</translation>
+    </message>
+    <message>
+        <source>Opacity of the main isosurface (1 = opaque)</source>
+        <translation>Deckkraft der Haupt-Isofläche (1 = undurchsichtig)</translation>
+    </message>
+    <message>
+        <source>Opacity:</source>
+        <translation>Deckkraft:</translation>
+    </message>
+    <message>
+        <source>More isosurfaces</source>
+        <translation>Weitere Isoflächen</translation>
+    </message>
+    <message>
+        <source>Value</source>
+        <translation>Wert</translation>
+    </message>
+    <message>
+        <source>Colour</source>
+        <translation>Farbe</translation>
+    </message>
+    <message>
+        <source>Opacity</source>
+        <translation>Deckkraft</translation>
+    </message>
+    <message>
+        <source>Transparent isosurfaces, composited front to back with the main one</source>
+        <translation>Transparente Isoflächen, die von vorne nach hinten mit der Haupt-Isofläche überlagert werden</translation>
+    </message>
+    <message>
+        <source>Add</source>
+        <translation>Hinzufügen</translation>
+    </message>
+    <message>
+        <source>Add a transparent isosurface at the current isovalue</source>
+        <translation>Transparente Isofläche beim aktuellen Isowert hinzufügen</translation>
+    </message>
+    <message>
+        <source>Remove</source>
+        <translation>Entfernen</translation>
+    </message>
+    <message>
+        <source>Remove the selected isosurface</source>
+        <translation>Ausgewählte Isofläche entfernen</translation>
+    </message>
+    <message>
+        <source>At most %1 extra isosurfaces.</source>
+        <translation>Höchstens %1 zusätzliche Isoflächen.</translation>
+    </message>
+    <message>
+        <source>Isovalue of this surface</source>
+        <translation>Isowert dieser Fläche</translation>
+    </message>
+    <message>
+        <source>Colour of this surface</source>
+        <translation>Farbe dieser Fläche</translation>
+    </message>
+    <message>
+        <source>Opacity of this surface</source>
+        <translation>Deckkraft dieser Fläche</translation>
     </message>
 </context>
 <context>

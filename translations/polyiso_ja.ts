@@ -27,10 +27,6 @@
         <translation>キャンセル</translation>
     </message>
     <message>
-        <source>Cancel the grid build (Esc); the current scene stays</source>
-        <translation>グリッドの構築をキャンセル (Esc)。現在のシーンはそのまま残ります</translation>
-    </message>
-    <message>
         <source>Scene</source>
         <translation>シーン</translation>
     </message>
@@ -43,86 +39,6 @@
         <translation>データを開けません</translation>
     </message>
     <message>
-        <source>Isosurface</source>
-        <translation>等値面</translation>
-    </message>
-    <message>
-        <source>Value:</source>
-        <translation>値:</translation>
-    </message>
-    <message>
-        <source>Colour of the main isosurface</source>
-        <translation>メイン等値面の色</translation>
-    </message>
-    <message>
-        <source>Surface colour</source>
-        <translation>面の色</translation>
-    </message>
-    <message>
-        <source>Colour:</source>
-        <translation>色:</translation>
-    </message>
-    <message>
-        <source>Opacity of the main isosurface (1 = opaque)</source>
-        <translation>メイン等値面の不透明度 (1 = 不透明)</translation>
-    </message>
-    <message>
-        <source>Opacity:</source>
-        <translation>不透明度:</translation>
-    </message>
-    <message>
-        <source>More isosurfaces</source>
-        <translation>追加の等値面</translation>
-    </message>
-    <message>
-        <source>Value</source>
-        <translation>値</translation>
-    </message>
-    <message>
-        <source>Colour</source>
-        <translation>色</translation>
-    </message>
-    <message>
-        <source>Opacity</source>
-        <translation>不透明度</translation>
-    </message>
-    <message>
-        <source>Transparent isosurfaces, composited front to back with the main one</source>
-        <translation>メイン等値面とともに手前から奥へ合成される半透明の等値面</translation>
-    </message>
-    <message>
-        <source>Add</source>
-        <translation>追加</translation>
-    </message>
-    <message>
-        <source>Add a transparent isosurface at the current isovalue</source>
-        <translation>現在の等値に半透明の等値面を追加</translation>
-    </message>
-    <message>
-        <source>Remove</source>
-        <translation>削除</translation>
-    </message>
-    <message>
-        <source>Remove the selected isosurface</source>
-        <translation>選択した等値面を削除</translation>
-    </message>
-    <message>
-        <source>At most %1 extra isosurfaces.</source>
-        <translation>追加できる等値面は最大 %1 個です。</translation>
-    </message>
-    <message>
-        <source>Slice</source>
-        <translation>スライス</translation>
-    </message>
-    <message>
-        <source>Show slice</source>
-        <translation>スライスを表示</translation>
-    </message>
-    <message>
-        <source>An axis-aligned slice colour-mapped from the field (S)</source>
-        <translation>フィールドの値をカラーマップで着色した軸平行スライス (S)</translation>
-    </message>
-    <message>
         <source>X</source>
         <translation>X</translation>
     </message>
@@ -133,146 +49,6 @@
     <message>
         <source>Z</source>
         <translation>Z</translation>
-    </message>
-    <message>
-        <source>Axis:</source>
-        <translation>軸:</translation>
-    </message>
-    <message>
-        <source>Slice position across the domain</source>
-        <translation>領域内でのスライスの位置</translation>
-    </message>
-    <message>
-        <source>Position:</source>
-        <translation>位置:</translation>
-    </message>
-    <message>
-        <source>Slice opacity</source>
-        <translation>スライスの不透明度</translation>
-    </message>
-    <message>
-        <source>Grayscale</source>
-        <translation>グレースケール</translation>
-    </message>
-    <message>
-        <source>Viridis</source>
-        <translation>Viridis</translation>
-    </message>
-    <message>
-        <source>Cool to warm</source>
-        <translation>寒色から暖色</translation>
-    </message>
-    <message>
-        <source>Colour map:</source>
-        <translation>カラーマップ:</translation>
-    </message>
-    <message>
-        <source>Field value at the low end of the colour map</source>
-        <translation>カラーマップの下端に対応するフィールド値</translation>
-    </message>
-    <message>
-        <source>Field value at the high end of the colour map</source>
-        <translation>カラーマップの上端に対応するフィールド値</translation>
-    </message>
-    <message>
-        <source>Window:</source>
-        <translation>ウィンドウ:</translation>
-    </message>
-    <message>
-        <source>Clip box</source>
-        <translation>クリップボックス</translation>
-    </message>
-    <message>
-        <source>Clip to box</source>
-        <translation>ボックスでクリップ</translation>
-    </message>
-    <message>
-        <source>Clip box minimum along %1 (fraction of the domain)</source>
-        <translation>%1 方向のクリップボックス最小値 (領域に対する割合)</translation>
-    </message>
-    <message>
-        <source>Clip box maximum along %1 (fraction of the domain)</source>
-        <translation>%1 方向のクリップボックス最大値 (領域に対する割合)</translation>
-    </message>
-    <message>
-        <source>Min:</source>
-        <translation>最小:</translation>
-    </message>
-    <message>
-        <source>Max:</source>
-        <translation>最大:</translation>
-    </message>
-    <message>
-        <source>Rendering</source>
-        <translation>レンダリング</translation>
-    </message>
-    <message>
-        <source>Exact (cell roots)</source>
-        <translation>厳密 (セルごとの根)</translation>
-    </message>
-    <message>
-        <source>Paper march (baseline)</source>
-        <translation>論文のマーチング (ベースライン)</translation>
-    </message>
-    <message>
-        <source>Exact: every crossing of the spline. Paper march: the paper&apos;s fixed steps, for comparison</source>
-        <translation>厳密: スプラインとのすべての交差を求めます。論文のマーチング: 比較用に論文の固定ステップを使います</translation>
-    </message>
-    <message>
-        <source>Mode:</source>
-        <translation>モード:</translation>
-    </message>
-    <message>
-        <source>Paper march: steps per ray (Mmax)</source>
-        <translation>論文のマーチング: レイあたりのステップ数 (Mmax)</translation>
-    </message>
-    <message>
-        <source>Mmax:</source>
-        <translation>Mmax:</translation>
-    </message>
-    <message>
-        <source>native</source>
-        <translation>ネイティブ</translation>
-    </message>
-    <message>
-        <source>Cells along the longest axis (0 = the volume&apos;s own resolution)</source>
-        <translation>最長軸方向のセル数 (0 = ボリューム本来の解像度)</translation>
-    </message>
-    <message>
-        <source>Build</source>
-        <translation>構築</translation>
-    </message>
-    <message>
-        <source>Rebuild the grid at this resolution in the background</source>
-        <translation>この解像度でグリッドをバックグラウンドで再構築</translation>
-    </message>
-    <message>
-        <source>Grid N:</source>
-        <translation>グリッド N:</translation>
-    </message>
-    <message>
-        <source>GPU memory the grid will take (dense coefficients and bounds)</source>
-        <translation>グリッドが使用する GPU メモリ (密な係数と上下限)</translation>
-    </message>
-    <message>
-        <source>Light direction: azimuth in view space (degrees)</source>
-        <translation>光源方向: ビュー空間での方位角 (度)</translation>
-    </message>
-    <message>
-        <source>Light direction: elevation in view space (degrees)</source>
-        <translation>光源方向: ビュー空間での仰角 (度)</translation>
-    </message>
-    <message>
-        <source>Light:</source>
-        <translation>光源:</translation>
-    </message>
-    <message>
-        <source>Background colour</source>
-        <translation>背景色</translation>
-    </message>
-    <message>
-        <source>Background:</source>
-        <translation>背景:</translation>
     </message>
     <message>
         <source>&amp;File</source>
@@ -471,42 +247,6 @@
         <translation>「%1」に書き込めません</translation>
     </message>
     <message>
-        <source>Isovalue of this surface</source>
-        <translation>この面の等値</translation>
-    </message>
-    <message>
-        <source>Colour of this surface</source>
-        <translation>この面の色</translation>
-    </message>
-    <message>
-        <source>Opacity of this surface</source>
-        <translation>この面の不透明度</translation>
-    </message>
-    <message>
-        <source>native resolution</source>
-        <translation>ネイティブ解像度</translation>
-    </message>
-    <message>
-        <source>native: %1 on the GPU</source>
-        <translation>ネイティブ: GPU 上で %1</translation>
-    </message>
-    <message>
-        <source>%1 on the GPU (paper&apos;s layout: %2)</source>
-        <translation>GPU 上で %1 (論文のレイアウト: %2)</translation>
-    </message>
-    <message>
-        <source>grid %1x%2x%3</source>
-        <translation>グリッド %1x%2x%3</translation>
-    </message>
-    <message>
-        <source>GPU %1</source>
-        <translation>GPU %1</translation>
-    </message>
-    <message>
-        <source>%1 ms</source>
-        <translation>%1 ms</translation>
-    </message>
-    <message>
         <source>Open data</source>
         <translation>データを開く</translation>
     </message>
@@ -559,10 +299,6 @@
         <translation>言語は PolyIso の次回起動時に切り替わります。</translation>
     </message>
     <message>
-        <source>value %1 at (%2, %3, %4)</source>
-        <translation>(%2, %3, %4) での値 %1</translation>
-    </message>
-    <message>
         <source>Left drag: orbit    Right/middle drag or Shift+drag: pan    Wheel: zoom
 R: reset view    X/Y/Z: view along an axis (Shift: from the other side)
 O: orthographic/perspective    S: slice    +/-: zoom    arrows: orbit
@@ -575,120 +311,12 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
 %4: スクリーンショット    %5: 式によるフィールド</translation>
     </message>
     <message>
-        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
-        <translation>疎グリッド: GPU に格納されたブリック数 / グリッドの全ブリック数</translation>
-    </message>
-    <message>
-        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
-        <translation>疎ブリック: この範囲のすべての等値に必要なブリックを保持し、範囲内では再ブリック化せずに等値を動かせます</translation>
-    </message>
-    <message>
-        <source>Lowest isovalue the sparse grid keeps bricks for</source>
-        <translation>疎グリッドがブリックを保持する最小の等値</translation>
-    </message>
-    <message>
-        <source>Highest isovalue the sparse grid keeps bricks for</source>
-        <translation>疎グリッドがブリックを保持する最大の等値</translation>
-    </message>
-    <message>
-        <source>Iso range:</source>
-        <translation>等値の範囲:</translation>
-    </message>
-    <message>
-        <source> MiB</source>
-        <translation> MiB</translation>
-    </message>
-    <message>
-        <source>no limit</source>
-        <translation>制限なし</translation>
-    </message>
-    <message>
-        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
-        <translation>グリッドが使える GPU メモリ。これを超える構築や再ブリック化は失敗し、現在のシーンはそのまま残ります</translation>
-    </message>
-    <message>
-        <source>GPU budget:</source>
-        <translation>GPU 予算:</translation>
-    </message>
-    <message>
         <source>Sparse &amp;bricks</source>
         <translation>疎ブリック(&amp;B)</translation>
     </message>
     <message>
         <source>Keep only the bricks the isovalues, the iso range and the slice need on the GPU (Exact mode; the paper&apos;s march draws the dense grid)</source>
         <translation>等値、等値の範囲、スライスに必要なブリックだけを GPU に保持します (厳密モード。論文のマーチングは密なグリッドで描画します)</translation>
-    </message>
-    <message>
-        <source>bricks %1/%2, re-bricking...</source>
-        <translation>ブリック %1/%2、再ブリック化中...</translation>
-    </message>
-    <message>
-        <source>bricks %1/%2</source>
-        <translation>ブリック %1/%2</translation>
-    </message>
-    <message>
-        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
-        <translation>点群: フィットに使われた手法と、許容誤差内に収まる点の割合</translation>
-    </message>
-    <message>
-        <source>Point set fit</source>
-        <translation>点群のフィット</translation>
-    </message>
-    <message>
-        <source>Auto (best fit)</source>
-        <translation>自動（最良のフィット）</translation>
-    </message>
-    <message>
-        <source>Wendland RBF</source>
-        <translation>Wendland RBF</translation>
-    </message>
-    <message>
-        <source>Thin-plate RBF</source>
-        <translation>薄板スプライン RBF</translation>
-    </message>
-    <message>
-        <source>Robust MLS</source>
-        <translation>ロバスト MLS</translation>
-    </message>
-    <message>
-        <source>Partition of unity</source>
-        <translation>1 の分割</translation>
-    </message>
-    <message>
-        <source>Poisson (CGAL)</source>
-        <translation>Poisson（CGAL）</translation>
-    </message>
-    <message>
-        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
-        <translation>点群から場を作る方法。自動ではロバスト MLS と 1 の分割の両方をフィットし、点によく合う方を使います</translation>
-    </message>
-    <message>
-        <source>Method:</source>
-        <translation>手法:</translation>
-    </message>
-    <message>
-        <source>Band:</source>
-        <translation>帯域:</translation>
-    </message>
-    <message>
-        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
-        <translation>対角線に対するフィットの許容誤差（0 = データのノイズから決定）</translation>
-    </message>
-    <message>
-        <source>auto</source>
-        <translation>自動</translation>
-    </message>
-    <message>
-        <source>Tolerance:</source>
-        <translation>許容誤差:</translation>
-    </message>
-    <message>
-        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
-        <translation>局所フィットごとの近傍点数（MLS、1 の分割、Wendland。0 = 手法ごとの既定値）</translation>
-    </message>
-    <message>
-        <source>Neighbours:</source>
-        <translation>近傍点数:</translation>
     </message>
     <message>
         <source>&amp;Reconstruction</source>
@@ -727,58 +355,6 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <translation>「平滑化」再構成の平滑化量 (ボクセル):</translation>
     </message>
     <message>
-        <source>label map: smoothed</source>
-        <translation>ラベルマップ: 平滑化済み</translation>
-    </message>
-    <message>
-        <source>labels: smoothed</source>
-        <translation>ラベル: 平滑化済み</translation>
-    </message>
-    <message>
-        <source>smoothed (%1 voxels)</source>
-        <translation>平滑化 (%1 ボクセル)</translation>
-    </message>
-    <message>
-        <source>B-spline approximation</source>
-        <translation>B スプライン近似</translation>
-    </message>
-    <message>
-        <source>fit: %1 (auto), %2% of points within tolerance</source>
-        <translation>フィット: %1（自動）、許容誤差内の点 %2%</translation>
-    </message>
-    <message>
-        <source>fit: %1, %2% of points within tolerance</source>
-        <translation>フィット: %1、許容誤差内の点 %2%</translation>
-    </message>
-    <message>
-        <source>fit: %1 (auto)</source>
-        <translation>フィット: %1（自動）</translation>
-    </message>
-    <message>
-        <source>fit: %1</source>
-        <translation>フィット: %1</translation>
-    </message>
-    <message>
-        <source>robust MLS</source>
-        <translation>ロバスト MLS</translation>
-    </message>
-    <message>
-        <source>partition of unity</source>
-        <translation>1 の分割</translation>
-    </message>
-    <message>
-        <source>thin-plate RBF</source>
-        <translation>薄板スプライン RBF</translation>
-    </message>
-    <message>
-        <source>Poisson</source>
-        <translation>Poisson</translation>
-    </message>
-    <message>
-        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
-        <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = データから決定）</translation>
-    </message>
-    <message>
         <source>Open &amp;folder (DICOM series, TIFF stack)...</source>
         <translation>フォルダーを開く (DICOM シリーズ、TIFF スタック)(&amp;F)...</translation>
     </message>
@@ -813,6 +389,73 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
         <translation>サポートされているすべてのファイル (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;ボリューム (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;点群 (*.xyz *.pwn *.ply *.csv *.txt *.pts);;すべてのファイル (*)</translation>
+    </message>
+</context>
+<context>
+    <name>PointFitPanel</name>
+    <message>
+        <source>Point set fit</source>
+        <translation>点群のフィット</translation>
+    </message>
+    <message>
+        <source>Auto (best fit)</source>
+        <translation>自動（最良のフィット）</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland RBF</translation>
+    </message>
+    <message>
+        <source>Thin-plate RBF</source>
+        <translation>薄板スプライン RBF</translation>
+    </message>
+    <message>
+        <source>Robust MLS</source>
+        <translation>ロバスト MLS</translation>
+    </message>
+    <message>
+        <source>Partition of unity</source>
+        <translation>1 の分割</translation>
+    </message>
+    <message>
+        <source>Poisson (CGAL)</source>
+        <translation>Poisson（CGAL）</translation>
+    </message>
+    <message>
+        <source>How point sets are turned into a field; Auto fits robust MLS and partition of unity and keeps the one that matches the points better</source>
+        <translation>点群から場を作る方法。自動ではロバスト MLS と 1 の分割の両方をフィットし、点によく合う方を使います</translation>
+    </message>
+    <message>
+        <source>Method:</source>
+        <translation>手法:</translation>
+    </message>
+    <message>
+        <source>Oriented points: beyond this many point spacings from the data the field is outside, so no surface appears far from the points (0 = chosen from the data)</source>
+        <translation>向き付き点群: データからこの点間隔の数より離れた所では場を外側とし、点から遠くに面が現れないようにします（0 = データから決定）</translation>
+    </message>
+    <message>
+        <source>auto</source>
+        <translation>自動</translation>
+    </message>
+    <message>
+        <source>Band:</source>
+        <translation>帯域:</translation>
+    </message>
+    <message>
+        <source>Fit tolerance as a fraction of the diagonal (0 = from the data&apos;s noise)</source>
+        <translation>対角線に対するフィットの許容誤差（0 = データのノイズから決定）</translation>
+    </message>
+    <message>
+        <source>Tolerance:</source>
+        <translation>許容誤差:</translation>
+    </message>
+    <message>
+        <source>Neighbours per local fit (MLS, partition of unity, Wendland; 0 = per method)</source>
+        <translation>局所フィットごとの近傍点数（MLS、1 の分割、Wendland。0 = 手法ごとの既定値）</translation>
+    </message>
+    <message>
+        <source>Neighbours:</source>
+        <translation>近傍点数:</translation>
     </message>
 </context>
 <context>
@@ -961,10 +604,406 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     </message>
 </context>
 <context>
+    <name>RenderPanel</name>
+    <message>
+        <source>Rendering</source>
+        <translation>レンダリング</translation>
+    </message>
+    <message>
+        <source>Exact (cell roots)</source>
+        <translation>厳密 (セルごとの根)</translation>
+    </message>
+    <message>
+        <source>Paper march (baseline)</source>
+        <translation>論文のマーチング (ベースライン)</translation>
+    </message>
+    <message>
+        <source>Exact: every crossing of the spline. Paper march: the paper&apos;s fixed steps, for comparison</source>
+        <translation>厳密: スプラインとのすべての交差を求めます。論文のマーチング: 比較用に論文の固定ステップを使います</translation>
+    </message>
+    <message>
+        <source>Mode:</source>
+        <translation>モード:</translation>
+    </message>
+    <message>
+        <source>Paper march: steps per ray (Mmax)</source>
+        <translation>論文のマーチング: レイあたりのステップ数 (Mmax)</translation>
+    </message>
+    <message>
+        <source>Mmax:</source>
+        <translation>Mmax:</translation>
+    </message>
+    <message>
+        <source>native</source>
+        <translation>ネイティブ</translation>
+    </message>
+    <message>
+        <source>Cells along the longest axis (0 = the volume&apos;s own resolution)</source>
+        <translation>最長軸方向のセル数 (0 = ボリューム本来の解像度)</translation>
+    </message>
+    <message>
+        <source>Build</source>
+        <translation>構築</translation>
+    </message>
+    <message>
+        <source>Rebuild the grid at this resolution in the background</source>
+        <translation>この解像度でグリッドをバックグラウンドで再構築</translation>
+    </message>
+    <message>
+        <source>Grid N:</source>
+        <translation>グリッド N:</translation>
+    </message>
+    <message>
+        <source>GPU memory the grid will take (dense coefficients and bounds)</source>
+        <translation>グリッドが使用する GPU メモリ (密な係数と上下限)</translation>
+    </message>
+    <message>
+        <source>Iso range:</source>
+        <translation>等値の範囲:</translation>
+    </message>
+    <message>
+        <source>Sparse bricks: keep the bricks for every isovalue in this range, so the isovalue moves inside it without re-bricking</source>
+        <translation>疎ブリック: この範囲のすべての等値に必要なブリックを保持し、範囲内では再ブリック化せずに等値を動かせます</translation>
+    </message>
+    <message>
+        <source>Lowest isovalue the sparse grid keeps bricks for</source>
+        <translation>疎グリッドがブリックを保持する最小の等値</translation>
+    </message>
+    <message>
+        <source>Highest isovalue the sparse grid keeps bricks for</source>
+        <translation>疎グリッドがブリックを保持する最大の等値</translation>
+    </message>
+    <message>
+        <source> MiB</source>
+        <translation> MiB</translation>
+    </message>
+    <message>
+        <source>no limit</source>
+        <translation>制限なし</translation>
+    </message>
+    <message>
+        <source>GPU memory a grid may take; a build or re-brick over it fails and the current scene stays</source>
+        <translation>グリッドが使える GPU メモリ。これを超える構築や再ブリック化は失敗し、現在のシーンはそのまま残ります</translation>
+    </message>
+    <message>
+        <source>GPU budget:</source>
+        <translation>GPU 予算:</translation>
+    </message>
+    <message>
+        <source>Light direction: azimuth in view space (degrees)</source>
+        <translation>光源方向: ビュー空間での方位角 (度)</translation>
+    </message>
+    <message>
+        <source>Light direction: elevation in view space (degrees)</source>
+        <translation>光源方向: ビュー空間での仰角 (度)</translation>
+    </message>
+    <message>
+        <source>Light:</source>
+        <translation>光源:</translation>
+    </message>
+    <message>
+        <source>Background colour</source>
+        <translation>背景色</translation>
+    </message>
+    <message>
+        <source>Background:</source>
+        <translation>背景:</translation>
+    </message>
+    <message>
+        <source>native resolution</source>
+        <translation>ネイティブ解像度</translation>
+    </message>
+    <message>
+        <source>native: %1 on the GPU</source>
+        <translation>ネイティブ: GPU 上で %1</translation>
+    </message>
+    <message>
+        <source>%1 on the GPU (paper&apos;s layout: %2)</source>
+        <translation>GPU 上で %1 (論文のレイアウト: %2)</translation>
+    </message>
+</context>
+<context>
     <name>Scene</name>
     <message>
         <source>bad value for property &apos;%1&apos;</source>
         <translation>プロパティ「%1」の値が不正です</translation>
+    </message>
+</context>
+<context>
+    <name>SlicePanel</name>
+    <message>
+        <source>Slice</source>
+        <translation>スライス</translation>
+    </message>
+    <message>
+        <source>Show slice</source>
+        <translation>スライスを表示</translation>
+    </message>
+    <message>
+        <source>An axis-aligned slice colour-mapped from the field (S)</source>
+        <translation>フィールドの値をカラーマップで着色した軸平行スライス (S)</translation>
+    </message>
+    <message>
+        <source>X</source>
+        <translation>X</translation>
+    </message>
+    <message>
+        <source>Y</source>
+        <translation>Y</translation>
+    </message>
+    <message>
+        <source>Z</source>
+        <translation>Z</translation>
+    </message>
+    <message>
+        <source>Axis:</source>
+        <translation>軸:</translation>
+    </message>
+    <message>
+        <source>Slice position across the domain</source>
+        <translation>領域内でのスライスの位置</translation>
+    </message>
+    <message>
+        <source>Position:</source>
+        <translation>位置:</translation>
+    </message>
+    <message>
+        <source>Slice opacity</source>
+        <translation>スライスの不透明度</translation>
+    </message>
+    <message>
+        <source>Opacity:</source>
+        <translation>不透明度:</translation>
+    </message>
+    <message>
+        <source>Grayscale</source>
+        <translation>グレースケール</translation>
+    </message>
+    <message>
+        <source>Viridis</source>
+        <translation>Viridis</translation>
+    </message>
+    <message>
+        <source>Cool to warm</source>
+        <translation>寒色から暖色</translation>
+    </message>
+    <message>
+        <source>Colour map:</source>
+        <translation>カラーマップ:</translation>
+    </message>
+    <message>
+        <source>Field value at the low end of the colour map</source>
+        <translation>カラーマップの下端に対応するフィールド値</translation>
+    </message>
+    <message>
+        <source>Field value at the high end of the colour map</source>
+        <translation>カラーマップの上端に対応するフィールド値</translation>
+    </message>
+    <message>
+        <source>Window:</source>
+        <translation>ウィンドウ:</translation>
+    </message>
+    <message>
+        <source>Clip box</source>
+        <translation>クリップボックス</translation>
+    </message>
+    <message>
+        <source>Clip to box</source>
+        <translation>ボックスでクリップ</translation>
+    </message>
+    <message>
+        <source>Clip box minimum along %1 (fraction of the domain)</source>
+        <translation>%1 方向のクリップボックス最小値 (領域に対する割合)</translation>
+    </message>
+    <message>
+        <source>Clip box maximum along %1 (fraction of the domain)</source>
+        <translation>%1 方向のクリップボックス最大値 (領域に対する割合)</translation>
+    </message>
+    <message>
+        <source>Min:</source>
+        <translation>最小:</translation>
+    </message>
+    <message>
+        <source>Max:</source>
+        <translation>最大:</translation>
+    </message>
+</context>
+<context>
+    <name>StatusPanel</name>
+    <message>
+        <source>Cancel</source>
+        <translation>キャンセル</translation>
+    </message>
+    <message>
+        <source>Cancel the grid build (Esc); the current scene stays</source>
+        <translation>グリッドの構築をキャンセル (Esc)。現在のシーンはそのまま残ります</translation>
+    </message>
+    <message>
+        <source>Sparse grid: bricks stored on the GPU / all bricks of the grid</source>
+        <translation>疎グリッド: GPU に格納されたブリック数 / グリッドの全ブリック数</translation>
+    </message>
+    <message>
+        <source>Point set: the method that fitted it and the share of points it matches within its tolerance</source>
+        <translation>点群: フィットに使われた手法と、許容誤差内に収まる点の割合</translation>
+    </message>
+    <message>
+        <source>grid %1x%2x%3</source>
+        <translation>グリッド %1x%2x%3</translation>
+    </message>
+    <message>
+        <source>GPU %1</source>
+        <translation>GPU %1</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2, re-bricking...</source>
+        <translation>ブリック %1/%2、再ブリック化中...</translation>
+    </message>
+    <message>
+        <source>bricks %1/%2</source>
+        <translation>ブリック %1/%2</translation>
+    </message>
+    <message>
+        <source>label map: smoothed</source>
+        <translation>ラベルマップ: 平滑化済み</translation>
+    </message>
+    <message>
+        <source>labels: smoothed</source>
+        <translation>ラベル: 平滑化済み</translation>
+    </message>
+    <message>
+        <source>smoothed (%1 voxels)</source>
+        <translation>平滑化 (%1 ボクセル)</translation>
+    </message>
+    <message>
+        <source>B-spline approximation</source>
+        <translation>B スプライン近似</translation>
+    </message>
+    <message>
+        <source>%1 ms</source>
+        <translation>%1 ms</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto), %2% of points within tolerance</source>
+        <translation>フィット: %1（自動）、許容誤差内の点 %2%</translation>
+    </message>
+    <message>
+        <source>fit: %1, %2% of points within tolerance</source>
+        <translation>フィット: %1、許容誤差内の点 %2%</translation>
+    </message>
+    <message>
+        <source>fit: %1 (auto)</source>
+        <translation>フィット: %1（自動）</translation>
+    </message>
+    <message>
+        <source>fit: %1</source>
+        <translation>フィット: %1</translation>
+    </message>
+    <message>
+        <source>value %1 at (%2, %3, %4)</source>
+        <translation>(%2, %3, %4) での値 %1</translation>
+    </message>
+    <message>
+        <source>robust MLS</source>
+        <translation>ロバスト MLS</translation>
+    </message>
+    <message>
+        <source>partition of unity</source>
+        <translation>1 の分割</translation>
+    </message>
+    <message>
+        <source>Wendland RBF</source>
+        <translation>Wendland RBF</translation>
+    </message>
+    <message>
+        <source>thin-plate RBF</source>
+        <translation>薄板スプライン RBF</translation>
+    </message>
+    <message>
+        <source>Poisson</source>
+        <translation>Poisson</translation>
+    </message>
+</context>
+<context>
+    <name>SurfacePanel</name>
+    <message>
+        <source>Isosurface</source>
+        <translation>等値面</translation>
+    </message>
+    <message>
+        <source>Value:</source>
+        <translation>値:</translation>
+    </message>
+    <message>
+        <source>Colour of the main isosurface</source>
+        <translation>メイン等値面の色</translation>
+    </message>
+    <message>
+        <source>Surface colour</source>
+        <translation>面の色</translation>
+    </message>
+    <message>
+        <source>Colour:</source>
+        <translation>色:</translation>
+    </message>
+    <message>
+        <source>Opacity of the main isosurface (1 = opaque)</source>
+        <translation>メイン等値面の不透明度 (1 = 不透明)</translation>
+    </message>
+    <message>
+        <source>Opacity:</source>
+        <translation>不透明度:</translation>
+    </message>
+    <message>
+        <source>More isosurfaces</source>
+        <translation>追加の等値面</translation>
+    </message>
+    <message>
+        <source>Value</source>
+        <translation>値</translation>
+    </message>
+    <message>
+        <source>Colour</source>
+        <translation>色</translation>
+    </message>
+    <message>
+        <source>Opacity</source>
+        <translation>不透明度</translation>
+    </message>
+    <message>
+        <source>Transparent isosurfaces, composited front to back with the main one</source>
+        <translation>メイン等値面とともに手前から奥へ合成される半透明の等値面</translation>
+    </message>
+    <message>
+        <source>Add</source>
+        <translation>追加</translation>
+    </message>
+    <message>
+        <source>Add a transparent isosurface at the current isovalue</source>
+        <translation>現在の等値に半透明の等値面を追加</translation>
+    </message>
+    <message>
+        <source>Remove</source>
+        <translation>削除</translation>
+    </message>
+    <message>
+        <source>Remove the selected isosurface</source>
+        <translation>選択した等値面を削除</translation>
+    </message>
+    <message>
+        <source>At most %1 extra isosurfaces.</source>
+        <translation>追加できる等値面は最大 %1 個です。</translation>
+    </message>
+    <message>
+        <source>Isovalue of this surface</source>
+        <translation>この面の等値</translation>
+    </message>
+    <message>
+        <source>Colour of this surface</source>
+        <translation>この面の色</translation>
+    </message>
+    <message>
+        <source>Opacity of this surface</source>
+        <translation>この面の不透明度</translation>
     </message>
 </context>
 <context>

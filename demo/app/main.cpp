@@ -64,6 +64,9 @@ int main(int argc, char** argv)
     }
 
     MainWindow window;
+    const bool scripted = p.isSet(shot) || p.isSet(grabWindow);
+    if (scripted)
+        window.setRemembersLayout(false); // a scripted run's window must not size the next start
     if (p.isSet(grid))
         window.view()->setGridResolution(p.value(grid).toInt());
     if (p.isSet(sparse) || p.isSet(dense))
@@ -83,7 +86,7 @@ int main(int argc, char** argv)
         window.loadDefaultScene();
     }
 
-    if (p.isSet(shot) || p.isSet(grabWindow)) {
+    if (scripted) {
         // Scripted screenshot (docs, tests): wait for the build, render, save, quit.
         QSize s(1280, 800);
         if (p.isSet(size)) {

@@ -1,5 +1,8 @@
 # The demo's main window driven as a person uses it (Xvfb, xcb), and the translations.
 polyiso_add_test(tst_demo SOURCES tst_demo.cpp LIBS polyiso_demo_app polyiso_sources polyiso_core polyiso_framecompare TIMEOUT 900)
+# The scripted screenshot run of the real executable is checked too.
+add_dependencies(tst_demo polyiso-demo)
+target_compile_definitions(tst_demo PRIVATE POLYISO_DEMO_EXE="$<TARGET_FILE:polyiso-demo>")
 polyiso_add_test(tst_translations SOURCES tst_translations.cpp LIBS Qt6::Core)
 list(JOIN POLYISO_LUPDATE_SOURCES "|" _lupdate_sources)
 list(JOIN POLYISO_TS_FILES "|" _ts_files)

@@ -1,6 +1,7 @@
-// polyiso-demo's main window driven as a person uses it: the default scene, a real CT file,
-// the isovalue slider, the isosurface list, the slice, a resolution change that is cancelled,
-// a screenshot, a corrupt file, and scene save/load.
+// polyiso-demo's main window driven as a person uses it: the first start's size, the default
+// scene, a real CT file, the isovalue slider, the isosurface list, the slice, a resolution
+// change that is cancelled, a screenshot, a corrupt file, and scene save/load. Every function
+// starts from a fresh window and opens its own scene.
 #include "mainwindow.h"
 #include "histogramslider.h"
 
@@ -20,12 +21,15 @@
 #include <QLabel>
 #include <QMessageBox>
 #include <QMetaProperty>
+#include <QProcess>
 #include <QPushButton>
+#include <QScreen>
 #include <QSlider>
 #include <QSpinBox>
 #include <QTableWidget>
 #include <QTemporaryDir>
 
+#include <algorithm>
 #include <cmath>
 
 using namespace polyiso;
@@ -87,13 +91,25 @@ QList<QMessageBox*> messageBoxes(QWidget* parent)
 class TestDemo : public QObject {
     Q_OBJECT
 private:
+    // Each test function gets a fresh window with no saved settings and builds its own scene.
     std::unique_ptr<MainWindow> m_win;
+
+    /// Opens `spec` at grid resolution `n` and waits for its build.
+    bool openScene(const QString& spec, int n = 0)
+    {
+        m_win->view()->setGridResolution(n);
+        m_win->openSource(spec);
+        return waitForBuild(m_win->view()) && m_win->lastError().isEmpty();
+    }
 
 private slots:
     void initTestCase()
     {
         QCoreApplication::setOrganizationName(QStringLiteral("PolyIsoTests"));
         QCoreApplication::setApplicationName(QStringLiteral("tst_demo"));
+    }
+    void init()
+    {
         QSettings().clear();
         m_win = std::make_unique<MainWindow>();
         m_win->resize(900, 600);
@@ -101,10 +117,71 @@ private slots:
         QVERIFY(QTest::qWaitForWindowExposed(m_win.get()));
         m_win->view()->setProgressive(false);
     }
-    void cleanupTestCase()
+    void cleanup() { m_win.reset(); }
+    void cleanupTestCase() { QSettings().clear(); }
+
+    // With no saved geometry the window opens on 80% of the screen's available area, centred;
+    // a saved geometry too small to use is replaced the same way, a usable one is kept.
+    void firstStartFillsMostOfTheScreen()
     {
         m_win.reset();
         QSettings().clear();
+        auto expectFitted = [](MainWindow& w) {
+            const QRect avail = w.screen()->availableGeometry();
+            const QRect g = w.geometry();
+            QVERIFY2(std::abs(g.width() - 0.8 * avail.width()) <= 1.0 && std::abs(g.height() - 0.8 * avail.height()) <= 1.0,
+                     qPrintable(QStringLiteral("%1x%2 on %3x%4").arg(g.width()).arg(g.height()).arg(avail.width()).arg(avail.height())));
+            QVERIFY((g.center() - avail.center()).manhattanLength() <= 2);
+        };
+        {
+            MainWindow first;
+            expectFitted(first);
+            first.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&first));
+            first.resize(300, 200); // a strip: not worth restoring
+            first.close();
+        }
+        QVERIFY(QSettings().contains(QStringLiteral("window/geometry")));
+        const QSize usable(std::min(700, QGuiApplication::primaryScreen()->availableGeometry().width()),
+                           std::min(500, QGuiApplication::primaryScreen()->availableGeometry().height()));
+        {
+            MainWindow second;
+            expectFitted(second);
+            second.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&second));
+            second.resize(usable);
+            QTRY_COMPARE(second.size(), usable);
+            second.close();
+        }
+        MainWindow third;
+        QCOMPARE(third.size(), usable);
+    }
+
+    // A scripted run (screenshot) leaves no window geometry behind, in the window and in the
+    // real polyiso-demo run, whose other options are saved as usual.
+    void screenshotRunSavesNoGeometry()
+    {
+        m_win->setRemembersLayout(false);
+        m_win->resize(300, 200);
+        m_win->close();
+        QVERIFY(!QSettings().contains(QStringLiteral("window/geometry")));
+        QVERIFY(QSettings().contains(QStringLiteral("options/renderMode")));
+
+        QTemporaryDir config;
+        QProcess demo;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert(QStringLiteral("XDG_CONFIG_HOME"), config.path());
+        demo.setProcessEnvironment(env);
+        const QString shot = config.filePath(QStringLiteral("shot.png"));
+        demo.start(QStringLiteral(POLYISO_DEMO_EXE), {QStringLiteral("analytic:sphere"), QStringLiteral("--grid"), QStringLiteral("16"),
+                                                       QStringLiteral("--screenshot"), shot, QStringLiteral("--size"), QStringLiteral("64x48")});
+        QVERIFY(demo.waitForFinished(120000));
+        QVERIFY2(demo.exitStatus() == QProcess::NormalExit && demo.exitCode() == 0, demo.readAllStandardError().constData());
+        QCOMPARE(QImage(shot).size(), QSize(64, 48));
+        const QSettings saved(config.filePath(QStringLiteral("PolyIso/polyiso-demo.conf")), QSettings::IniFormat);
+        QVERIFY(saved.contains(QStringLiteral("options/renderMode"))); // the window was closed and saved
+        QVERIFY(!saved.contains(QStringLiteral("window/geometry")));
+        QVERIFY(!saved.contains(QStringLiteral("window/state")));
     }
 
     void defaultScene()
@@ -124,10 +201,7 @@ private slots:
     void openRealFileAndMoveTheSlider()
     {
         PolyIsoWidget* v = m_win->view();
-        v->setGridResolution(0);
-        m_win->openSource(kSkull);
-        QVERIFY(waitForBuild(v));
-        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QVERIFY2(openScene(kSkull), qPrintable(m_win->lastError()));
         QCOMPARE(v->gridDimensions(), QVector3D(64, 64, 64));
         QVERIFY(v->valueRange().x() >= 0.0 && v->valueRange().y() > 5.0 && v->valueRange().y() < 5.5);
         QVERIFY(!v->valueHistogram().isEmpty());
@@ -158,10 +232,7 @@ private slots:
     void pointSetControlsRefit()
     {
         PolyIsoWidget* v = m_win->view();
-        v->setGridResolution(32);
-        m_win->openSource(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/points/kitten.xyz"));
-        QVERIFY(waitForBuild(v));
-        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QVERIFY2(openScene(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/points/kitten.xyz"), 32), qPrintable(m_win->lastError()));
         QVERIFY(m_win->fitLabel()->isVisibleTo(m_win.get()));
         QVERIFY2(m_win->fitLabel()->text().contains(QStringLiteral("(auto)")), qPrintable(m_win->fitLabel()->text()));
         QSignalSpy started(v, &PolyIsoWidget::buildStarted);
@@ -182,10 +253,8 @@ private slots:
         m_win->pointBandSpin()->setValue(0.0);
         QVERIFY(waitForBuild(v));
         // Another source: no fit shown.
-        m_win->openSource(QStringLiteral("analytic:torus"));
-        QVERIFY(waitForBuild(v));
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
         QVERIFY(!m_win->fitLabel()->isVisibleTo(m_win.get()));
-        v->setGridResolution(0);
     }
 
     // A label map: Auto smooths it and the status bar says so; Field > Reconstruction switches
@@ -193,10 +262,7 @@ private slots:
     void reconstructionMenuAndStatus()
     {
         PolyIsoWidget* v = m_win->view();
-        v->setGridResolution(0);
-        m_win->openSource(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/volumes/liver_labels.nrrd"));
-        QVERIFY(waitForBuild(v));
-        QVERIFY2(m_win->lastError().isEmpty(), qPrintable(m_win->lastError()));
+        QVERIFY2(openScene(QStringLiteral(POLYISO_TEST_DATA) + QStringLiteral("/volumes/liver_labels.nrrd")), qPrintable(m_win->lastError()));
         QCOMPARE(v->usedReconstruction(), PolyIsoWidget::Reconstruction::Labels);
         QVERIFY(m_win->reconstructionLabel()->isVisibleTo(m_win.get()));
         QCOMPARE(m_win->reconstructionLabel()->text(), QStringLiteral("label map: smoothed"));
@@ -216,15 +282,17 @@ private slots:
         QVERIFY(actions[0]->isChecked());
         QVERIFY(waitForBuild(v));
         QCOMPARE(m_win->reconstructionLabel()->text(), QStringLiteral("label map: smoothed"));
-        // Leave the scene the next function expects (the torus of pointSetControlsRefit).
-        m_win->openSource(QStringLiteral("analytic:torus"));
-        QVERIFY(waitForBuild(v));
+        // A field that is not sampled: no reconstruction shown.
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
         QVERIFY(!m_win->reconstructionLabel()->isVisibleTo(m_win.get()));
     }
 
     void addAnIsosurfaceAndToggleTheSlice()
     {
         PolyIsoWidget* v = m_win->view();
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
+        v->setSurfaces({});
+        v->setSliceEnabled(false);
         const QImage before = v->grabFramebuffer();
         QTest::mouseClick(m_win->addSurfaceButton(), Qt::LeftButton);
         QCOMPARE(v->surfaces().size(), 1);
@@ -246,6 +314,7 @@ private slots:
     void changeResolutionAndCancel()
     {
         PolyIsoWidget* v = m_win->view();
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
         const QVector3D dims = v->gridDimensions();
         m_win->gridSpin()->setValue(300);
         QVERIFY(!m_win->memoryLabel()->text().isEmpty()); // cost shown before building
@@ -261,6 +330,8 @@ private slots:
 
     void screenshot()
     {
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
+        m_win->view()->setSliceEnabled(true);
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("shot.png"));
         QString err;
@@ -278,6 +349,7 @@ private slots:
     void corruptFileKeepsTheScene()
     {
         PolyIsoWidget* v = m_win->view();
+        QVERIFY(openScene(QStringLiteral("analytic:torus")));
         const QString before = v->source();
         const QVector3D dims = v->gridDimensions();
         const QImage frame = v->grabFramebuffer();
