@@ -9,6 +9,7 @@
 #include "meshexporter.h"
 
 #include "core/analytic.h"
+#include "core/framebudget.h"
 #include "core/ray.h"
 #include "core/roots.h"
 #include "core/tracer.h"
@@ -136,7 +137,8 @@ public:
     QColor backgroundColor = QColor(20, 23, 28);
     QVector3D lightDirection = QVector3D(-0.4f, 0.5f, 1.0f).normalized();
     bool progressive = true;
-    double interactiveScale = 0.5;
+    double interactiveScale = 0.1;
+    double targetFrameMs = 50.0;
     int refineDelayMs = 150;
     PolyIsoCamera* camera;
     QString source;
@@ -180,7 +182,11 @@ public:
     QString glError;
     QMetaObject::Connection contextConnection;
     double frameTimeMs = 0.0;
+    double frameScale = 1.0;
     qint64 gpuBytes = 0;
+    FrameBudget budget;              ///< measured frame costs -> interactive resolution
+    double dragScale = 0.0;          ///< scale of the last interactive frame (0: none since the last drag)
+    std::vector<double> refinement;  ///< scales still to draw after a drag, ending with 1
 
     // Interaction
     bool interacting = false;   ///< mouse drag or setInteractive(true)
@@ -452,6 +458,7 @@ public:
         // The paper's 27 floats per cell only when that mode is in use: model what the scene needs.
         renderer->setPaperMarchEnabled(!g.sparse && renderMode == PolyIsoWidget::RenderMode::PaperMarch);
         const bool ok = g.sparse ? renderer->setSparseGrid(*g.sparse) : renderer->setGrid(*g.dense, *g.pyramid);
+        budget.reset(); // another grid, other frame costs
         if (!ok) {
             const QString msg = PolyIsoWidget::tr("Cannot upload the grid to the GPU: %1").arg(QString::fromStdString(renderer->errorString()));
             setError(msg);
@@ -642,7 +649,29 @@ public:
     void beginInteraction()
     {
         interacting = true;
+        refinement.clear();
         refineTimer.stop();
+    }
+    /// Resolution factor of the next frame of w x h pixels: budgeted while interacting, then
+    /// the refinement ladder, else 1.
+    double nextFrameScale(int w, int h)
+    {
+        if (!progressive)
+            return 1.0;
+        const double full = double(w) * double(h);
+        if (interacting) {
+            budget.setMinScale(interactiveScale);
+            budget.setTargetMs(targetFrameMs);
+            dragScale = targetFrameMs > 0 ? budget.interactiveScale(full, dragScale) : interactiveScale;
+            return dragScale;
+        }
+        if (refinement.empty())
+            return 1.0;
+        const double s = refinement.front();
+        refinement.erase(refinement.begin());
+        if (!refinement.empty())
+            QTimer::singleShot(0, q, [this] { q->update(); });
+        return s;
     }
     void endInteraction()
     {
@@ -677,6 +706,10 @@ PolyIsoWidget::PolyIsoWidget(QWidget* parent) : QOpenGLWidget(parent), d(std::ma
     d->refineTimer.setSingleShot(true);
     connect(&d->refineTimer, &QTimer::timeout, this, [this] {
         d->interacting = false;
+        const qreal dpr = devicePixelRatioF();
+        d->refinement = d->budget.refinementScales(d->dragScale > 0 ? d->dragScale : 1.0,
+                                                   double(std::lround(width() * dpr)) * double(std::lround(height() * dpr)));
+        d->dragScale = 0.0;
         update();
     });
     connect(d->camera, &PolyIsoCamera::changed, this, [this] { update(); });
@@ -747,6 +780,8 @@ QColor PolyIsoWidget::backgroundColor() const { return d->backgroundColor; }
 QVector3D PolyIsoWidget::lightDirection() const { return d->lightDirection; }
 bool PolyIsoWidget::progressive() const { return d->progressive; }
 double PolyIsoWidget::interactiveScale() const { return d->interactiveScale; }
+double PolyIsoWidget::targetFrameMs() const { return d->targetFrameMs; }
+double PolyIsoWidget::frameScale() const { return d->frameScale; }
 int PolyIsoWidget::refineDelayMs() const { return d->refineDelayMs; }
 PolyIsoCamera* PolyIsoWidget::camera() const { return d->camera; }
 QString PolyIsoWidget::source() const { return d->source; }
@@ -1100,6 +1135,18 @@ void PolyIsoWidget::setInteractiveScale(double s)
     emit interactiveScaleChanged(s);
 }
 
+void PolyIsoWidget::setTargetFrameMs(double ms)
+{
+    if (!std::isfinite(ms))
+        return;
+    ms = std::clamp(ms, 0.0, 10000.0);
+    if (fuzzyEqual(ms, d->targetFrameMs))
+        return;
+    d->targetFrameMs = ms;
+    update();
+    emit targetFrameMsChanged(ms);
+}
+
 void PolyIsoWidget::setRefineDelayMs(int ms)
 {
     ms = std::clamp(ms, 0, 5000);
@@ -1290,11 +1337,12 @@ void PolyIsoWidget::paintGL()
     }
     QElapsedTimer timer;
     timer.start();
-    const bool lowRes = d->progressive && d->interacting && d->interactiveScale < 1.0;
+    const double scale = d->nextFrameScale(w, h);
+    const bool lowRes = scale < 1.0;
+    const int lw = lowRes ? std::max(1, int(std::lround(w * scale))) : w;
+    const int lh = lowRes ? std::max(1, int(std::lround(h * scale))) : h;
     bool ok;
     if (lowRes) {
-        const int lw = std::max(1, int(std::lround(w * d->interactiveScale)));
-        const int lh = std::max(1, int(std::lround(h * d->interactiveScale)));
         ok = d->presenter.bindLowRes(lw, lh) && d->renderer->draw(d->frameParams(lw, lh));
         if (ok)
             d->presenter.present(target, w, h);
@@ -1309,6 +1357,8 @@ void PolyIsoWidget::paintGL()
         return;
     }
     d->frameTimeMs = double(timer.nsecsElapsed()) * 1e-6;
+    d->frameScale = lowRes ? scale : 1.0;
+    d->budget.record(double(lw) * double(lh), d->frameTimeMs);
     emit frameTimeMsChanged(d->frameTimeMs);
 }
 

@@ -142,7 +142,7 @@ private slots:
         b.setTargetMs(std::numeric_limits<double>::quiet_NaN());
         QCOMPARE(b.targetMs(), 50.0);
         b.setTargetMs(0.0);
-        QCOMPARE(b.targetMs(), 1.0);
+        QCOMPARE(b.targetMs(), 1e-3);
         b.setMinScale(2.0);
         QCOMPARE(b.minScale(), 1.0);
     }

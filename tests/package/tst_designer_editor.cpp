@@ -129,7 +129,7 @@ private slots:
                          qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
             }
         }
-        QCOMPARE(editable.size(), 25);
+        QCOMPARE(editable.size(), 26);
         QVERIFY(w->sparse());
         QCOMPARE(w->isoRange(), QPointF(0.1, 0.3));
 

@@ -613,14 +613,52 @@ private slots:
         QVERIFY(w);
         w->setProgressive(true);
         w->setInteractiveScale(0.25);
+        w->setTargetFrameMs(0.0); // no budget: interactive frames at exactly interactiveScale
         const QImage full = w->grabFramebuffer();
+        QCOMPARE(w->frameScale(), 1.0);
         w->setInteractive(true);
         const QImage coarse = w->grabFramebuffer();
+        QCOMPARE(w->frameScale(), 0.25);
         QCOMPARE(coarse.size(), full.size());
         QVERIFY(coarse != full);
         w->setRefineDelayMs(0);
         w->setInteractive(false);
         QTest::qWait(50);
+        QCOMPARE(w->grabFramebuffer(), full);
+        QCOMPARE(w->frameScale(), 1.0);
+    }
+
+    void frameBudgetPicksTheInteractiveScale()
+    {
+        auto w = shownWidget(QStringLiteral("analytic:tangle"), 24);
+        QVERIFY(w);
+        QCOMPARE(w->targetFrameMs(), 50.0);
+        QCOMPARE(w->interactiveScale(), 0.1);
+        w->setProgressive(true); // shownWidget turns it off
+        QSignalSpy target(w.get(), &PolyIsoWidget::targetFrameMsChanged);
+        w->setTargetFrameMs(20000.0);
+        QCOMPARE(w->targetFrameMs(), 10000.0);
+        w->setTargetFrameMs(std::nan(""));
+        w->setTargetFrameMs(10000.0);
+        QCOMPARE(target.count(), 1);
+        const QImage full = w->grabFramebuffer();
+        // A budget far above the frame's cost: the drag keeps the full resolution.
+        w->setInteractive(true);
+        QCOMPARE(w->grabFramebuffer(), full);
+        QCOMPARE(w->frameScale(), 1.0);
+        // A budget below any frame's cost: the smallest scale allowed, and the refinement after
+        // the drag ends in the full-resolution frame.
+        w->setInteractiveScale(0.2);
+        w->setTargetFrameMs(0.001);
+        QCOMPARE(w->targetFrameMs(), 0.001);
+        for (int i = 0; i < 3; ++i) {
+            const QImage coarse = w->grabFramebuffer();
+            QCOMPARE(w->frameScale(), 0.2);
+            QVERIFY(coarse != full);
+        }
+        w->setRefineDelayMs(0);
+        w->setInteractive(false);
+        QTRY_COMPARE_WITH_TIMEOUT(w->frameScale(), 1.0, 10000);
         QCOMPARE(w->grabFramebuffer(), full);
     }
 

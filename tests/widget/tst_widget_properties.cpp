@@ -38,6 +38,7 @@ const std::map<QString, std::optional<Range>>& numericRanges()
         {"pointTolerance", Range{0.0, 0.1}},
         {"pointNeighbours", Range{0.0, 256.0}},
         {"interactiveScale", Range{0.1, 1.0}},
+        {"targetFrameMs", Range{0.0, 10000.0}},
         {"refineDelayMs", Range{0.0, 5000.0}},
     };
     return r;

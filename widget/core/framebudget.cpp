@@ -7,7 +7,7 @@ namespace polyiso {
 
 void FrameBudget::setTargetMs(double ms)
 {
-    m_targetMs = std::isfinite(ms) ? std::clamp(ms, 1.0, 10000.0) : 50.0;
+    m_targetMs = std::isfinite(ms) ? std::clamp(ms, 1e-3, 10000.0) : 50.0;
 }
 
 void FrameBudget::setMinScale(double scale)

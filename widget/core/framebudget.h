@@ -11,7 +11,7 @@ namespace polyiso {
 
 class FrameBudget {
 public:
-    /// Frame time in milliseconds that interactive frames aim for (clamped to [1, 10000]).
+    /// Frame time in milliseconds that interactive frames aim for (clamped to [0.001, 10000]).
     void setTargetMs(double ms);
     double targetMs() const { return m_targetMs; }
     /// Smallest scale an interactive frame may use, in (0, 1] (the widget's interactiveScale).

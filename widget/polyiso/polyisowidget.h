@@ -38,9 +38,10 @@ class PolyIsoWidgetPrivate;
 /// No GL call is ever made outside a current context or from the worker thread.
 ///
 /// Render vs paint: painting twice gives the same image. While the user drags (or
-/// setInteractive(true) is in effect) frames are rendered at interactiveScale() of the full
-/// resolution and upscaled; refineDelayMs() after the last interaction a full-resolution frame
-/// follows. Set progressive to false to always render at full resolution.
+/// setInteractive(true) is in effect) frames are rendered at a reduced resolution that fits
+/// targetFrameMs() (never below interactiveScale()) and upscaled; refineDelayMs() after the last
+/// interaction frames of growing resolution end in a full-resolution one. Set progressive to
+/// false to always render at full resolution.
 ///
 /// Thread: every function must be called on the GUI thread.
 class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
@@ -150,8 +151,17 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// Progressive rendering: frames at interactiveScale while the user drags (or
     /// setInteractive(true) is on), a full-resolution frame refineDelayMs later. Default true.
     Q_PROPERTY(bool progressive READ progressive WRITE setProgressive NOTIFY progressiveChanged)
-    /// Resolution factor of interactive frames, clamped to [0.1, 1]. Default 0.5.
+    /// Smallest resolution factor of interactive frames, clamped to [0.1, 1]. Default 0.1. With
+    /// targetFrameMs 0 every interactive frame uses exactly this factor.
     Q_PROPERTY(double interactiveScale READ interactiveScale WRITE setInteractiveScale NOTIFY interactiveScaleChanged)
+    /// Frame-time budget of interactive frames in milliseconds, clamped to [0, 10000]; 0 turns the
+    /// budget off. While the user drags, the resolution factor of each frame is the largest (down
+    /// to interactiveScale) whose time, predicted from the measured cost of the recent frames
+    /// (fixed + per pixel), fits the budget; after the drag, frames of growing resolution end in
+    /// the full one. Default 50.
+    Q_PROPERTY(double targetFrameMs READ targetFrameMs WRITE setTargetFrameMs NOTIFY targetFrameMsChanged)
+    /// Read-only: resolution factor of the frame last drawn (1 = full resolution).
+    Q_PROPERTY(double frameScale READ frameScale NOTIFY frameTimeMsChanged)
     /// Milliseconds after the last interaction before the full-resolution frame, clamped to
     /// [0, 5000]. Default 150.
     Q_PROPERTY(int refineDelayMs READ refineDelayMs WRITE setRefineDelayMs NOTIFY refineDelayMsChanged)
@@ -303,6 +313,8 @@ public:
     bool progressive() const;
     /// Resolution factor while interacting, clamped to [0.1, 1]. Default 0.5.
     double interactiveScale() const;
+    double targetFrameMs() const;
+    double frameScale() const;
     /// Delay before the full-resolution refinement, clamped to [0, 5000] ms. Default 150.
     int refineDelayMs() const;
     /// The orbit camera (owned by the widget, never null).
@@ -411,6 +423,7 @@ public slots:
     void setLightDirection(const QVector3D& dir);
     void setProgressive(bool enabled);
     void setInteractiveScale(double scale);
+    void setTargetFrameMs(double ms);
     void setRefineDelayMs(int ms);
     /// @}
     /// Frames the domain: default orbit angles, target = domain centre.
@@ -421,7 +434,7 @@ public slots:
     void cancelBuild();
     /// Cancels a running exportMesh() (exportFailed("cancelled") follows; no file is written).
     void cancelExport();
-    /// While true, frames are rendered at interactiveScale (for animations driven by the app).
+    /// While true, frames are rendered as during a drag (for animations driven by the app).
     void setInteractive(bool interactive);
 
 signals:
@@ -459,6 +472,7 @@ signals:
     void lightDirectionChanged(const QVector3D& dir);
     void progressiveChanged(bool enabled);
     void interactiveScaleChanged(double scale);
+    void targetFrameMsChanged(double ms);
     void refineDelayMsChanged(int ms);
     void sourceChanged(const QString& source);
     void buildingChanged(bool building);
