@@ -244,7 +244,7 @@ private:
             const CollocationSolver solver(w0[axis], w1[axis], m_d[axis]);
             const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
             const std::size_t strides[3] = {1, std::size_t(we.x), std::size_t(we.x) * std::size_t(we.y)};
-            std::vector<double> tmp(std::size_t(we[axis]));
+            std::vector<double> tmp(static_cast<std::size_t>(we[axis]));
             for (int q2 = 0; q2 < we[a2]; ++q2)
                 for (int q1 = 0; q1 < we[a1]; ++q1)
                     solver.solve(ext.data() + std::size_t(q1) * strides[a1] + std::size_t(q2) * strides[a2], strides[axis], tmp.data());
