@@ -1,10 +1,11 @@
-# Command-line tools and (later) the demo application.
+# Command-line tools and the demo application.
+add_subdirectory(common) # what the command-line tools share: options, exit codes, offscreen GL
 add_executable(polyiso-render
   render/main.cpp
   render/inputs.cpp render/inputs.h
   render/imageio.cpp render/imageio.h)
 target_include_directories(polyiso-render PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(polyiso-render PRIVATE polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
+target_link_libraries(polyiso-render PRIVATE polyiso_tool_options polyiso_tool_gl polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-render)
 add_subdirectory(bench) # the benchmarks: speed against error
 

@@ -8,6 +8,8 @@
 // Timing: the modes of one row are interleaved frame by frame (warm-up round excluded), so that
 // the load of a shared machine falls on all modes alike; compare modes by their ratios.
 #include "bench.h"
+#include "common/offscreen.h"
+#include "common/options.h"
 
 #include "core/build.h"
 #include "core/parallel.h"
@@ -42,9 +44,8 @@ using namespace polyiso::bench;
 
 namespace {
 
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
+using tool::parseInteger;
+using tool::UsageError;
 
 struct Options {
     QString preset = QStringLiteral("full");
@@ -82,16 +83,6 @@ QStringList defaultDatasets()
     const QString data = QStringLiteral(POLYISO_SOURCE_DIR "/tests/data");
     return {QStringLiteral("analytic:hydrogen"), QStringLiteral("analytic:marschner-lobb"), QStringLiteral("analytic:thin-shell"),
             data + QStringLiteral("/volumes/ch2bet.nii.gz"), data + QStringLiteral("/points/kitten.xyz")};
-}
-
-std::int64_t parseInteger(const QString& text, const char* what, std::int64_t lo, std::int64_t hi)
-{
-    bool ok = false;
-    const qlonglong v = text.trimmed().toLongLong(&ok);
-    if (!ok || v < lo || v > hi)
-        throw UsageError(std::string("bad ") + what + " '" + text.toStdString() + "' (expected an integer in [" +
-                         std::to_string(lo) + ", " + std::to_string(hi) + "])");
-    return v;
 }
 
 QStringList splitList(const QString& s, const char* what)
@@ -139,12 +130,7 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption out(QStringLiteral("out"), QStringLiteral("output folder (default: the current one)"), QStringLiteral("DIR"));
     const QCommandLineOption link(QStringLiteral("summary-links"), QStringLiteral("prefix of the links in summary.md (default docs/bench/, for README.md)"), QStringLiteral("PREFIX"));
     p.addOptions({quick, datasets, grids, modes, views, frames, size, isoCount, isoGrid, isoDatasets, fieldSamples, memLimit, out, link, reportOnly});
-    if (!p.parse(app.arguments()))
-        throw UsageError(p.errorText().toStdString());
-    if (p.isSet(QStringLiteral("help"))) {
-        QTextStream(stdout) << p.helpText();
-        std::exit(0);
-    }
+    tool::parseCommandLine(p, app.arguments());
     if (!p.positionalArguments().isEmpty())
         throw UsageError("unexpected argument '" + p.positionalArguments().front().toStdString() + "' (try --help)");
 
@@ -191,11 +177,9 @@ Options parseOptions(const QCoreApplication& app)
     if (p.isSet(frames))
         o.frames = int(parseInteger(p.value(frames), "--frames", 1, 1000));
     if (p.isSet(size)) {
-        const QStringList wh = p.value(size).split(QLatin1Char('x'));
-        if (wh.size() != 2)
-            throw UsageError("bad --size '" + p.value(size).toStdString() + "' (expected WxH)");
-        o.width = int(parseInteger(wh[0], "--size width", 8, 8192));
-        o.height = int(parseInteger(wh[1], "--size height", 8, 8192));
+        const tool::FrameSize wh = tool::parseSize(p.value(size), "--size", 8, 8192);
+        o.width = wh.width;
+        o.height = wh.height;
     }
     if (p.isSet(isoCount))
         o.isoCount = int(parseInteger(p.value(isoCount), "--iso-sweep", 0, 1000));
@@ -372,12 +356,9 @@ int run(const Options& o)
         data.push_back(std::move(d));
     }
 
-    gl::OffscreenContext ctx;
-    if (!ctx.create(16, 16))
-        throw std::runtime_error("no offscreen GL 4.5 context: " + ctx.errorString());
-    gl::Renderer renderer;
-    if (!renderer.initialize(ctx.resolver()))
-        throw std::runtime_error("GL renderer: " + renderer.errorString());
+    tool::OffscreenRenderer offscreen;
+    gl::OffscreenContext& ctx = offscreen.context;
+    gl::Renderer& renderer = offscreen.renderer;
     res.machine[QStringLiteral("gl_renderer")] = QString::fromStdString(renderer.rendererString());
     const gl::GlLimits lim = renderer.limits();
     res.machine[QStringLiteral("gl_max_3d_texture_size")] = lim.max3DTextureSize;
@@ -588,19 +569,5 @@ int main(int argc, char** argv)
     }
     QGuiApplication app(argc, argv);
     QCoreApplication::setApplicationName(QStringLiteral("polyiso-bench"));
-    try {
-        return run(parseOptions(app));
-    } catch (const UsageError& e) {
-        std::fprintf(stderr, "polyiso-bench: %s\n", e.what());
-        return 2;
-    } catch (const InputError& e) {
-        std::fprintf(stderr, "polyiso-bench: %s\n", e.what());
-        return 2;
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "polyiso-bench: out of memory\n");
-        return 1;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "polyiso-bench: %s\n", e.what());
-        return 1;
-    }
+    return tool::runTool("polyiso-bench", [&] { return run(parseOptions(app)); });
 }

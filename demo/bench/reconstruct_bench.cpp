@@ -14,6 +14,7 @@
 // (a smooth float volume, where Auto must change nothing), and the shipped volumes ch2bet (MRI,
 // iso 46) and liver_labels (label map, iso 0.5) without a true surface (hits, changed pixels).
 // Usage: polyiso-bench-reconstruct [--quick] [--out DIR]   (writes reconstruct.md / .json there)
+#include "common/options.h"
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/reconstruct.h"
@@ -277,25 +278,30 @@ Row measure(const Dataset& ds, const std::string& recon, const Hits* reference)
 
 QString fmt(double v, int prec = 3) { return v < 0 ? QStringLiteral("—") : QString::number(v, 'g', prec); }
 
-} // namespace
-
-int main(int argc, char** argv)
-{
-    QCoreApplication app(argc, argv);
-    const QStringList args = app.arguments();
+struct Options {
     bool quick = false;
-    QString out;
-    for (int i = 1; i < args.size(); ++i) {
-        if (args[i] == "--quick") {
-            quick = true;
-        } else if (args[i] == "--out" && i + 1 < args.size()) {
-            out = args[++i];
-        } else {
-            std::fprintf(stderr, "polyiso-bench-reconstruct: unknown argument '%s' (usage: [--quick] [--out DIR])\n", qPrintable(args[i]));
-            return 2;
-        }
-    }
-    try {
+    QString out; ///< empty: the table on stdout only
+};
+
+Options parseOptions(const QCoreApplication& app)
+{
+    QCommandLineParser p;
+    p.setApplicationDescription(QStringLiteral("Every reconstruction of a sampled volume: speed against error (CPU only)."));
+    p.addHelpOption();
+    const QCommandLineOption quick(QStringLiteral("quick"), QStringLiteral("the small datasets only"));
+    const QCommandLineOption out(QStringLiteral("out"), QStringLiteral("also write reconstruct.md and reconstruct.json into DIR"), QStringLiteral("DIR"));
+    p.addOptions({quick, out});
+    tool::parseCommandLine(p, app.arguments());
+    if (!p.positionalArguments().isEmpty())
+        throw tool::UsageError("unexpected argument '" + p.positionalArguments().front().toStdString() + "' (try --help)");
+    return Options{p.isSet(quick), p.value(out)};
+}
+
+int run(const Options& o)
+{
+    const bool quick = o.quick;
+    const QString& out = o.out;
+    {
         const auto t0 = std::chrono::steady_clock::now();
         std::vector<Row> rows;
         for (const Dataset& ds : datasets(quick)) {
@@ -343,16 +349,20 @@ int main(int argc, char** argv)
         std::fputs(qPrintable(md), stdout);
         if (!out.isEmpty()) {
             QFile m(out + "/reconstruct.md"), j(out + "/reconstruct.json");
-            if (!m.open(QIODevice::WriteOnly) || !j.open(QIODevice::WriteOnly)) {
-                std::fprintf(stderr, "polyiso-bench-reconstruct: cannot write into %s\n", qPrintable(out));
-                return 1;
-            }
+            if (!m.open(QIODevice::WriteOnly) || !j.open(QIODevice::WriteOnly))
+                throw std::runtime_error("cannot write into " + out.toStdString());
             m.write(md.toUtf8());
             j.write(QJsonDocument(QJsonObject{{"rows", jr}, {"quick", quick}}).toJson());
         }
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "polyiso-bench-reconstruct: %s\n", e.what());
-        return 2;
     }
     return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    QCoreApplication app(argc, argv);
+    QCoreApplication::setApplicationName(QStringLiteral("polyiso-bench-reconstruct"));
+    return tool::runTool("polyiso-bench-reconstruct", [&] { return run(parseOptions(app)); });
 }

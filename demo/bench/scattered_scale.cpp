@@ -14,6 +14,8 @@
 //        polyiso-bench-scattered --fidelity [...]   surface fidelity per method (scattered_fidelity.cpp)
 #include "scattered_fidelity.h"
 
+#include "common/tool.h"
+
 #include "core/analytic.h"
 #include "core/field.h"
 #include "scattered/scattered.h"
@@ -94,10 +96,25 @@ int main(int argc, char** argv)
                                             ScatteredMethod::Mls, ScatteredMethod::PartitionOfUnity};
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a == "--max" && i + 1 < argc)
-            maxN = std::size_t(std::atof(argv[++i]));
-        else if (a == "--grid" && i + 1 < argc)
-            grid = std::atoi(argv[++i]);
+        if (a == "--max" && i + 1 < argc) {
+            try {
+                // A count, written as 1e6 or 1000000.
+                const double v = tool::parseNumber(argv[++i], "--max");
+                if (!(v >= 1.0 && v <= 1e9))
+                    throw tool::UsageError("bad --max '" + std::string(argv[i]) + "' (expected a point count in [1, 1e9])");
+                maxN = std::size_t(v);
+            } catch (const tool::UsageError& e) {
+                std::fprintf(stderr, "polyiso-bench-scattered: %s\n", e.what());
+                return tool::kExitUsage;
+            }
+        } else if (a == "--grid" && i + 1 < argc) {
+            try {
+                grid = int(tool::parseInteger(argv[++i], "--grid", 2, 512));
+            } catch (const tool::UsageError& e) {
+                std::fprintf(stderr, "polyiso-bench-scattered: %s\n", e.what());
+                return tool::kExitUsage;
+            }
+        }
         else if (a == "--methods" && i + 1 < argc) {
             methods.clear();
             std::stringstream ss(argv[++i]);
@@ -113,10 +130,6 @@ int main(int argc, char** argv)
             std::fprintf(stderr, "usage: polyiso-bench-scattered [--max N] [--grid G] [--methods wendland,thin-plate,mls,pu]\n");
             return 2;
         }
-    }
-    if (grid < 2 || grid > 512) {
-        std::fprintf(stderr, "polyiso-bench-scattered: --grid must be in [2, 512]\n");
-        return 2;
     }
     std::printf("scattered-data interpolants: hydrogen 3d_z2 values at uniform random points in [-24,24]^3, "
                 "sampled on %d^3\n", grid);

@@ -18,6 +18,10 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
+// After OpenVDB: TBB must not see Qt's keyword macros.
+#include "common/offscreen.h"
+#include "common/options.h"
+
 #include <QCommandLineParser>
 #include <QDateTime>
 #include <QDir>
@@ -72,13 +76,18 @@ std::string writeLevelSet(const QString& dir, double voxel)
     return path;
 }
 
-} // namespace
+struct Options {
+    bool full = false;
+    QString outDir;
+    int frames = 5;
+    int size = 384;          ///< frames are size x size
+    std::int64_t memoryLimit = 0;
+    QString data;
+    std::vector<Case> cases;
+};
 
-int main(int argc, char** argv)
+Options parseOptions(const QCoreApplication& app)
 {
-    qputenv("QT_QPA_PLATFORM", "offscreen");
-    QGuiApplication app(argc, argv);
-    QCoreApplication::setApplicationName(QStringLiteral("polyiso-bench-sparse"));
     QCommandLineParser p;
     p.setApplicationDescription(QStringLiteral("Sparse bricked grids against dense ones: GPU bytes, build and frame time, and the difference of the frames."));
     p.addHelpOption();
@@ -90,23 +99,19 @@ int main(int argc, char** argv)
     const QCommandLineOption data(QStringLiteral("data"), QStringLiteral("folder with volumes/ch2bet.nii.gz (default tests/data)"), QStringLiteral("DIR"), QStringLiteral(POLYISO_SOURCE_DIR "/tests/data"));
     const QCommandLineOption casesOpt(QStringLiteral("cases"), QStringLiteral("comma-separated cases instead of the preset: mri, mri-iso, shell128, shell256, hydrogen64, hydrogen128, levelset, levelset400, shell512, shell1024"), QStringLiteral("LIST"));
     p.addOptions({full, out, frames, size, memLimit, data, casesOpt});
-    p.process(app);
-    bool ok1 = false, ok2 = false, ok3 = false;
-    const int nFrames = p.value(frames).toInt(&ok1);
-    const int px = p.value(size).toInt(&ok2);
-    const qint64 limit = p.value(memLimit).toLongLong(&ok3);
-    if (!ok1 || nFrames < 1 || !ok2 || px < 16 || px > 4096 || !ok3 || limit < 1) {
-        std::fprintf(stderr, "polyiso-bench-sparse: bad --frames, --size or --memory-limit\n");
-        return 2;
-    }
-    const QString outDir = p.value(out);
-    if (!QDir().mkpath(outDir)) {
-        std::fprintf(stderr, "polyiso-bench-sparse: cannot create %s\n", qPrintable(outDir));
-        return 2;
-    }
+    tool::parseCommandLine(p, app.arguments());
+    if (!p.positionalArguments().isEmpty())
+        throw tool::UsageError("unexpected argument '" + p.positionalArguments().front().toStdString() + "' (try --help)");
+    Options o;
+    o.frames = int(tool::parseInteger(p.value(frames), "--frames", 1, 1000000));
+    o.size = int(tool::parseInteger(p.value(size), "--size", 16, 4096));
+    o.memoryLimit = tool::parseInteger(p.value(memLimit), "--memory-limit", 1, std::int64_t(1) << 50);
+    o.outDir = p.value(out);
+    o.full = p.isSet(full);
+    o.data = p.value(data);
 
-    const bool isFull = p.isSet(full);
-    const QString mri = p.value(data) + QStringLiteral("/volumes/ch2bet.nii.gz");
+    const bool isFull = o.full;
+    const QString mri = o.data + QStringLiteral("/volumes/ch2bet.nii.gz");
     const QString shell = QStringLiteral("analytic:thin-shell");
     const std::vector<Case> all = {
         {QStringLiteral("mri"), QStringLiteral("MRI ch2bet, iso 46 +- 5"), mri, 0, 46.0, 5.0, 0.0},
@@ -124,28 +129,31 @@ int main(int argc, char** argv)
                              : QStringList{"mri", "mri-iso", "shell128", "shell256", "hydrogen64", "hydrogen128", "levelset"};
     if (p.isSet(casesOpt))
         ids = p.value(casesOpt).split(QLatin1Char(','), Qt::SkipEmptyParts);
-    std::vector<Case> cases;
     for (const QString& id : ids) {
         const auto it = std::find_if(all.begin(), all.end(), [&](const Case& c) { return c.id == id; });
-        if (it == all.end()) {
-            std::fprintf(stderr, "polyiso-bench-sparse: unknown case '%s' (known: mri, mri-iso, shell128, shell256, hydrogen64, hydrogen128, levelset, levelset400, shell512, shell1024)\n",
-                         qPrintable(id));
-            return 2;
-        }
-        cases.push_back(*it);
+        if (it == all.end())
+            throw tool::UsageError("unknown case '" + id.toStdString() + "' (known: mri, mri-iso, shell128, shell256, hydrogen64, hydrogen128, levelset, levelset400, shell512, shell1024)");
+        o.cases.push_back(*it);
     }
+    return o;
+}
+
+int run(const Options& o)
+{
+    const QString& outDir = o.outDir;
+    if (!QDir().mkpath(outDir))
+        throw tool::UsageError("cannot create " + outDir.toStdString());
+    const bool isFull = o.full;
+    const int nFrames = o.frames, px = o.size;
+    const qint64 limit = o.memoryLimit;
+    const std::vector<Case>& cases = o.cases;
 
     gl::OffscreenContext ctx;
-    if (!ctx.create(16, 16)) {
-        std::fprintf(stderr, "polyiso-bench-sparse: no offscreen GL 4.5 context: %s\n", ctx.errorString().c_str());
-        return 1;
-    }
+    tool::createOffscreenContext(ctx);
     std::string glName;
     QTemporaryDir scratch; // the generated level sets (tens of MB), removed at exit
-    if (!scratch.isValid()) {
-        std::fprintf(stderr, "polyiso-bench-sparse: cannot create a temporary folder\n");
-        return 1;
-    }
+    if (!scratch.isValid())
+        throw std::runtime_error("cannot create a temporary folder");
 
     QJsonArray rows;
     QString table;
@@ -359,10 +367,8 @@ int main(int argc, char** argv)
     h.flush();
     QFile jf(QDir(outDir).absoluteFilePath(QStringLiteral("sparse.json")));
     QFile mf(QDir(outDir).absoluteFilePath(QStringLiteral("sparse.md")));
-    if (!jf.open(QIODevice::WriteOnly) || !mf.open(QIODevice::WriteOnly)) {
-        std::fprintf(stderr, "polyiso-bench-sparse: cannot write into %s\n", qPrintable(outDir));
-        return 1;
-    }
+    if (!jf.open(QIODevice::WriteOnly) || !mf.open(QIODevice::WriteOnly))
+        throw std::runtime_error("cannot write into " + outDir.toStdString());
     jf.write(QJsonDocument(QJsonObject{{QStringLiteral("schema"), QStringLiteral("polyiso-bench-sparse/1")},
                                        {QStringLiteral("gl_renderer"), QString::fromStdString(glName)},
                                        {QStringLiteral("core_threads"), workerCount()},
@@ -373,4 +379,14 @@ int main(int argc, char** argv)
     mf.write(md.toUtf8());
     std::fputs(qPrintable(md), stdout);
     return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+    qputenv("QT_QPA_PLATFORM", "offscreen");
+    QGuiApplication app(argc, argv);
+    QCoreApplication::setApplicationName(QStringLiteral("polyiso-bench-sparse"));
+    return tool::runTool("polyiso-bench-sparse", [&] { return run(parseOptions(app)); });
 }

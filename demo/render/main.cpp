@@ -1,6 +1,8 @@
 // polyiso-render: render an isosurface of a field to PNG/PFM without a display, or print the
 // field error of the spline against the exact field. Errors in the arguments or the input exit
 // with status 2 and a one-line message; nothing here may crash on bad input.
+#include "common/offscreen.h"
+#include "common/options.h"
 #include "render/imageio.h"
 #include "render/inputs.h"
 
@@ -37,10 +39,9 @@ using namespace polyiso;
 
 namespace {
 
-/// A usage error: reported as one line, exit status 2.
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
+using tool::parseInteger;
+using tool::parseNumber;
+using tool::UsageError;
 
 /// One --iso V[:#rrggbb[:opacity]]: opacity 1 (or none) = the opaque surface.
 struct IsoSpec {
@@ -84,25 +85,6 @@ struct Options {
     MeshInside meshInside = MeshInside::Auto; // --inside
     int meshRefine = 0;               // --mesh-refine (0 = automatic)
 };
-
-double parseNumber(const QString& text, const char* what)
-{
-    bool ok = false;
-    const double v = text.toDouble(&ok);
-    if (!ok || !std::isfinite(v))
-        throw UsageError(std::string("bad ") + what + " '" + text.toStdString() + "'");
-    return v;
-}
-
-std::int64_t parseInteger(const QString& text, const char* what, std::int64_t lo, std::int64_t hi)
-{
-    bool ok = false;
-    const qlonglong v = text.toLongLong(&ok);
-    if (!ok || v < lo || v > hi)
-        throw UsageError(std::string("bad ") + what + " '" + text.toStdString() + "' (expected an integer in [" +
-                         std::to_string(lo) + ", " + std::to_string(hi) + "])");
-    return v;
-}
 
 Options parseOptions(const QCoreApplication& app)
 {
@@ -150,12 +132,7 @@ Options parseOptions(const QCoreApplication& app)
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
-    if (!p.parse(app.arguments()))
-        throw UsageError(p.errorText().toStdString());
-    if (p.isSet(QStringLiteral("help"))) {
-        QTextStream(stdout) << p.helpText();
-        std::exit(0);
-    }
+    tool::parseCommandLine(p, app.arguments());
     const QStringList pos = p.positionalArguments();
     if (pos.size() != 1)
         throw UsageError(pos.isEmpty() ? "missing INPUT (try --help)" : "exactly one INPUT expected");
@@ -252,11 +229,9 @@ Options parseOptions(const QCoreApplication& app)
     if (p.isSet(grid))
         o.grid = int(parseInteger(p.value(grid), "--grid", 1, kMaxCellsPerAxis));
     if (p.isSet(size)) {
-        const QStringList wh = p.value(size).split(QLatin1Char('x'));
-        if (wh.size() != 2)
-            throw UsageError("bad --size '" + p.value(size).toStdString() + "' (expected WxH)");
-        o.width = int(parseInteger(wh[0], "--size width", 1, 16384));
-        o.height = int(parseInteger(wh[1], "--size height", 1, 16384));
+        const tool::FrameSize wh = tool::parseSize(p.value(size), "--size", 1, 16384);
+        o.width = wh.width;
+        o.height = wh.height;
     }
     o.ortho = p.isSet(ortho);
     if (p.isSet(camera)) {
@@ -604,12 +579,9 @@ int run(const Options& o)
             fp.clipBox = *o.clip;
         }
         fp.outputHitDepth = true;
-        gl::OffscreenContext ctx;
-        if (!ctx.create(16, 16))
-            throw std::runtime_error("no offscreen GL 4.5 context: " + ctx.errorString() + " (use --reference for the CPU tracer)");
-        gl::Renderer renderer;
-        if (!renderer.initialize(ctx.resolver()))
-            throw std::runtime_error("GL renderer: " + renderer.errorString());
+        tool::OffscreenRenderer offscreen("use --reference for the CPU tracer");
+        gl::OffscreenContext& ctx = offscreen.context;
+        gl::Renderer& renderer = offscreen.renderer;
         if (o.memoryBudget > 0)
             renderer.setMemoryBudget(o.memoryBudget);
         const auto timeFrames = [&](std::vector<double>& frameMs) {
@@ -690,19 +662,5 @@ int main(int argc, char** argv)
 {
     QCoreApplication app(argc, argv);
     QCoreApplication::setApplicationName(QStringLiteral("polyiso-render"));
-    try {
-        return run(parseOptions(app));
-    } catch (const UsageError& e) {
-        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
-        return 2;
-    } catch (const InputError& e) {
-        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
-        return 2;
-    } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "polyiso-render: out of memory\n");
-        return 1;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "polyiso-render: %s\n", e.what());
-        return 1;
-    }
+    return tool::runTool("polyiso-render", [&] { return run(parseOptions(app)); });
 }
