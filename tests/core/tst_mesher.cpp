@@ -107,6 +107,27 @@ private:
     std::atomic<int> m_calls{0};
 };
 
+/// The dense grid seen as an incomplete store that copies its planes: the mesher then evaluates
+/// every lattice point (no brick is skipped) through its generic path.
+class UnskippedField : public DenseMeshField {
+public:
+    using DenseMeshField::DenseMeshField;
+    const double* storedPlane(int, std::size_t& rowStride) const override
+    {
+        rowStride = 0;
+        return nullptr;
+    }
+    bool complete() const override { return false; }
+};
+
+bool sameMesh(const MeshResult& a, const MeshResult& b)
+{
+    return a.mesh.positions == b.mesh.positions && a.mesh.normals == b.mesh.normals && a.mesh.indices == b.mesh.indices
+        && a.report.refine == b.report.refine && a.report.topologyCubes == b.report.topologyCubes
+        && a.report.unresolvedCubes == b.report.unresolvedCubes && a.report.maxResidual == b.report.maxResidual
+        && a.report.topologyCells == b.report.topologyCells;
+}
+
 QByteArray readAll(const QString& path)
 {
     QFile f(path);
@@ -276,6 +297,62 @@ private slots:
         // An isovalue outside the bricked range is refused.
         opt.isovalue = 0.5;
         QVERIFY_THROWS_EXCEPTION(InputError, extractMesh(sg, opt));
+    }
+
+    void skippedBricksChangeNothing_data()
+    {
+        QTest::addColumn<QString>("name");
+        QTest::addColumn<int>("n");
+        QTest::addColumn<double>("iso");
+        QTest::addColumn<bool>("clip");
+        QTest::newRow("torus N=40 (topology cubes)") << "torus" << 40 << 0.0625 << false;
+        QTest::newRow("thin-shell N=48 (refined)") << "thin-shell" << 48 << 0.0001 << false;
+        QTest::newRow("tangle N=40 clipped") << "tangle" << 40 << 0.0 << true;
+    }
+
+    void skippedBricksChangeNothing()
+    {
+        // Skipping bricks by their coefficient hull and reading planes in place must give the
+        // mesh that evaluating every lattice point gives, bit for bit.
+        QFETCH(QString, name);
+        QFETCH(int, n);
+        QFETCH(double, iso);
+        QFETCH(bool, clip);
+        const BuiltGrid b = build(name.toLatin1().constData(), n);
+        MeshOptions opt;
+        opt.isovalue = iso;
+        if (clip)
+            opt.regionWS = Box3{{-1.3, -2.0, -0.77}, {2.0, 0.41, 2.0}};
+        const MeshResult skipped = extractMesh(*b.grid, opt);
+        const MeshResult all = extractMesh(UnskippedField(*b.grid), opt);
+        QVERIFY(skipped.mesh.triangleCount() > 0);
+        QVERIFY(sameMesh(skipped, all));
+    }
+
+    void sameMeshForAnyThreadCount()
+    {
+        // The slabs are meshed in parallel; the output is the same for any number of threads.
+        const QByteArray saved = qgetenv("POLYISO_THREADS");
+        const BuiltGrid torus = build("torus", 40), shell = build("thin-shell", 48);
+        MeshOptions ot, os;
+        ot.isovalue = 0.0625;
+        os.isovalue = 0.0001;
+        std::vector<MeshResult> t, s;
+        for (const char* threads : {"1", "2", "3", "7"}) {
+            qputenv("POLYISO_THREADS", threads);
+            t.push_back(extractMesh(*torus.grid, ot));
+            s.push_back(extractMesh(*shell.grid, os));
+        }
+        if (saved.isNull())
+            qunsetenv("POLYISO_THREADS");
+        else
+            qputenv("POLYISO_THREADS", saved);
+        QVERIFY(t[0].report.topologyCubes > 0);
+        QVERIFY(s[0].report.refine > 1);
+        for (std::size_t i = 1; i < t.size(); ++i) {
+            QVERIFY(sameMesh(t[i], t[0]));
+            QVERIFY(sameMesh(s[i], s[0]));
+        }
     }
 
     void writersReadBack()

@@ -1,5 +1,6 @@
 #include "core/mesher.h"
 
+#include "core/mesherimpl.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -22,6 +24,12 @@ void DenseMeshField::coefficientPlane(int sk, int i0, int i1, int j0, int j1, do
         std::memcpy(out, c + m_grid.index(i0, j, sk), n * sizeof(double));
 }
 
+const double* DenseMeshField::storedPlane(int sk, std::size_t& rowStride) const
+{
+    rowStride = m_grid.index(0, 1, 0) - m_grid.index(0, 0, 0);
+    return m_grid.coefficients().data() + m_grid.index(0, 0, sk);
+}
+
 bool DenseMeshField::cellCoefficients(const glm::ivec3& cell, double c[27]) const
 {
     m_grid.cellCoefficients(cell, c);
@@ -30,371 +38,169 @@ bool DenseMeshField::cellCoefficients(const glm::ivec3& cell, double c[27]) cons
 
 namespace {
 
-// ---- The cube cases ------------------------------------------------------------------------
-// Corner c = x + 2y + 4z (bits). Edge e = 4 * axis + (the other two corner bits, lower axis
-// first). Face f = 2 * axis + side.
-
-int edgeOf(int c0, int c1)
-{
-    const int axis = (c0 ^ c1) == 1 ? 0 : (c0 ^ c1) == 2 ? 1 : 2;
-    const int a1 = (axis + 1) % 3 < (axis + 2) % 3 ? (axis + 1) % 3 : (axis + 2) % 3;
-    const int a2 = 3 - axis - a1;
-    return 4 * axis + ((c0 >> a1) & 1) + 2 * ((c0 >> a2) & 1);
-}
-
-/// The four corners of face f, counter-clockwise seen from outside the cube.
-std::array<int, 4> faceCorners(int f)
-{
-    const int a = f / 2, s = f % 2;
-    int u = (a + 1) % 3, v = (a + 2) % 3;
-    if (!s)
-        std::swap(u, v);
-    const int base = s << a;
-    return {base, base | (1 << u), base | (1 << u) | (1 << v), base | (1 << v)};
-}
-
-struct CaseEntry {
-    std::uint8_t count = 0; // triangles
-    std::uint8_t edges[30] = {};
-};
-
-// The triangles of one corner configuration and one choice per ambiguous face (bit f set: the
-// inside corners of face f are connected across it). Built from the boundary of the inside
-// region on the cube's faces: on every face each segment runs from an edge where the boundary
-// leaves the inside (walking counter-clockwise) to one where it enters, which chains the
-// segments into loops consistently for both cubes of a face; each loop is fan-triangulated.
-CaseEntry buildCase(int config, int connectedFaces)
-{
-    int next[12];
-    std::fill(next, next + 12, -1);
-    for (int f = 0; f < 6; ++f) {
-        const auto q = faceCorners(f);
-        bool in[4];
-        for (int i = 0; i < 4; ++i)
-            in[i] = (config >> q[i]) & 1;
-        int e[4];
-        for (int i = 0; i < 4; ++i)
-            e[i] = edgeOf(q[i], q[(i + 1) % 4]);
-        int crossings = 0;
-        for (int i = 0; i < 4; ++i)
-            crossings += in[i] != in[(i + 1) % 4];
-        for (int i = 0; i < 4; ++i) {
-            if (!(in[i] && !in[(i + 1) % 4]))
-                continue; // not an exit
-            int j;
-            if (crossings == 2) {
-                j = (i + 1) % 4;
-                while (!(in[(j + 1) % 4] && !in[j]))
-                    j = (j + 1) % 4;
-            } else {
-                j = (connectedFaces >> f) & 1 ? (i + 1) % 4 : (i + 3) % 4;
-            }
-            next[e[i]] = e[j];
-        }
-    }
-    CaseEntry ce;
-    bool seen[12] = {};
-    for (int s = 0; s < 12; ++s) {
-        if (next[s] < 0 || seen[s])
-            continue;
-        int loop[12], n = 0;
-        for (int e = s; !seen[e]; e = next[e]) {
-            seen[e] = true;
-            loop[n++] = e;
-        }
-        for (int t = 1; t + 1 < n; ++t) {
-            ce.edges[3 * ce.count + 0] = std::uint8_t(loop[0]);
-            ce.edges[3 * ce.count + 1] = std::uint8_t(loop[t + 1]);
-            ce.edges[3 * ce.count + 2] = std::uint8_t(loop[t]);
-            ++ce.count;
-        }
-    }
-    return ce;
-}
-
-struct CaseTable {
-    std::vector<CaseEntry> entries; // config * 64 + connected faces
-    std::uint8_t ambiguous[256];    // faces whose diagonal corners are inside (bit f)
-    CaseTable() : entries(256 * 64)
-    {
-        for (int c = 0; c < 256; ++c) {
-            ambiguous[c] = 0;
-            for (int f = 0; f < 6; ++f) {
-                const auto q = faceCorners(f);
-                const bool a = (c >> q[0]) & 1, b = (c >> q[1]) & 1, cc = (c >> q[2]) & 1, d = (c >> q[3]) & 1;
-                if (a == cc && b == d && a != b)
-                    ambiguous[c] |= std::uint8_t(1 << f);
-            }
-            for (int bits = 0; bits < 64; ++bits)
-                entries[std::size_t(c * 64 + bits)] = buildCase(c, bits & ambiguous[c]);
-        }
-    }
-};
-
-const CaseTable& caseTable()
-{
-    static const CaseTable table;
-    return table;
-}
-
-// ---- The lattice ---------------------------------------------------------------------------
-
-/// One axis of the lattice: point positions (grid space), the cell each point is evaluated in and
-/// its weights, and per edge (point i to i+1) its cell and local bracket.
-struct LatticeAxis {
-    std::vector<double> pos;
-    std::vector<int> pcell;
-    std::vector<std::array<double, 3>> pw;
-    std::vector<int> ecell;
-    std::vector<double> eua, eub;
-    int edges() const { return int(pos.size()) - 1; }
-};
-
-LatticeAxis makeAxis(double lo, double hi, int n, int k)
-{
-    LatticeAxis ax;
-    ax.pos.push_back(lo);
-    const double eps = 1e-9;
-    for (int j = std::max(0, int(std::floor(lo))); j <= std::min(n, int(std::ceil(hi))); ++j)
-        for (int m = 0; m < k; ++m) {
-            const double p = double(j) + double(m) / double(k);
-            if (p > lo + eps && p < hi - eps)
-                ax.pos.push_back(p);
-        }
-    ax.pos.push_back(hi);
-    const int e = ax.edges();
-    for (int i = 0; i < e; ++i) {
-        const int c = std::clamp(int(std::floor(0.5 * (ax.pos[i] + ax.pos[i + 1]))), 0, n - 1);
-        ax.ecell.push_back(c);
-        ax.eua.push_back(ax.pos[i] - c);
-        ax.eub.push_back(ax.pos[i + 1] - c);
-    }
-    for (int i = 0; i <= e; ++i) {
-        const int c = ax.ecell[std::size_t(std::min(i, e - 1))];
-        ax.pcell.push_back(c);
-        std::array<double, 3> w;
-        bsplineWeights(ax.pos[std::size_t(i)] - c, w.data());
-        ax.pw.push_back(w);
-    }
-    return ax;
-}
-
-/// Root of the quadratic g(u) = sum d_m w_m(u) = iso on [ua, ub] (a bracket by the caller's corner
-/// signs): safeguarded Newton, bisection whenever a step leaves the bracket.
-double edgeRoot(const double d[3], double ua, double ub, double iso)
-{
-    const double C = 0.5 * (d[0] + d[1]) - iso, B = d[1] - d[0], A = 0.5 * d[0] - d[1] + 0.5 * d[2];
-    auto f = [&](double u) { return (A * u + B) * u + C; };
-    const double fa = f(ua), fb = f(ub);
-    if (fa == 0.0)
-        return ua;
-    if (fb == 0.0)
-        return ub;
-    if ((fa > 0.0) == (fb > 0.0)) // the corner signs came from a rounding-level disagreement
-        return std::abs(fa) < std::abs(fb) ? ua : ub;
-    double lo = ua, hi = ub;
-    const bool loPositive = fa > 0.0;
-    double u = (ua * fb - ub * fa) / (fb - fa);
-    for (int it = 0; it < 100; ++it) {
-        const double fu = f(u);
-        if (fu == 0.0)
-            break;
-        if ((fu > 0.0) == loPositive)
-            lo = u;
-        else
-            hi = u;
-        const double dfu = 2.0 * A * u + B;
-        double un = dfu != 0.0 ? u - fu / dfu : 0.5 * (lo + hi);
-        if (!(un > lo && un < hi))
-            un = 0.5 * (lo + hi);
-        if (std::abs(un - u) <= 1e-16 * (1.0 + std::abs(u)) || hi - lo <= 1e-16 * (1.0 + std::abs(u))) {
-            u = un;
-            break;
-        }
-        u = un;
-    }
-    return u;
-}
-
-/// Restricts a quadratic Bernstein triple on [0,1] to [a, b] (blossoming).
-void restrict3(double& b0, double& b1, double& b2, double a, double b)
-{
-    auto blossom = [&](double s, double t) {
-        return (1 - s) * (1 - t) * b0 + ((1 - s) * t + s * (1 - t)) * b1 + s * t * b2;
-    };
-    const double n0 = blossom(a, a), n1 = blossom(a, b), n2 = blossom(b, b);
-    b0 = n0, b1 = n1, b2 = n2;
-}
-
-/// Classifies a tensor quadratic Bernstein patch (n[a] = 3 or 1 points per axis, strides 1, 3,
-/// 9) whose corners are all on side `flag`: 0 = g stays on that side (proven by the control
-/// net), 1 = a point of the other side exists (a sub-patch corner is a value of g), 2 = neither
-/// decided within `depth` subdivisions.
-template <class Inside>
-int classifyPatch(const double* b, const int n[3], bool flag, int depth, int axis, const Inside& inside)
-{
-    bool other = false;
-    for (int z = 0; z < n[2]; ++z)
-        for (int y = 0; y < n[1]; ++y)
-            for (int x = 0; x < n[0]; ++x)
-                other |= inside(b[x + 3 * y + 9 * z]) != flag;
-    if (!other)
-        return 0;
-    for (int z = 0; z < n[2]; z += 2)
-        for (int y = 0; y < n[1]; y += 2)
-            for (int x = 0; x < n[0]; x += 2)
-                if (inside(b[x + 3 * y + 9 * z]) != flag)
-                    return 1;
-    if (depth == 0)
-        return 2;
-    int a = axis;
-    for (int t = 0; t < 3 && n[a] != 3; ++t)
-        a = (a + 1) % 3;
-    const int stride = a == 0 ? 1 : a == 1 ? 3 : 9;
-    double L[27], R[27];
-    std::memcpy(L, b, sizeof L);
-    std::memcpy(R, b, sizeof R);
-    const int o1 = a == 0 ? 1 : 0, o2 = a == 2 ? 1 : 2;
-    const int s1 = o1 == 0 ? 1 : 3, s2 = o2 == 1 ? 3 : 9;
-    for (int q = 0; q < n[o2]; ++q)
-        for (int p = 0; p < n[o1]; ++p) {
-            const int base = p * s1 + q * s2;
-            const double b0 = b[base], b1 = b[base + stride], b2 = b[base + 2 * stride];
-            const double mid = 0.25 * (b0 + 2 * b1 + b2);
-            L[base + stride] = 0.5 * (b0 + b1);
-            L[base + 2 * stride] = mid;
-            R[base] = mid;
-            R[base + stride] = 0.5 * (b1 + b2);
-        }
-    const int r1 = classifyPatch(L, n, flag, depth - 1, (a + 1) % 3, inside);
-    if (r1 == 1)
-        return 1;
-    const int r2 = classifyPatch(R, n, flag, depth - 1, (a + 1) % 3, inside);
-    return r2 == 1 ? 1 : std::max(r1, r2);
-}
-
-/// The 27 coefficients of a cell holding grid point `s` (trying the cells that share it when
-/// the first is not stored) and the local coordinates; false if none is stored.
-bool gatherCell(const MeshField& field, const glm::dvec3& s, double c[27], glm::ivec3& cell, glm::dvec3& u)
-{
-    const glm::ivec3 dims = field.grid().dims;
-    glm::ivec3 base;
-    glm::ivec3 alt(0);
-    for (int a = 0; a < 3; ++a) {
-        const double sa = std::clamp(s[a], 0.0, double(dims[a]));
-        base[a] = std::clamp(int(std::floor(sa)), 0, dims[a] - 1);
-        if (sa == double(base[a]) && base[a] > 0)
-            alt[a] = -1;
-        else if (sa == double(base[a] + 1) && base[a] + 1 < dims[a])
-            alt[a] = 1;
-    }
-    for (int combo = 0; combo < 8; ++combo) {
-        glm::ivec3 cc = base;
-        bool valid = true;
-        for (int a = 0; a < 3; ++a)
-            if ((combo >> a) & 1) {
-                if (alt[a] == 0)
-                    valid = false;
-                cc[a] += alt[a];
-            }
-        if (!valid)
-            continue;
-        if (field.cellCoefficients(cc, c)) {
-            cell = cc;
-            u = s - glm::dvec3(cc);
-            return true;
-        }
-        if (field.complete())
-            break;
-    }
-    return false;
-}
+using namespace meshimpl;
 
 struct Plane {
     int sk = -1;
-    std::vector<double> raw, Q, R, T, mn, mx;
+    const double* raw = nullptr; // stored coefficient (xlo, ylo, sk); rows `stride` apart
+    std::size_t stride = 0;
+    std::vector<double> copy;    // the plane when the field has no contiguous one
+    std::vector<double> rmn, rmx; // scratch: row hulls per brick
+    std::vector<double> bmn, bmx; // coefficient hull of each brick over this plane
+    std::vector<double> mn, mx;  // of each cell over its 3 x 3, where hullDone (per brick)
+    std::vector<std::uint8_t> hullDone;
 };
 
-/// A lattice cube that disagrees with the exact surface: its cell and its box in the cell.
-struct FlaggedCube {
-    glm::ivec3 cell;
-    double ua[3], ub[3];
+/// The bricks of one cell z (a slab's cell) that may hold the surface.
+struct SlabMask {
+    int cell = -1;
+    std::vector<std::uint8_t> active; // nbx x nby, x fastest
 };
 
 struct ChunkOut {
     std::vector<glm::vec3> positions, normals;
     std::vector<std::uint32_t> indices;
-    std::size_t topBegin = 0, topEnd = 0; // vertices of the top layer (shared with the next chunk)
+    std::size_t bottomEnd = 0; // vertices [0, bottomEnd) of the bottom layer (the previous chunk's top)
+    std::size_t topBegin = 0;  // the first vertex of the top layer
     double maxResidual = 0.0;
     std::int64_t topologyCubes = 0, unresolvedCubes = 0;
     std::vector<glm::ivec3> topologyCells;
     std::vector<FlaggedCube> flagged;
 };
 
+using Spans = std::vector<std::pair<int, int>>;
+
 struct Mesher {
     const MeshField& field;
-    double iso;
-    bool insideAbove;
+    Side inside;
     LatticeAxis ax[3];
-    int xlo, xhi, ylo, yhi; // coefficient index ranges [lo, hi)
-    int nx, ny;             // raw plane sizes
-    int cx0, cy0, ncx, ncy; // cell ranges of the hull arrays
+    int xlo = 0, xhi = 0, ylo = 0, yhi = 0; // coefficient index ranges [lo, hi)
+    int nx = 0, ny = 0;                     // raw plane sizes
+    int cx0 = 0, cy0 = 0, ncx = 0, ncy = 0; // cell ranges of the hull arrays
+    int nbx = 0, nby = 0;                   // bricks per axis (of the whole grid)
+    bool skip = true;                       // skip bricks by their coefficient hull
     glm::dvec3 cellSize;
     GridSpec spec;
 
-    bool inside(double v) const { return insideAbove ? v > iso : v < iso; }
+    Mesher(const MeshField& f, const Side& s, int k, const glm::dvec3& lo, const glm::dvec3& hi)
+        : field(f), inside(s), skip(f.complete()), cellSize(f.grid().cellSizeWS()), spec(f.grid())
+    {
+        for (int a = 0; a < 3; ++a)
+            ax[a] = makeAxis(lo[a], hi[a], spec.dims[a], k);
+        xlo = ax[0].ecell.front();
+        xhi = ax[0].ecell.back() + 3;
+        ylo = ax[1].ecell.front();
+        yhi = ax[1].ecell.back() + 3;
+        nx = xhi - xlo;
+        ny = yhi - ylo;
+        cx0 = xlo;
+        cy0 = ylo;
+        ncx = nx - 2;
+        ncy = ny - 2;
+        nbx = int(ax[0].bBeg.size());
+        nby = int(ax[1].bBeg.size());
+    }
 
     void fillPlane(Plane& p, int sk) const
     {
         p.sk = sk;
-        const int Mx = ax[0].edges(), My = ax[1].edges();
-        p.raw.resize(std::size_t(nx) * ny);
-        field.coefficientPlane(sk, xlo, xhi, ylo, yhi, p.raw.data());
-        p.Q.assign(std::size_t(My + 1) * nx, 0.0);
-        for (int iy = 0; iy <= My; ++iy) {
-            const auto& w = ax[1].pw[std::size_t(iy)];
-            const int r = ax[1].pcell[std::size_t(iy)] - ylo;
-            const double* r0 = &p.raw[std::size_t(r) * nx];
-            double* q = &p.Q[std::size_t(iy) * nx];
-            for (int i = 0; i < nx; ++i)
-                q[i] = w[0] * r0[i] + w[1] * r0[i + nx] + w[2] * r0[i + 2 * nx];
+        std::size_t stride = 0;
+        if (const double* base = field.storedPlane(sk, stride)) {
+            p.raw = base + std::size_t(xlo) + std::size_t(ylo) * stride;
+            p.stride = stride;
+        } else {
+            p.copy.resize(std::size_t(nx) * ny);
+            field.coefficientPlane(sk, xlo, xhi, ylo, yhi, p.copy.data());
+            p.raw = p.copy.data();
+            p.stride = std::size_t(nx);
         }
-        p.R.assign(std::size_t(ny) * (Mx + 1), 0.0);
+        // Coefficient hull of each brick over this plane (the cells' hulls follow per brick, on
+        // demand, in the active ones).
+        const int bx0 = cx0 / kBrick, bx1 = (cx0 + ncx - 1) / kBrick, by0 = cy0 / kBrick, by1 = (cy0 + ncy - 1) / kBrick;
+        p.rmn.resize(std::size_t(ny) * nbx);
+        p.rmx.resize(std::size_t(ny) * nbx);
         for (int j = 0; j < ny; ++j) {
-            const double* row = &p.raw[std::size_t(j) * nx];
-            double* r = &p.R[std::size_t(j) * (Mx + 1)];
-            for (int ix = 0; ix <= Mx; ++ix) {
-                const auto& w = ax[0].pw[std::size_t(ix)];
-                const int c = ax[0].pcell[std::size_t(ix)] - xlo;
-                r[ix] = w[0] * row[c] + w[1] * row[c + 1] + w[2] * row[c + 2];
+            const double* v = p.raw + std::size_t(j) * p.stride;
+            for (int bx = bx0; bx <= bx1; ++bx) {
+                const int i0 = std::max(kBrick * bx, cx0) - xlo, i1 = std::min(kBrick * bx + kBrick, cx0 + ncx) + 2 - xlo;
+                double lo = v[i0], hi = v[i0];
+                for (int i = i0 + 1; i < i1; ++i) {
+                    lo = std::min(lo, v[i]);
+                    hi = std::max(hi, v[i]);
+                }
+                p.rmn[std::size_t(j) * nbx + bx] = lo;
+                p.rmx[std::size_t(j) * nbx + bx] = hi;
             }
         }
-        p.T.assign(std::size_t(My + 1) * (Mx + 1), 0.0);
-        for (int iy = 0; iy <= My; ++iy) {
-            const double* q = &p.Q[std::size_t(iy) * nx];
-            double* t = &p.T[std::size_t(iy) * (Mx + 1)];
-            for (int ix = 0; ix <= Mx; ++ix) {
-                const auto& w = ax[0].pw[std::size_t(ix)];
-                const int c = ax[0].pcell[std::size_t(ix)] - xlo;
-                t[ix] = w[0] * q[c] + w[1] * q[c + 1] + w[2] * q[c + 2];
-            }
+        p.bmn.assign(std::size_t(nbx) * nby, std::numeric_limits<double>::infinity());
+        p.bmx.assign(std::size_t(nbx) * nby, -std::numeric_limits<double>::infinity());
+        for (int by = by0; by <= by1; ++by) {
+            const int j0 = std::max(kBrick * by, cy0) - ylo, j1 = std::min(kBrick * by + kBrick, cy0 + ncy) + 2 - ylo;
+            for (int j = j0; j < j1; ++j)
+                for (int bx = bx0; bx <= bx1; ++bx) {
+                    const std::size_t b = std::size_t(by) * nbx + bx;
+                    p.bmn[b] = std::min(p.bmn[b], p.rmn[std::size_t(j) * nbx + bx]);
+                    p.bmx[b] = std::max(p.bmx[b], p.rmx[std::size_t(j) * nbx + bx]);
+                }
         }
-        // Coefficient hull of each cell over this plane's 3 x 3 neighbourhood.
-        std::vector<double> mnx(std::size_t(ny) * ncx), mxx(std::size_t(ny) * ncx);
-        for (int j = 0; j < ny; ++j)
-            for (int c = 0; c < ncx; ++c) {
-                const double* v = &p.raw[std::size_t(j) * nx + std::size_t(cx0 - xlo + c)];
-                mnx[std::size_t(j) * ncx + c] = std::min({v[0], v[1], v[2]});
-                mxx[std::size_t(j) * ncx + c] = std::max({v[0], v[1], v[2]});
-            }
         p.mn.resize(std::size_t(ncy) * ncx);
         p.mx.resize(std::size_t(ncy) * ncx);
-        for (int r = 0; r < ncy; ++r)
-            for (int c = 0; c < ncx; ++c) {
-                const std::size_t b = std::size_t(cy0 - ylo + r) * ncx + c;
-                p.mn[std::size_t(r) * ncx + c] = std::min({mnx[b], mnx[b + ncx], mnx[b + 2 * ncx]});
-                p.mx[std::size_t(r) * ncx + c] = std::max({mxx[b], mxx[b + ncx], mxx[b + 2 * ncx]});
+        p.hullDone.assign(std::size_t(nbx) * nby, 0);
+    }
+
+    /// The coefficient hull of each cell of brick (bx, by) over plane p's 3 x 3 neighbourhood.
+    void cellHulls(Plane& p, int bx, int by) const
+    {
+        std::uint8_t& done = p.hullDone[std::size_t(by) * nbx + bx];
+        if (done)
+            return;
+        done = 1;
+        for (int cy = std::max(kBrick * by, cy0); cy < std::min(kBrick * by + kBrick, cy0 + ncy); ++cy)
+            for (int cx = std::max(kBrick * bx, cx0); cx < std::min(kBrick * bx + kBrick, cx0 + ncx); ++cx) {
+                const double* v = p.raw + std::size_t(cy - ylo) * p.stride + std::size_t(cx - xlo);
+                double lo = v[0], hi = v[0];
+                for (int j = 0; j < 3; ++j)
+                    for (int i = 0; i < 3; ++i) {
+                        lo = std::min(lo, v[std::size_t(j) * p.stride + std::size_t(i)]);
+                        hi = std::max(hi, v[std::size_t(j) * p.stride + std::size_t(i)]);
+                    }
+                p.mn[std::size_t(cy - cy0) * ncx + std::size_t(cx - cx0)] = lo;
+                p.mx[std::size_t(cy - cy0) * ncx + std::size_t(cx - cx0)] = hi;
             }
+    }
+
+    /// Marks the bricks of cell z `cell` whose coefficient hull (planes cell .. cell + 2) may reach
+    /// iso. The margin keeps every brick active where rounding could put a lattice value on the
+    /// other side of iso than all of its coefficients.
+    void fillMask(SlabMask& m, int cell, const Plane* const p[3]) const
+    {
+        m.cell = cell;
+        m.active.assign(std::size_t(nbx) * nby, 1);
+        if (!skip)
+            return;
+        const double iso = inside.iso;
+        for (std::size_t b = 0; b < m.active.size(); ++b) {
+            const double lo = std::min(std::min(p[0]->bmn[b], p[1]->bmn[b]), p[2]->bmn[b]);
+            const double hi = std::max(std::max(p[0]->bmx[b], p[1]->bmx[b]), p[2]->bmx[b]);
+            const double margin = 1e-12 * std::max(std::abs(lo), std::abs(hi)) + 1e-300;
+            m.active[b] = lo <= iso + margin && hi >= iso - margin;
+        }
+    }
+
+    /// Appends the spans [first, last] of lattice points (or, with edges, [first, last) of lattice
+    /// edges) along x of the active bricks in mask rows r0 and r1 (r1 may be null), merged.
+    void spansOf(const std::uint8_t* r0, const std::uint8_t* r1, Spans& s) const
+    {
+        s.clear();
+        for (int bx = 0; bx < nbx; ++bx) {
+            const int a = ax[0].bBeg[std::size_t(bx)], b = ax[0].bEnd[std::size_t(bx)];
+            if (a == b || !(r0[bx] || (r1 && r1[bx])))
+                continue;
+            if (!s.empty() && s.back().second >= a)
+                s.back().second = b;
+            else
+                s.emplace_back(a, b);
+        }
     }
 
     /// Emits a vertex at grid point s (on g = iso): position, outward normal, residual.
@@ -410,9 +216,9 @@ struct Mesher {
             const glm::dvec3 gWS = gradCell27<double>(c, u) / cellSize;
             const double len = glm::length(gWS);
             if (len > 0.0)
-                n = glm::vec3((insideAbove ? -1.0 : 1.0) * gWS / len);
+                n = glm::vec3((inside.above ? -1.0 : 1.0) * gWS / len);
             const glm::dvec3 uf = spec.worldToGrid(glm::dvec3(pf)) - glm::dvec3(cell);
-            out.maxResidual = std::max(out.maxResidual, std::abs(evalCell27(c, uf) - iso));
+            out.maxResidual = std::max(out.maxResidual, std::abs(evalCell27(c, uf) - inside.iso));
         }
         out.positions.push_back(pf);
         out.normals.push_back(n);
@@ -425,142 +231,226 @@ struct Mesher {
         std::vector<std::int32_t> xId, yId;
     };
 
-    void run(int z0, int z1, ChunkOut& out, Interrupter* intr) const;
-    int checkCube(const int ix, const int iy, const int L, const std::uint8_t corners) const;
-    /// 0 = agrees, 1 = disagrees (proven), 2 = undecided; c = the cell's coefficients, the cube
-    /// [ua, ub] in its local coordinates, config = its corners' inside bits.
-    int checkSubCube(const double c[27], const double ua[3], const double ub[3], const std::uint8_t config) const;
-};
+    /// Per-chunk state: the resident planes, the masks of the last cells, scratch rows.
+    struct State {
+        std::array<Plane, 4> planes;
+        std::array<SlabMask, 3> masks;
+        std::vector<double> q[3];
+        Spans spans;
+        Plane& plane(int sk)
+        {
+            for (Plane& p : planes)
+                if (p.sk == sk)
+                    return p;
+            throw std::logic_error("mesher: plane not resident");
+        }
+    };
 
-void Mesher::run(int z0, int z1, ChunkOut& out, Interrupter* intr) const
-{
-    const CaseTable& table = caseTable();
-    const int Mx = ax[0].edges(), My = ax[1].edges();
-    const std::size_t W = std::size_t(Mx + 1);
-    // Planes first .. first + 3 resident (a slab needs its cell's three and the next layer's).
-    std::array<Plane, 4> cache;
-    const int lastPlane = field.grid().dims.z + 1;
-    auto ensure = [&](int first) {
+    void ensure(State& st, int first) const
+    {
+        const int lastPlane = field.grid().dims.z + 1;
         for (int sk = first; sk <= std::min(first + 3, lastPlane); ++sk) {
-            if (std::any_of(cache.begin(), cache.end(), [&](const Plane& p) { return p.sk == sk; }))
+            if (std::any_of(st.planes.begin(), st.planes.end(), [&](const Plane& p) { return p.sk == sk; }))
                 continue;
             Plane* victim = nullptr;
-            for (Plane& p : cache)
+            for (Plane& p : st.planes)
                 if (p.sk < first || p.sk > first + 3)
                     victim = &p;
             fillPlane(*victim, sk);
         }
+    }
+
+    const SlabMask& mask(State& st, int cell) const
+    {
+        SlabMask* victim = &st.masks[0];
+        for (SlabMask& m : st.masks) {
+            if (m.cell == cell)
+                return m;
+            if (m.cell < victim->cell)
+                victim = &m;
+        }
+        const Plane* p[3] = {&st.plane(cell), &st.plane(cell + 1), &st.plane(cell + 2)};
+        fillMask(*victim, cell, p);
+        return *victim;
+    }
+
+    /// What a chunk works in, kept from one chunk to the next.
+    struct Scratch {
+        State state;
+        Layer bottom, top;
+        std::vector<std::int32_t> zId;
     };
-    auto plane = [&](int sk) -> const Plane& {
-        for (const Plane& p : cache)
-            if (p.sk == sk)
-                return p;
-        throw std::logic_error("mesher: plane not resident");
-    };
-    auto computeLayer = [&](int L, Layer& layer) {
-        const int pc = ax[2].pcell[std::size_t(L)];
-        const auto& w = ax[2].pw[std::size_t(L)];
-        const Plane& p0 = plane(pc);
-        const Plane& p1 = plane(pc + 1);
-        const Plane& p2 = plane(pc + 2);
-        layer.V.resize(W * (My + 1));
-        layer.in.resize(W * (My + 1));
-        for (std::size_t i = 0; i < layer.V.size(); ++i)
-            layer.V[i] = w[0] * p0.T[i] + w[1] * p1.T[i] + w[2] * p2.T[i];
-        if (!field.complete())
-            for (int iy = 0; iy <= My; ++iy)
-                for (int ix = 0; ix <= Mx; ++ix) {
+
+    void layer(State& st, int L, Layer& layer, ChunkOut& out) const;
+    void slab(State& st, int L, const Layer& bottom, const Layer& top, std::vector<std::int32_t>& zId, ChunkOut& out) const;
+    void run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* intr) const;
+    int checkCube(int ix, int iy, int L, std::uint8_t corners) const;
+};
+
+/// Lattice layer L: its values and inside bits at the points of the bricks of both slabs it
+/// bounds, and its vertices on x and y edges (row by row, x edges first, as a dense pass would).
+void Mesher::layer(State& st, int L, Layer& layer, ChunkOut& out) const
+{
+    const int Mx = ax[0].edges(), My = ax[1].edges(), Mz = ax[2].edges();
+    const std::size_t W = std::size_t(Mx + 1);
+    const int pc = ax[2].pcell[std::size_t(L)];
+    const auto& w = ax[2].pw[std::size_t(L)];
+    const Plane* p[3] = {&st.plane(pc), &st.plane(pc + 1), &st.plane(pc + 2)};
+    const SlabMask* m0 = L > 0 ? &mask(st, ax[2].ecell[std::size_t(L - 1)]) : nullptr;
+    const SlabMask* m1 = L < Mz ? &mask(st, ax[2].ecell[std::size_t(L)]) : nullptr;
+    std::vector<std::uint8_t> active(std::size_t(nbx) * nby, 0);
+    for (std::size_t b = 0; b < active.size(); ++b)
+        active[b] = (m0 && m0->active[b]) || (m1 && m1->active[b]);
+    layer.V.resize(W * (My + 1));
+    layer.in.resize(W * (My + 1));
+    layer.xId.resize(std::size_t(Mx) * (My + 1));
+    layer.yId.resize(W * std::size_t(My));
+    for (auto& q : st.q)
+        q.resize(std::size_t(nx));
+    Spans& spans = st.spans;
+    for (int iy = 0; iy <= My; ++iy) {
+        const int b0 = ax[1].pbLo[std::size_t(iy)], b1 = ax[1].pbHi[std::size_t(iy)];
+        spansOf(&active[std::size_t(b0) * nbx], b1 != b0 ? &active[std::size_t(b1) * nbx] : nullptr, spans);
+        const auto& wy = ax[1].pw[std::size_t(iy)];
+        const int ry = ax[1].pcell[std::size_t(iy)] - ylo;
+        for (const auto& [a, b] : spans) {
+            // Rows of the three planes collapsed along y (x raw), then along x and z.
+            const int c0 = ax[0].pcell[std::size_t(a)] - xlo, c1 = ax[0].pcell[std::size_t(b)] - xlo + 2;
+            for (int s = 0; s < 3; ++s) {
+                const double* r0 = p[s]->raw + std::size_t(ry) * p[s]->stride;
+                const std::size_t S = p[s]->stride;
+                double* q = st.q[s].data();
+                for (int i = c0; i <= c1; ++i)
+                    q[i] = wy[0] * r0[i] + wy[1] * r0[i + S] + wy[2] * r0[i + 2 * S];
+            }
+            double* V = &layer.V[std::size_t(iy) * W];
+            std::uint8_t* in = &layer.in[std::size_t(iy) * W];
+            for (int ix = a; ix <= b; ++ix) {
+                const auto& wx = ax[0].pw[std::size_t(ix)];
+                const int c = ax[0].pcell[std::size_t(ix)] - xlo;
+                double t[3];
+                for (int s = 0; s < 3; ++s) {
+                    const double* q = st.q[s].data();
+                    t[s] = wx[0] * q[c] + wx[1] * q[c + 1] + wx[2] * q[c + 2];
+                }
+                V[ix] = w[0] * t[0] + w[1] * t[1] + w[2] * t[2];
+            }
+            if (!field.complete())
+                for (int ix = a; ix <= b; ++ix) {
                     const glm::dvec3 s(ax[0].pos[std::size_t(ix)], ax[1].pos[std::size_t(iy)], ax[2].pos[std::size_t(L)]);
                     if (!field.touchesStored(s))
-                        layer.V[std::size_t(iy) * W + std::size_t(ix)] = field.substitute(s, iso);
+                        V[ix] = field.substitute(s, inside.iso);
                 }
-        for (std::size_t i = 0; i < layer.V.size(); ++i)
-            layer.in[i] = inside(layer.V[i]);
-    };
-    auto emitLayerEdges = [&](int L, Layer& layer) {
-        const int pc = ax[2].pcell[std::size_t(L)];
-        const auto& w = ax[2].pw[std::size_t(L)];
-        const Plane* p[3] = {&plane(pc), &plane(pc + 1), &plane(pc + 2)};
-        layer.xId.assign(std::size_t(Mx) * (My + 1), -1);
-        layer.yId.assign(W * std::size_t(My), -1);
-        for (int iy = 0; iy <= My; ++iy)
-            for (int ix = 0; ix < Mx; ++ix) {
-                const std::size_t i = std::size_t(iy) * W + std::size_t(ix);
-                if (layer.in[i] == layer.in[i + 1])
+            for (int ix = a; ix <= b; ++ix)
+                in[ix] = inside(V[ix]);
+            std::int32_t* xId = &layer.xId[std::size_t(iy) * Mx];
+            for (int ix = a; ix < b; ++ix) {
+                xId[ix] = -1;
+                if (in[ix] == in[ix + 1])
                     continue;
                 double d[3];
-                const std::size_t q = std::size_t(iy) * nx + std::size_t(ax[0].ecell[std::size_t(ix)] - xlo);
+                const int q = ax[0].ecell[std::size_t(ix)] - xlo;
                 for (int m = 0; m < 3; ++m)
-                    d[m] = w[0] * p[0]->Q[q + m] + w[1] * p[1]->Q[q + m] + w[2] * p[2]->Q[q + m];
-                const double u = edgeRoot(d, ax[0].eua[std::size_t(ix)], ax[0].eub[std::size_t(ix)], iso);
-                layer.xId[std::size_t(iy) * Mx + std::size_t(ix)] = std::int32_t(
+                    d[m] = w[0] * st.q[0][std::size_t(q + m)] + w[1] * st.q[1][std::size_t(q + m)] + w[2] * st.q[2][std::size_t(q + m)];
+                const double u = edgeRoot(d, ax[0].eua[std::size_t(ix)], ax[0].eub[std::size_t(ix)], inside.iso);
+                xId[ix] = std::int32_t(
                     emit(out, {ax[0].ecell[std::size_t(ix)] + u, ax[1].pos[std::size_t(iy)], ax[2].pos[std::size_t(L)]}));
             }
-        for (int iy = 0; iy < My; ++iy)
-            for (int ix = 0; ix <= Mx; ++ix) {
+        }
+    }
+    for (int iy = 0; iy < My; ++iy) {
+        const int by = ax[1].ecell[std::size_t(iy)] / kBrick;
+        spansOf(&active[std::size_t(by) * nbx], nullptr, spans);
+        const int ey = ax[1].ecell[std::size_t(iy)] - ylo;
+        for (const auto& [a, b] : spans)
+            for (int ix = a; ix <= b; ++ix) {
                 const std::size_t i = std::size_t(iy) * W + std::size_t(ix);
+                layer.yId[i] = -1;
                 if (layer.in[i] == layer.in[i + W])
                     continue;
+                const auto& wx = ax[0].pw[std::size_t(ix)];
+                const int c = ax[0].pcell[std::size_t(ix)] - xlo;
                 double d[3];
-                const int ey = ax[1].ecell[std::size_t(iy)] - ylo;
                 for (int m = 0; m < 3; ++m) {
-                    const std::size_t r = std::size_t(ey + m) * W + std::size_t(ix);
-                    d[m] = w[0] * p[0]->R[r] + w[1] * p[1]->R[r] + w[2] * p[2]->R[r];
+                    double R[3];
+                    for (int s = 0; s < 3; ++s) {
+                        const double* row = p[s]->raw + std::size_t(ey + m) * p[s]->stride;
+                        R[s] = wx[0] * row[c] + wx[1] * row[c + 1] + wx[2] * row[c + 2];
+                    }
+                    d[m] = w[0] * R[0] + w[1] * R[1] + w[2] * R[2];
                 }
-                const double u = edgeRoot(d, ax[1].eua[std::size_t(iy)], ax[1].eub[std::size_t(iy)], iso);
+                const double u = edgeRoot(d, ax[1].eua[std::size_t(iy)], ax[1].eub[std::size_t(iy)], inside.iso);
                 layer.yId[i] = std::int32_t(
                     emit(out, {ax[0].pos[std::size_t(ix)], ax[1].ecell[std::size_t(iy)] + u, ax[2].pos[std::size_t(L)]}));
             }
-    };
+    }
+}
 
-    Layer bottom, top;
-    std::vector<std::int32_t> zId(W * (My + 1));
-    ensure(ax[2].pcell[std::size_t(z0)]);
-    computeLayer(z0, bottom);
-    emitLayerEdges(z0, bottom);
-    for (int L = z0; L < z1; ++L) {
-        if (intr && intr->cancelled())
-            return;
-        ensure(ax[2].ecell[std::size_t(L)]);
-        computeLayer(L + 1, top);
-        if (L + 1 == z1)
-            out.topBegin = out.positions.size();
-        emitLayerEdges(L + 1, top);
-        if (L + 1 == z1)
-            out.topEnd = out.positions.size();
-        const int ez = ax[2].ecell[std::size_t(L)];
-        const Plane* pz[3] = {&plane(ez), &plane(ez + 1), &plane(ez + 2)};
-        std::fill(zId.begin(), zId.end(), -1);
-        for (std::size_t i = 0; i < zId.size(); ++i) {
-            if (bottom.in[i] == top.in[i])
-                continue;
-            const double d[3] = {pz[0]->T[i], pz[1]->T[i], pz[2]->T[i]};
-            const double u = edgeRoot(d, ax[2].eua[std::size_t(L)], ax[2].eub[std::size_t(L)], iso);
-            const int ix = int(i % W), iy = int(i / W);
-            zId[i] = std::int32_t(emit(out, {ax[0].pos[std::size_t(ix)], ax[1].pos[std::size_t(iy)], ez + u}));
-        }
-        for (int iy = 0; iy < My; ++iy) {
-            const int cyr = ax[1].ecell[std::size_t(iy)] - cy0;
-            for (int ix = 0; ix < Mx; ++ix) {
+/// Slab L (between layers L and L + 1): the vertices on its z edges, then its cubes' topology
+/// checks and triangles, in the active bricks of its cell.
+void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::vector<std::int32_t>& zId, ChunkOut& out) const
+{
+    const CaseTable& table = caseTable();
+    const int Mx = ax[0].edges(), My = ax[1].edges();
+    const std::size_t W = std::size_t(Mx + 1);
+    const int ez = ax[2].ecell[std::size_t(L)];
+    Plane* pz[3] = {&st.plane(ez), &st.plane(ez + 1), &st.plane(ez + 2)};
+    const std::vector<std::uint8_t>& active = mask(st, ez).active;
+    for (int by = 0; by < nby; ++by)
+        for (int bx = 0; bx < nbx; ++bx)
+            if (active[std::size_t(by) * nbx + bx])
+                for (Plane* p : pz)
+                    cellHulls(*p, bx, by);
+    Spans& spans = st.spans;
+    for (int iy = 0; iy <= My; ++iy) {
+        const int b0 = ax[1].pbLo[std::size_t(iy)], b1 = ax[1].pbHi[std::size_t(iy)];
+        spansOf(&active[std::size_t(b0) * nbx], b1 != b0 ? &active[std::size_t(b1) * nbx] : nullptr, spans);
+        const auto& wy = ax[1].pw[std::size_t(iy)];
+        const int ry = ax[1].pcell[std::size_t(iy)] - ylo;
+        for (const auto& [a, b] : spans)
+            for (int ix = a; ix <= b; ++ix) {
+                const std::size_t i = std::size_t(iy) * W + std::size_t(ix);
+                zId[i] = -1;
+                if (bottom.in[i] == top.in[i])
+                    continue;
+                const auto& wx = ax[0].pw[std::size_t(ix)];
+                const int c = ax[0].pcell[std::size_t(ix)] - xlo;
+                double d[3];
+                for (int s = 0; s < 3; ++s) {
+                    const double* r0 = pz[s]->raw + std::size_t(ry) * pz[s]->stride;
+                    const std::size_t S = pz[s]->stride;
+                    double q[3];
+                    for (int m = 0; m < 3; ++m)
+                        q[m] = wy[0] * r0[c + m] + wy[1] * r0[c + m + S] + wy[2] * r0[c + m + 2 * S];
+                    d[s] = wx[0] * q[0] + wx[1] * q[1] + wx[2] * q[2];
+                }
+                const double u = edgeRoot(d, ax[2].eua[std::size_t(L)], ax[2].eub[std::size_t(L)], inside.iso);
+                zId[i] = std::int32_t(emit(out, {ax[0].pos[std::size_t(ix)], ax[1].pos[std::size_t(iy)], ez + u}));
+            }
+    }
+    for (int iy = 0; iy < My; ++iy) {
+        const int cyr = ax[1].ecell[std::size_t(iy)] - cy0;
+        spansOf(&active[std::size_t(ax[1].ecell[std::size_t(iy)] / kBrick) * nbx], nullptr, spans);
+        for (const auto& [ea, eb] : spans)
+            for (int ix = ea; ix < eb; ++ix) {
                 const std::size_t i = std::size_t(iy) * W + std::size_t(ix);
                 const int config = bottom.in[i] | bottom.in[i + 1] << 1 | bottom.in[i + W] << 2 | bottom.in[i + W + 1] << 3
                     | top.in[i] << 4 | top.in[i + 1] << 5 | top.in[i + W] << 6 | top.in[i + W + 1] << 7;
                 // Cubes in a cell whose coefficient hull reaches iso are checked against the
                 // exact spline (the others cannot hold the surface).
                 const std::size_t hc = std::size_t(cyr) * ncx + std::size_t(ax[0].ecell[std::size_t(ix)] - cx0);
-                const double lo = std::min({pz[0]->mn[hc], pz[1]->mn[hc], pz[2]->mn[hc]});
-                const double hi = std::max({pz[0]->mx[hc], pz[1]->mx[hc], pz[2]->mx[hc]});
-                if (lo <= iso && iso <= hi) {
+                const double lo = std::min(std::min(pz[0]->mn[hc], pz[1]->mn[hc]), pz[2]->mn[hc]);
+                const double hi = std::max(std::max(pz[0]->mx[hc], pz[1]->mx[hc]), pz[2]->mx[hc]);
+                if (lo <= inside.iso && inside.iso <= hi) {
                     const int r = checkCube(ix, iy, L, std::uint8_t(config));
                     if (r == 1) {
                         ++out.topologyCubes;
-                        FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]},
+                        FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ez},
                                        {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]},
                                        {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]}};
                         out.flagged.push_back(fc);
                         if (out.topologyCells.size() < 256)
-                            out.topologyCells.push_back(
-                                {ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]});
+                            out.topologyCells.push_back(fc.cell);
                     } else if (r == 2) {
                         ++out.unresolvedCubes;
                     }
@@ -601,7 +491,32 @@ void Mesher::run(int z0, int z1, ChunkOut& out, Interrupter* intr) const
                     out.indices.push_back(std::uint32_t(id));
                 }
             }
-        }
+    }
+}
+
+void Mesher::run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* intr) const
+{
+    const int Mx = ax[0].edges(), My = ax[1].edges();
+    State& st = scratch.state;
+    for (Plane& p : st.planes)
+        p.sk = -1;
+    for (SlabMask& m : st.masks)
+        m.cell = -1;
+    Layer& bottom = scratch.bottom;
+    Layer& top = scratch.top;
+    std::vector<std::int32_t>& zId = scratch.zId;
+    zId.resize(std::size_t(Mx + 1) * (My + 1));
+    ensure(st, ax[2].ecell[std::size_t(std::max(z0 - 1, 0))]);
+    layer(st, z0, bottom, out);
+    out.bottomEnd = out.positions.size();
+    for (int L = z0; L < z1; ++L) {
+        if (intr && intr->cancelled())
+            return;
+        ensure(st, ax[2].ecell[std::size_t(L)]);
+        if (L + 1 == z1)
+            out.topBegin = out.positions.size();
+        layer(st, L + 1, top, out);
+        slab(st, L, bottom, top, zId, out);
         std::swap(bottom, top);
     }
 }
@@ -614,83 +529,7 @@ int Mesher::checkCube(const int ix, const int iy, const int L, const std::uint8_
         return 0;
     const double ua[3] = {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]};
     const double ub[3] = {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]};
-    return checkSubCube(c, ua, ub, config);
-}
-
-int Mesher::checkSubCube(const double c[27], const double ua[3], const double ub[3], const std::uint8_t config) const
-{
-    // The cube's Bernstein net (the cell's, restricted to the lattice cube): its corners are the
-    // values at the cube's corners, its edge rows, face nets and whole net bound g there.
-    double b[27];
-    cellBernstein27(c, b);
-    for (int a = 0; a < 3; ++a) {
-        if (ua[a] == 0.0 && ub[a] == 1.0)
-            continue;
-        const int st = a == 0 ? 1 : a == 1 ? 3 : 9;
-        const int o1 = a == 0 ? 1 : 0, o2 = a == 2 ? 1 : 2;
-        const int s1 = o1 == 0 ? 1 : 3, s2 = o2 == 1 ? 3 : 9;
-        for (int q = 0; q < 3; ++q)
-            for (int p = 0; p < 3; ++p) {
-                const int base = p * s1 + q * s2;
-                restrict3(b[base], b[base + st], b[base + 2 * st], ua[a], ub[a]);
-            }
-    }
-    bool anyIn = false, anyOut = false;
-    for (double v : b)
-        (inside(v) ? anyIn : anyOut) = true;
-    if (!(anyIn && anyOut))
-        return 0; // the net stays on one side: g does too
-    auto ins = [this](double v) { return inside(v); };
-    const int st[3] = {1, 3, 9};
-    int result = 0;
-    // Edges: g on an edge is one quadratic (Bernstein b0, b1, b2); two crossings between equal
-    // corner signs are hidden.
-    for (int e = 0; e < 12; ++e) {
-        const int axis = e / 4;
-        const int o1 = axis == 0 ? 1 : 0, o2 = axis == 2 ? 1 : 2;
-        const int b1 = e & 1, b2 = (e >> 1) & 1;
-        const int c0 = (b1 << o1) | (b2 << o2);
-        const bool f0 = (config >> c0) & 1, f1 = (config >> (c0 | (1 << axis))) & 1;
-        if (f0 != f1)
-            continue;
-        const int base = 2 * b1 * st[o1] + 2 * b2 * st[o2];
-        const double p0 = b[base], p1 = b[base + st[axis]], p2 = b[base + 2 * st[axis]];
-        if (inside(p1) == f0)
-            continue; // the control polygon stays on the corners' side
-        const double den = p0 - 2.0 * p1 + p2;
-        if (den == 0.0)
-            continue;
-        const double t = (p0 - p1) / den;
-        if (t > 0.0 && t < 1.0 && inside((1 - t) * (1 - t) * p0 + 2 * t * (1 - t) * p1 + t * t * p2) != f0)
-            return 1;
-    }
-    // Faces whose four corners agree: a closed curve of the surface on the face is hidden.
-    for (int f = 0; f < 6; ++f) {
-        const auto q = faceCorners(f);
-        const bool f0 = (config >> q[0]) & 1;
-        if (((config >> q[1]) & 1) != f0 || ((config >> q[2]) & 1) != f0 || ((config >> q[3]) & 1) != f0)
-            continue;
-        const int a = f / 2, side = f % 2;
-        const int o1 = a == 0 ? 1 : 0, o2 = a == 2 ? 1 : 2;
-        double face[27] = {};
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i)
-                face[i + 3 * j] = b[2 * side * st[a] + i * st[o1] + j * st[o2]];
-        const int n[3] = {3, 3, 1};
-        const int r = classifyPatch(face, n, f0, 10, 0, ins);
-        if (r == 1)
-            return 1;
-        result = std::max(result, r);
-    }
-    // A cube whose eight corners agree: a hidden component inside.
-    if (config == 0 || config == 255) {
-        const int n[3] = {3, 3, 3};
-        const int r = classifyPatch(b, n, config == 255, 12, 0, ins);
-        if (r == 1)
-            return 1;
-        result = std::max(result, r);
-    }
-    return result;
+    return checkSubCube(inside, c, ua, ub, config);
 }
 
 std::string num(double v)
@@ -700,110 +539,58 @@ std::string num(double v)
     return buf;
 }
 
-/// How many of the halved sub-cubes of the flagged cubes still disagree (a cheap forecast of the
-/// count at twice the refinement, from the flagged cells alone).
-std::int64_t forecastHalved(const MeshField& field, double iso, bool insideAbove, const std::vector<FlaggedCube>& flagged)
-{
-    Mesher m{field, iso, insideAbove, {}, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, field.grid().cellSizeWS(), field.grid()};
-    std::int64_t n = 0;
-    for (const FlaggedCube& f : flagged) {
-        double c[27];
-        if (!field.cellCoefficients(f.cell, c))
-            continue;
-        bool in[27];
-        for (int z = 0; z < 3; ++z)
-            for (int y = 0; y < 3; ++y)
-                for (int x = 0; x < 3; ++x) {
-                    const glm::dvec3 u(f.ua[0] + 0.5 * x * (f.ub[0] - f.ua[0]), f.ua[1] + 0.5 * y * (f.ub[1] - f.ua[1]),
-                                       f.ua[2] + 0.5 * z * (f.ub[2] - f.ua[2]));
-                    in[x + 3 * y + 9 * z] = m.inside(evalCell27(c, u));
-                }
-        for (int sub = 0; sub < 8; ++sub) {
-            const int sx = sub & 1, sy = (sub >> 1) & 1, sz = (sub >> 2) & 1;
-            double ua[3], ub[3];
-            const int s3[3] = {sx, sy, sz};
-            for (int a = 0; a < 3; ++a) {
-                const double h = 0.5 * (f.ub[a] - f.ua[a]);
-                ua[a] = f.ua[a] + s3[a] * h;
-                ub[a] = ua[a] + h;
-            }
-            int config = 0;
-            for (int corner = 0; corner < 8; ++corner)
-                config |= int(in[(sx + (corner & 1)) + 3 * (sy + ((corner >> 1) & 1)) + 9 * (sz + ((corner >> 2) & 1))]) << corner;
-            n += m.checkSubCube(c, ua, ub, std::uint8_t(config)) == 1;
-        }
-    }
-    return n;
-}
-
 MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool insideAbove, const glm::dvec3& lo,
                      const glm::dvec3& hi, Interrupter* intr, std::vector<FlaggedCube>* flaggedOut = nullptr)
 {
     const auto t0 = std::chrono::steady_clock::now();
-    const GridSpec& spec = field.grid();
-    Mesher m{field, opt.isovalue, insideAbove, {}, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, spec.cellSizeWS(), spec};
-    for (int a = 0; a < 3; ++a)
-        m.ax[a] = makeAxis(lo[a], hi[a], spec.dims[a], k);
-    m.xlo = m.ax[0].ecell.front();
-    m.xhi = m.ax[0].ecell.back() + 3;
-    m.ylo = m.ax[1].ecell.front();
-    m.yhi = m.ax[1].ecell.back() + 3;
-    m.nx = m.xhi - m.xlo;
-    m.ny = m.yhi - m.ylo;
-    m.cx0 = m.xlo;
-    m.cy0 = m.ylo;
-    m.ncx = m.nx - 2;
-    m.ncy = m.ny - 2;
-
+    const Mesher m(field, Side{opt.isovalue, insideAbove}, k, lo, hi);
     const int Mz = m.ax[2].edges();
     const int chunks = std::min(Mz, workerCount() * 8);
     std::vector<ChunkOut> outs(static_cast<std::size_t>(chunks));
+    std::mutex poolMutex;
+    std::vector<std::unique_ptr<Mesher::Scratch>> pool;
     parallelFor(
         chunks,
         [&](std::int64_t b, std::int64_t e) {
+            std::unique_ptr<Mesher::Scratch> scratch;
+            {
+                const std::lock_guard<std::mutex> lock(poolMutex);
+                if (!pool.empty()) {
+                    scratch = std::move(pool.back());
+                    pool.pop_back();
+                }
+            }
+            if (!scratch)
+                scratch = std::make_unique<Mesher::Scratch>();
             for (std::int64_t c = b; c < e; ++c)
-                m.run(int(c * Mz / chunks), int((c + 1) * Mz / chunks), outs[std::size_t(c)], intr);
+                m.run(int(c * Mz / chunks), int((c + 1) * Mz / chunks), outs[std::size_t(c)], *scratch, intr);
+            const std::lock_guard<std::mutex> lock(poolMutex);
+            pool.push_back(std::move(scratch));
         },
         intr, "mesh");
 
-    // Stitch the chunks: the top layer of chunk c is the bottom layer of chunk c + 1, emitted
-    // in the same order, so its vertices map onto those.
+    // Stitch the chunks: the bottom layer of chunk c + 1 is the top layer of chunk c, emitted in
+    // the same order, so its vertices map onto those (and the mesh is the same for any number
+    // of chunks: the order of a single pass).
     MeshResult res;
     std::vector<std::uint64_t> offset(std::size_t(chunks) + 1, 0);
+    std::vector<std::size_t> dropped(std::size_t(chunks), 0), triOffset(std::size_t(chunks) + 1, 0);
     for (int c = 0; c < chunks; ++c) {
         const ChunkOut& o = outs[std::size_t(c)];
-        const std::size_t dropped = c + 1 < chunks ? o.topEnd - o.topBegin : 0;
-        offset[std::size_t(c) + 1] = offset[std::size_t(c)] + o.positions.size() - dropped;
+        dropped[std::size_t(c)] = c > 0 ? o.bottomEnd : 0;
+        offset[std::size_t(c) + 1] = offset[std::size_t(c)] + o.positions.size() - dropped[std::size_t(c)];
+        triOffset[std::size_t(c) + 1] = triOffset[std::size_t(c)] + o.indices.size();
     }
     if (offset.back() >= std::numeric_limits<std::uint32_t>::max())
         throw InputError("the mesh would have " + std::to_string(offset.back()) + " vertices, more than 2^32 - 1");
-    std::size_t triangles = 0;
-    for (const ChunkOut& o : outs)
-        triangles += o.indices.size();
-    res.mesh.positions.reserve(std::size_t(offset.back()));
-    res.mesh.normals.reserve(std::size_t(offset.back()));
-    res.mesh.indices.reserve(triangles);
+    res.mesh.positions.resize(std::size_t(offset.back()));
+    res.mesh.normals.resize(std::size_t(offset.back()));
+    res.mesh.indices.resize(triOffset.back());
+    std::vector<std::size_t> topBegin(static_cast<std::size_t>(chunks));
+    for (int c = 0; c < chunks; ++c)
+        topBegin[std::size_t(c)] = outs[std::size_t(c)].topBegin;
     MeshReport& rep = res.report;
-    for (int c = 0; c < chunks; ++c) {
-        ChunkOut& o = outs[std::size_t(c)];
-        const bool last = c + 1 == chunks;
-        const std::size_t a = o.topBegin, b = o.topEnd;
-        const std::size_t dropped = last ? 0 : b - a;
-        for (std::size_t v = 0; v < o.positions.size(); ++v)
-            if (last || v < a || v >= b) {
-                res.mesh.positions.push_back(o.positions[v]);
-                res.mesh.normals.push_back(o.normals[v]);
-            }
-        for (std::uint32_t v : o.indices) {
-            std::uint64_t g;
-            if (last || v < a)
-                g = offset[std::size_t(c)] + v;
-            else if (v < b)
-                g = offset[std::size_t(c) + 1] + (v - a);
-            else
-                g = offset[std::size_t(c)] + v - dropped;
-            res.mesh.indices.push_back(std::uint32_t(g));
-        }
+    for (const ChunkOut& o : outs) {
         rep.maxResidual = std::max(rep.maxResidual, o.maxResidual);
         rep.topologyCubes += o.topologyCubes;
         rep.unresolvedCubes += o.unresolvedCubes;
@@ -812,8 +599,21 @@ MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool
                 rep.topologyCells.push_back(cell);
         if (flaggedOut)
             flaggedOut->insert(flaggedOut->end(), o.flagged.begin(), o.flagged.end());
-        o = ChunkOut(); // free the chunk before the next one is copied
     }
+    parallelFor(chunks, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t c = b; c < e; ++c) {
+            ChunkOut& o = outs[std::size_t(c)];
+            const std::size_t d = dropped[std::size_t(c)];
+            std::copy(o.positions.begin() + std::ptrdiff_t(d), o.positions.end(), res.mesh.positions.begin() + std::ptrdiff_t(offset[std::size_t(c)]));
+            std::copy(o.normals.begin() + std::ptrdiff_t(d), o.normals.end(), res.mesh.normals.begin() + std::ptrdiff_t(offset[std::size_t(c)]));
+            // Chunk c - 1 dropped only its own bottom layer, which precedes its top layer.
+            const std::uint64_t prev = c > 0 ? offset[std::size_t(c) - 1] + topBegin[std::size_t(c) - 1] - dropped[std::size_t(c) - 1] : 0;
+            std::uint32_t* idx = res.mesh.indices.data() + triOffset[std::size_t(c)];
+            for (std::uint32_t v : o.indices)
+                *idx++ = std::uint32_t(v < d ? prev + v : offset[std::size_t(c)] + (v - d));
+            o = ChunkOut(); // free the chunk
+        }
+    });
     rep.refine = k;
     rep.insideAbove = insideAbove;
     rep.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -891,7 +691,7 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
             const glm::dvec3 e = (hi - lo) * double(nk) + 3.0;
             if (e.x * e.y * e.z > double(opt.maxAutoLatticePoints))
                 break;
-            if (forecastHalved(field, iso, insideAbove, flagged) * 4 > res.report.topologyCubes)
+            if (forecastHalved(field, Side{iso, insideAbove}, flagged) * 4 > res.report.topologyCubes)
                 break;
             flagged.clear();
             MeshResult finer = extractAt(field, opt, nk, insideAbove, lo, hi, intr, &flagged);

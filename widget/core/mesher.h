@@ -27,6 +27,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -41,6 +42,14 @@ public:
     /// Stored coefficients [i0, i1) x [j0, j1) of plane sk (stored indices, 0 .. dims + 1) into
     /// `out`, x fastest. Coefficients that no stored cell uses may be any finite value.
     virtual void coefficientPlane(int sk, int i0, int i1, int j0, int j1, double* out) const = 0;
+    /// Plane sk as stored (x fastest from stored index 0, rows `rowStride` apart), or null when
+    /// the store has no such array (then the mesher copies planes with coefficientPlane).
+    virtual const double* storedPlane(int sk, std::size_t& rowStride) const
+    {
+        (void)sk;
+        rowStride = 0;
+        return nullptr;
+    }
     /// The 27 coefficients of a cell; false when the cell is not stored.
     virtual bool cellCoefficients(const glm::ivec3& cell, double c[27]) const = 0;
     /// True when every cell is stored (then substitute() is never called).
@@ -60,6 +69,7 @@ public:
     explicit DenseMeshField(const CoefficientGrid& grid) : m_grid(grid) {}
     const GridSpec& grid() const override { return m_grid.grid(); }
     void coefficientPlane(int sk, int i0, int i1, int j0, int j1, double* out) const override;
+    const double* storedPlane(int sk, std::size_t& rowStride) const override;
     bool cellCoefficients(const glm::ivec3& cell, double c[27]) const override;
     bool complete() const override { return true; }
     double substitute(const glm::dvec3&, double iso) const override { return iso; }

@@ -1,0 +1,85 @@
+// Internals of the mesher shared by its translation units (not installed, not an API): the
+// marching-cubes case table built from the inside region's boundary on the cube faces and the
+// exact topology checks of a lattice cube against the spline (meshertopology.cpp); the lattice
+// axes, edge roots and cell lookup (mesherlattice.cpp).
+#pragma once
+
+#include "core/mesher.h"
+
+#include <glm/glm.hpp>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace polyiso::meshimpl {
+
+/// Which side of iso is inside.
+struct Side {
+    double iso = 0.0;
+    bool above = false;
+    bool operator()(double v) const { return above ? v > iso : v < iso; }
+};
+
+// Corner c = x + 2y + 4z (bits). Edge e = 4 * axis + (the other two corner bits, lower axis
+// first). Face f = 2 * axis + side.
+
+/// The four corners of face f, counter-clockwise seen from outside the cube.
+std::array<int, 4> faceCorners(int f);
+
+struct CaseEntry {
+    std::uint8_t count = 0; // triangles
+    std::uint8_t edges[30] = {};
+};
+
+struct CaseTable {
+    std::vector<CaseEntry> entries; // config * 64 + connected faces
+    std::uint8_t ambiguous[256];    // faces whose diagonal corners are inside (bit f)
+    CaseTable();
+};
+
+const CaseTable& caseTable();
+
+/// Cells per brick edge of the activity masks: a brick (kBrick x kBrick cells in x and y, one cell
+/// in z) whose coefficients all lie on one side of iso holds no part of the surface and is skipped.
+constexpr int kBrick = 4;
+
+/// One axis of the lattice: point positions (grid space), the cell each point is evaluated in and
+/// its weights, and per edge (point i to i+1) its cell and local bracket.
+struct LatticeAxis {
+    std::vector<double> pos;
+    std::vector<int> pcell;
+    std::vector<std::array<double, 3>> pw;
+    std::vector<int> ecell;
+    std::vector<double> eua, eub;
+    std::vector<int> bBeg, bEnd; // per brick of kBrick cells: its edges [bBeg, bEnd)
+    std::vector<int> pbLo, pbHi; // per point: the bricks of the edges before and after it
+    int edges() const { return int(pos.size()) - 1; }
+};
+
+LatticeAxis makeAxis(double lo, double hi, int n, int k);
+
+/// Root of the quadratic g(u) = sum d_m w_m(u) = iso on [ua, ub] (a bracket by the caller's corner
+/// signs): safeguarded Newton, bisection whenever a step leaves the bracket.
+double edgeRoot(const double d[3], double ua, double ub, double iso);
+
+/// The 27 coefficients of a cell holding grid point `s` (trying the cells that share it when
+/// the first is not stored) and the local coordinates; false if none is stored.
+bool gatherCell(const MeshField& field, const glm::dvec3& s, double c[27], glm::ivec3& cell, glm::dvec3& u);
+
+/// A lattice cube that disagrees with the exact surface: its cell and its box in the cell.
+struct FlaggedCube {
+    glm::ivec3 cell;
+    double ua[3], ub[3];
+};
+
+/// 0 = the cube agrees with the exact surface, 1 = disagrees (proven), 2 = undecided; c = the
+/// cell's coefficients, the cube [ua, ub] in its local coordinates, config = its corners'
+/// inside bits.
+int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], std::uint8_t config);
+
+/// How many of the halved sub-cubes of the flagged cubes still disagree (a cheap forecast of the
+/// count at twice the refinement, from the flagged cells alone).
+std::int64_t forecastHalved(const MeshField& field, const Side& inside, const std::vector<FlaggedCube>& flagged);
+
+} // namespace polyiso::meshimpl
