@@ -78,6 +78,7 @@ struct Mesher {
     int nx = 0, ny = 0;                     // raw plane sizes
     int cx0 = 0, cy0 = 0, ncx = 0, ncy = 0; // cell ranges of the hull arrays
     int nbx = 0, nby = 0;                   // bricks per axis (of the whole grid)
+    int bxFirst = 0, bxLast = -1;           // the bricks along x that hold lattice edges
     bool skip = true;                       // skip bricks by their coefficient hull
     glm::dvec3 cellSize;
     GridSpec spec;
@@ -99,6 +100,8 @@ struct Mesher {
         ncy = ny - 2;
         nbx = int(ax[0].bBeg.size());
         nby = int(ax[1].bBeg.size());
+        bxFirst = ax[0].ecell.front() / kBrick;
+        bxLast = ax[0].ecell.back() / kBrick;
     }
 
     void fillPlane(Plane& p, int sk) const
@@ -123,10 +126,17 @@ struct Mesher {
             const double* v = p.raw + std::size_t(j) * p.stride;
             for (int bx = bx0; bx <= bx1; ++bx) {
                 const int i0 = std::max(kBrick * bx, cx0) - xlo, i1 = std::min(kBrick * bx + kBrick, cx0 + ncx) + 2 - xlo;
-                double lo = v[i0], hi = v[i0];
-                for (int i = i0 + 1; i < i1; ++i) {
-                    lo = std::min(lo, v[i]);
-                    hi = std::max(hi, v[i]);
+                double lo, hi;
+                if (i1 - i0 == kBrick + 2) { // a whole brick: its six coefficients
+                    const double* u = v + i0;
+                    lo = std::min(std::min(std::min(u[0], u[1]), std::min(u[2], u[3])), std::min(u[4], u[5]));
+                    hi = std::max(std::max(std::max(u[0], u[1]), std::max(u[2], u[3])), std::max(u[4], u[5]));
+                } else {
+                    lo = hi = v[i0];
+                    for (int i = i0 + 1; i < i1; ++i) {
+                        lo = std::min(lo, v[i]);
+                        hi = std::max(hi, v[i]);
+                    }
                 }
                 p.rmn[std::size_t(j) * nbx + bx] = lo;
                 p.rmx[std::size_t(j) * nbx + bx] = hi;
@@ -192,10 +202,10 @@ struct Mesher {
     void spansOf(const std::uint8_t* r0, const std::uint8_t* r1, Spans& s) const
     {
         s.clear();
-        for (int bx = 0; bx < nbx; ++bx) {
-            const int a = ax[0].bBeg[std::size_t(bx)], b = ax[0].bEnd[std::size_t(bx)];
-            if (a == b || !(r0[bx] || (r1 && r1[bx])))
+        for (int bx = bxFirst; bx <= bxLast; ++bx) {
+            if (!(r0[bx] || (r1 && r1[bx])))
                 continue;
+            const int a = ax[0].bBeg[std::size_t(bx)], b = ax[0].bEnd[std::size_t(bx)];
             if (!s.empty() && s.back().second >= a)
                 s.back().second = b;
             else
