@@ -1161,10 +1161,10 @@ void PolyIsoWidget::setInteractive(bool interactive)
     d->appInteractive = interactive;
     if (interactive) {
         d->beginInteraction();
+        update();
     } else {
-        d->endInteraction();
+        d->endInteraction(); // the refinement frames follow refineDelayMs later
     }
-    update();
 }
 
 // ---- sources -------------------------------------------------------------------------------

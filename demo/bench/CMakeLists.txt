@@ -6,6 +6,12 @@ target_include_directories(polyiso-bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(polyiso-bench PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(polyiso-bench PRIVATE polyiso_tool_options polyiso_tool_gl polyiso_core polyiso_gl_osmesa polyiso_sources Qt6::Core Qt6::Gui)
 polyiso_warnings(polyiso-bench)
+# polyiso-bench --interactive runs this one: a real PolyIsoWidget on a display (Xvfb).
+add_executable(polyiso-bench-interactive interactive.cpp)
+target_compile_definitions(polyiso-bench-interactive PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(polyiso-bench-interactive PRIVATE polyiso_tool_options polyiso_demo_app)
+add_dependencies(polyiso-bench polyiso-bench-interactive)
+polyiso_warnings(polyiso-bench-interactive)
 
 # polyiso-bench-sparse: sparse bricked grids against dense ones; makes its own OpenVDB level
 # set with OpenVDB's tools.

@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <thread>
 
@@ -557,6 +558,19 @@ void writeOutputs(const Results& res, const Options& o, bool withJson)
 
 int main(int argc, char** argv)
 {
+    // --interactive drives a real widget on a display: polyiso-bench-interactive, beside this
+    // executable, in a process of its own (this one links OSMesa).
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--interactive") {
+            char self[4096];
+            const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+            std::string exe = n > 0 ? std::string(self, std::size_t(n)) : std::string(argv[0]);
+            exe = exe.substr(0, exe.find_last_of('/') + 1) + "polyiso-bench-interactive";
+            argv[0] = exe.data();
+            execv(exe.c_str(), argv);
+            std::fprintf(stderr, "polyiso-bench: cannot start %s: %s\n", exe.c_str(), std::strerror(errno));
+            return polyiso::tool::kExitFailure;
+        }
     // QPainter text needs a QGuiApplication; the offscreen platform needs no display. GL comes
     // from OSMesa, not from Qt.
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))

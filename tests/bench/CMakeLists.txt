@@ -7,7 +7,7 @@ polyiso_add_test(tst_bench SOURCES tst_bench.cpp LIBS Qt6::Core Qt6::Gui TIMEOUT
 target_compile_definitions(tst_bench PRIVATE
   POLYISO_BENCH_EXE="$<TARGET_FILE:polyiso-bench>"
   POLYISO_BENCH_SCHEMA="${PROJECT_SOURCE_DIR}/docs/bench/schema.md")
-add_dependencies(tst_bench polyiso-bench)
+add_dependencies(tst_bench polyiso-bench polyiso-bench-interactive)
 if(TARGET polyiso-bench-sparse)
   polyiso_add_test(tst_bench_sparse SOURCES tst_bench_sparse.cpp LIBS Qt6::Core TIMEOUT 180)
   target_compile_definitions(tst_bench_sparse PRIVATE POLYISO_BENCH_SPARSE_EXE="$<TARGET_FILE:polyiso-bench-sparse>")
