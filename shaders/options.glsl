@@ -108,6 +108,29 @@
 #define POLYISO_OPACITY_SATURATION 0.998
 #endif
 
+// POLYISO_DEBUG_COUNTERS 1 (Exact mode): count the work of each pixel and write it to a third
+// colour output, vec4(cells visited, ray polynomials built, root iterations, pyramid tests):
+// cells visited = cells of non-skipped bricks that the DDA enters; polynomials = degree-6
+// Bernstein polynomials built (cells whose range passes); root iterations = subdivision nodes
+// plus Newton steps; pyramid tests = brick range lookups (pyramid and sparse sub-bricks). A
+// separate program variant: the normal path compiles none of it.
+#ifndef POLYISO_DEBUG_COUNTERS
+#define POLYISO_DEBUG_COUNTERS 0
+#endif
+#if POLYISO_DEBUG_COUNTERS != 0 && POLYISO_DEBUG_COUNTERS != 1
+#error POLYISO_DEBUG_COUNTERS must be 0 or 1
+#endif
+#if POLYISO_DEBUG_COUNTERS
+vec4 gCounters = vec4(0.0);
+#define POLYISO_COUNT(i, n) gCounters[i] += float(n)
+#else
+#define POLYISO_COUNT(i, n)
+#endif
+#define POLYISO_COUNTER_CELLS 0
+#define POLYISO_COUNTER_POLYS 1
+#define POLYISO_COUNTER_ROOT_ITERS 2
+#define POLYISO_COUNTER_PYRAMID 3
+
 // Not an option: a finite float larger than any ray parameter or field value we handle; stands
 // for "never" / "unbounded" (GLSL has no portable infinity literal).
 #define POLYISO_FLT_BIG 3.0e38

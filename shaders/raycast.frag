@@ -22,10 +22,18 @@ uniform vec3 uDirDxWS;
 uniform vec3 uDirDyWS;
 uniform mat4 uViewProj;    // world -> clip, for gl_FragDepth
 uniform vec3 uBackground;
+// Exact mode: the start pass (renderer.cpp, proxy.vert/.frag) rasterised the candidate bricks
+// (those whose range holds an isovalue), inflated by two pixel footprints: uStartT holds per
+// pixel a ray parameter at or before the first candidate brick, 3e38 where the ray meets none.
+uniform int uUseStartT;
+uniform sampler2D uStartT;
 
 in vec2 vNdc;
 layout(location = 0) out vec4 fragColor;
 layout(location = 1) out float fragHitDepth;
+#if POLYISO_DEBUG_COUNTERS
+layout(location = 2) out vec4 fragCounters;
+#endif
 
 // Slab test in grid space; zero direction components are handled (inside the slab or a miss).
 bool intersectBoxGS(vec3 o, vec3 d, vec3 lo, vec3 hi, out float t0, out float t1)
@@ -60,7 +68,11 @@ void main()
         initComposite(o, d, dirWS, tStart, tEnd);
         if (uSurfaceCount > 0) {
 #if POLYISO_MODE == 0
-            traceExact(o, d, tStart, tEnd);
+            float tSurf = tStart;
+            if (uUseStartT != 0)
+                tSurf = max(tStart, texelFetch(uStartT, ivec2(gl_FragCoord.xy - uViewOrigin), 0).r);
+            if (tSurf <= tEnd)
+                traceExact(o, d, tSurf, tEnd);
 #else
             tracePaper(o, d);
 #endif
@@ -77,4 +89,7 @@ void main()
         fragHitDepth = uintBitsToFloat(0x7f800000u); // +inf: no opaque hit
         gl_FragDepth = 1.0;
     }
+#if POLYISO_DEBUG_COUNTERS
+    fragCounters = gCounters;
+#endif
 }

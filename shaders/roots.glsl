@@ -94,6 +94,7 @@ float polishSimpleRoot(float b[7])
     if (!(x > 0.0 && x < 1.0))
         x = 0.5;
     for (int it = 0; it < POLYISO_ROOT_POLISH_STEPS; ++it) {
+        POLYISO_COUNT(POLYISO_COUNTER_ROOT_ITERS, 1);
         float p, dp;
         evalBernsteinWithDerivative(b, x, p, dp);
         if (p == 0.0)
@@ -143,6 +144,7 @@ float firstRootBernstein6(float b[7], float lo)
     int level = 0;
     int idx = 0;
     for (int node = 0; node < POLYISO_ROOT_MAX_NODES; ++node) {
+        POLYISO_COUNT(POLYISO_COUNTER_ROOT_ITERS, 1);
         float w = exp2(-float(level));
         float a = float(idx) * w;
         float q[7] = seg;

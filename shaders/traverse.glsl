@@ -41,6 +41,7 @@ bool brickActive(int level, ivec3 cell)
 {
     ivec3 dims = uLevelDims[level];
     ivec3 b = min(brickOf(level, cell), dims - 1);
+    POLYISO_COUNT(POLYISO_COUNTER_PYRAMID, 1);
     vec2 r = texelFetch(uPyramid, uLevelOffset[level] + b.x + dims.x * (b.y + dims.y * b.z)).rg;
     return isoInRange(r);
 }
@@ -62,6 +63,7 @@ vec3 nextBoundaryT(ivec3 cell, vec3 o, vec3 invD, ivec3 stepv)
 
 void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
 {
+    POLYISO_COUNT(POLYISO_COUNTER_CELLS, 1);
     float c[27];
 #if POLYISO_SPARSE
     // Constant bricks reach here only when an isovalue equals their value.
@@ -101,6 +103,7 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
     vec3 uIn = o + tIn * d - fc;
     vec3 uOut = o + tOut * d - fc;
     float B[7];
+    POLYISO_COUNT(POLYISO_COUNTER_POLYS, 1);
     rayCellBernstein(c, uIn, uOut, B);
     float span = tOut - tIn;
     float gapT = POLYISO_REHIT_GAP_CELLS / length(d);
@@ -224,6 +227,7 @@ void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
             ivec3 sub = cell >> uSubBrickLevel;
             if (sub != lastSub) {
                 ivec3 texel = (gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick) >> uSubBrickLevel;
+                POLYISO_COUNT(POLYISO_COUNTER_PYRAMID, 1);
                 if (!isoInRange(texelFetch(uCellRange, texel, uSubBrickLevel).rg)) {
                     ivec3 smin = sub << uSubBrickLevel;
                     if (!exitBox(smin, min(smin + (1 << uSubBrickLevel), uDims), o, d, invD, stepv, tEnd, t, cell, tNext))

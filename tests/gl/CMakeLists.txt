@@ -11,6 +11,7 @@ polyiso_add_test(tst_gl_errors SOURCES tst_gl_errors.cpp LIBS polyiso_gl_testhel
 polyiso_add_test(tst_gl_sparse SOURCES tst_gl_sparse.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
 polyiso_add_test(tst_gl_kernels SOURCES tst_gl_kernels.cpp LIBS polyiso_gl_testhelpers TIMEOUT 60)
 target_compile_definitions(tst_gl_kernels PRIVATE POLYISO_KERNEL_SHADER="${CMAKE_CURRENT_SOURCE_DIR}/shaders/kernels.frag")
+polyiso_add_test(tst_gl_workcounters SOURCES tst_gl_workcounters.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
 polyiso_add_test(tst_gl_shaders SOURCES tst_gl_shaders.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 target_compile_definitions(tst_gl_shaders PRIVATE POLYISO_SHADER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/shaders")
 if(TARGET polyiso-render)
@@ -18,3 +19,8 @@ if(TARGET polyiso-render)
   target_compile_definitions(tst_gl_render_cli PRIVATE POLYISO_RENDER_EXE="$<TARGET_FILE:polyiso-render>")
   add_dependencies(tst_gl_render_cli polyiso-render)
 endif()
+
+# Not a test: the Exact-mode work profile (counters, heat maps, frame times) for docs/bench.
+add_executable(polyiso-workprofile tools/workprofile.cpp)
+target_link_libraries(polyiso-workprofile PRIVATE polyiso_gl_osmesa polyiso_sources Qt6::Gui)
+polyiso_warnings(polyiso-workprofile)

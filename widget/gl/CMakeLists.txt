@@ -7,6 +7,7 @@ add_library(polyiso_gl STATIC
   glfunctions.cpp glfunctions.h
   globjects.h
   gridupload.cpp
+  heatmap.cpp heatmap.h
   raycastprogram.cpp raycastprogram.h
   renderer.cpp renderer.h renderer_p.h
   shaderbuilder.cpp shaderbuilder.h)
@@ -24,7 +25,8 @@ polyiso_warnings(polyiso_gl_osmesa)
 # Shader files, embedded under :/polyiso/shaders (POLYISO_SHADER_DIR overrides at run time).
 set(POLYISO_SHADER_FILES
   raycast.vert raycast.frag
-  options.glsl bspline.glsl roots.glsl shade.glsl composite.glsl traverse.glsl paper.glsl)
+  options.glsl bspline.glsl roots.glsl shade.glsl composite.glsl traverse.glsl paper.glsl
+  proxy.vert proxy.frag)
 list(TRANSFORM POLYISO_SHADER_FILES PREPEND "${PROJECT_SOURCE_DIR}/shaders/" OUTPUT_VARIABLE _polyiso_shader_paths)
 qt_add_resources(polyiso_gl polyiso_shaders
   PREFIX "/polyiso/shaders"

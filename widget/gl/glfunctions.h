@@ -76,7 +76,12 @@ using ProcResolver = std::function<void*(const char*)>;
     X(CreateVertexArrays, PFNGLCREATEVERTEXARRAYSPROC)                            \
     X(DeleteVertexArrays, PFNGLDELETEVERTEXARRAYSPROC)                            \
     X(BindVertexArray, PFNGLBINDVERTEXARRAYPROC)                                  \
-    X(DrawArrays, PFNGLDRAWARRAYSPROC)
+    X(DrawArrays, PFNGLDRAWARRAYSPROC)                                            \
+    X(DrawArraysInstanced, PFNGLDRAWARRAYSINSTANCEDPROC)                          \
+    X(BlendEquation, PFNGLBLENDEQUATIONPROC)                                      \
+    X(CullFace, PFNGLCULLFACEPROC)                                                \
+    X(Scissor, PFNGLSCISSORPROC)                                                  \
+    X(ClearNamedFramebufferfv, PFNGLCLEARNAMEDFRAMEBUFFERFVPROC)
 
 /// The function table. Members are named like the GL functions without the "gl" prefix.
 struct GlFunctions {

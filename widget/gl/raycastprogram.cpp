@@ -52,10 +52,12 @@ bool RaycastProgram::build(const GlFunctions& f, const ShaderSourceLoader& loade
     l.atlasSlots = at("uAtlasSlots");
     l.sparseBrick = at("uSparseBrick");
     l.subBrickLevel = at("uSubBrickLevel");
+    l.useStartT = at("uUseStartT");
     // Samplers: fixed units for the program's lifetime.
     const std::pair<const char*, TextureUnit> samplers[] = {
         {"uCoeffTex", TextureUnit::Coefficients}, {"uPyramid", TextureUnit::Pyramid},     {"uColorMaps", TextureUnit::ColorMaps},
-        {"uMonomials", TextureUnit::Monomials},   {"uCellRange", TextureUnit::CellRange}, {"uBrickSlot", TextureUnit::BrickSlots}};
+        {"uMonomials", TextureUnit::Monomials},   {"uCellRange", TextureUnit::CellRange}, {"uBrickSlot", TextureUnit::BrickSlots},
+        {"uStartT", TextureUnit::StartT}};
     for (const auto& [name, u] : samplers)
         f.ProgramUniform1i(id, at(name), GLint(u));
     out.m_f = &f;
@@ -144,6 +146,11 @@ void RaycastProgram::setSparse(const SparseParameters& u) const
     m_f->ProgramUniform3iv(p, m_loc.atlasSlots, 1, &u.atlasSlots.x);
     m_f->ProgramUniform1i(p, m_loc.sparseBrick, u.brickCells);
     m_f->ProgramUniform1i(p, m_loc.subBrickLevel, u.subBrickLevel);
+}
+
+void RaycastProgram::setStartPass(bool enabled) const
+{
+    m_f->ProgramUniform1i(id(), m_loc.useStartT, enabled ? 1 : 0);
 }
 
 } // namespace polyiso::gl

@@ -31,7 +31,9 @@ enum class TextureUnit : GLuint {
     ColorMaps = 2,    ///< uColorMaps: one row per built-in colour map (2D)
     Monomials = 3,    ///< uMonomials: PaperMarch's 27 monomials per cell (buffer texture)
     CellRange = 4,    ///< uCellRange: per-cell Bernstein ranges (3D, sparse: with sub-brick mips)
-    BrickSlots = 5    ///< uBrickSlot: per-brick (slot, constant) of the sparse atlas (3D)
+    BrickSlots = 5,   ///< uBrickSlot: per-brick (slot, constant) of the sparse atlas (3D)
+    StartT = 6,       ///< uStartT: per-pixel start of the surface traversal (2D, R32F)
+    ProxyBoxes = 7    ///< uProxyBoxes: the start pass's boxes (buffer texture, RGBA32F)
 };
 inline GLuint unit(TextureUnit u) { return GLuint(u); }
 
@@ -120,6 +122,9 @@ public:
     void setPyramid(const PyramidParameters& u) const;
     void setPaper(const PaperParameters& u) const;
     void setSparse(const SparseParameters& u) const;
+    /// Exact mode: 1 = start each ray's surface traversal at the uStartT texel of its pixel (the
+    /// nearest candidate brick; 3e38 = none on this ray), 0 = at the domain box.
+    void setStartPass(bool enabled) const;
 
 private:
     struct Locations {
@@ -132,6 +137,7 @@ private:
         GLint levelCount = -1, levelDims = -1, levelOffset = -1, levelBrick = -1;
         GLint maxSteps = -1, sphereCenterGS = -1, sphereRadiusWS = -1;
         GLint atlasSlots = -1, sparseBrick = -1, subBrickLevel = -1;
+        GLint useStartT = -1;
     };
 
     const GlFunctions* m_f = nullptr;

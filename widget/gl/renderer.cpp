@@ -4,12 +4,14 @@
 #include "gl/renderer_p.h"
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <tuple>
+#include <utility>
 
 namespace polyiso::gl {
 
@@ -27,9 +29,11 @@ bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v
 glm::vec3 f3(const glm::dvec3& v) { return glm::vec3(v); }
 } // namespace
 
-ShaderDefines Renderer::Impl::definesFor(RenderMode mode) const
+ShaderDefines Renderer::Impl::definesFor(RenderMode mode, bool counters) const
 {
     ShaderDefines d;
+    if (counters)
+        d.set("POLYISO_DEBUG_COUNTERS", 1);
     d.set("POLYISO_MODE", mode == RenderMode::PaperMarch ? 1 : 0);
     d.set("POLYISO_MAX_TRANSPARENT", kMaxTransparentSurfaces);
     d.set("POLYISO_MAX_SLICES", kMaxSlices);
@@ -42,9 +46,9 @@ ShaderDefines Renderer::Impl::definesFor(RenderMode mode) const
     return d;
 }
 
-RaycastProgram* Renderer::Impl::program(RenderMode mode)
+RaycastProgram* Renderer::Impl::program(RenderMode mode, bool counters)
 {
-    const ShaderDefines defs = definesFor(mode);
+    const ShaderDefines defs = definesFor(mode, counters);
     auto it = programs.find(defs.key());
     if (it != programs.end())
         return &it->second;
@@ -57,6 +61,7 @@ RaycastProgram* Renderer::Impl::program(RenderMode mode)
 
 void Renderer::Impl::releaseGrid()
 {
+    pyramidHost.clear();
     coeffTex.reset();
     pyramidBuf.reset();
     pyramidTex.reset();
@@ -70,14 +75,18 @@ void Renderer::Impl::releaseGrid()
     mem.coefficients = mem.pyramid = mem.cellBounds = mem.paperMonomials = mem.brickSlots = 0;
 }
 
-bool Renderer::Impl::ensureTarget(int w, int h)
+bool Renderer::Impl::ensureTarget(int w, int h, bool counters)
 {
-    if (fbo && fboW == w && fboH == h)
+    if (fbo && fboW == w && fboH == h && (!counters || fboCounters)) {
+        const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+        f.NamedFramebufferDrawBuffers(fbo.id(), counters ? 3 : 2, bufs);
         return true;
+    }
     fbo.reset();
     fboColor.reset();
     fboHitDepth.reset();
     fboDepth.reset();
+    fboCounters.reset();
     fboColor = Texture::create(f, GL_TEXTURE_2D);
     f.TextureStorage2D(fboColor.id(), 1, GL_RGBA8, w, h);
     fboHitDepth = Texture::create(f, GL_TEXTURE_2D);
@@ -88,8 +97,13 @@ bool Renderer::Impl::ensureTarget(int w, int h)
     f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, fboColor.id(), 0);
     f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT1, fboHitDepth.id(), 0);
     f.NamedFramebufferTexture(fbo.id(), GL_DEPTH_ATTACHMENT, fboDepth.id(), 0);
-    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    f.NamedFramebufferDrawBuffers(fbo.id(), 2, bufs);
+    if (counters) {
+        fboCounters = Texture::create(f, GL_TEXTURE_2D);
+        f.TextureStorage2D(fboCounters.id(), 1, GL_RGBA32F, w, h);
+        f.NamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT2, fboCounters.id(), 0);
+    }
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    f.NamedFramebufferDrawBuffers(fbo.id(), counters ? 3 : 2, bufs);
     const GLenum status = f.CheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER);
     const std::string glErr = f.takeError();
     if (status != GL_FRAMEBUFFER_COMPLETE || !glErr.empty()) {
@@ -99,13 +113,14 @@ bool Renderer::Impl::ensureTarget(int w, int h)
         fboColor.reset();
         fboHitDepth.reset();
         fboDepth.reset();
+        fboCounters.reset();
         fboW = fboH = 0;
         mem.framebuffer = 0;
         return false;
     }
     fboW = w;
     fboH = h;
-    mem.framebuffer = std::int64_t(w) * h * gpu::kFramebufferPixelBytes;
+    mem.framebuffer = std::int64_t(w) * h * (gpu::kFramebufferPixelBytes + (counters ? 16 : 0));
     return true;
 }
 
@@ -174,10 +189,18 @@ void Renderer::release()
     d->fboColor.reset();
     d->fboHitDepth.reset();
     d->fboDepth.reset();
+    d->fboCounters.reset();
+    d->proxyProg.reset();
+    d->proxyBuf.reset();
+    d->proxyTex.reset();
+    d->startFbo.reset();
+    d->startTex.reset();
+    d->startW = d->startH = 0;
     d->fboW = d->fboH = 0;
     d->mem = GpuMemory{};
     d->initialized = false;
     d->lastOffscreen = false;
+    d->lastCounters = false;
 }
 
 bool Renderer::isSparse() const { return d->sparse; }
@@ -186,6 +209,244 @@ const std::string& Renderer::halfFloatError() const { return d->halfError; }
 bool Renderer::hasGrid() const { return d->hasGrid; }
 void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::int64_t>(0, bytes); }
 void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
+
+void Renderer::setStartPassEnabled(bool enabled) { d->startPassEnabled = enabled; }
+bool Renderer::startPassEnabled() const { return d->startPassEnabled; }
+
+namespace {
+// Candidate boxes the start pass draws at most; the finest pyramid level with fewer is used.
+constexpr std::size_t kMaxStartBoxes = 16384;
+// Bricks of a level the host scans at most per frame (finer levels are not considered).
+constexpr std::int64_t kMaxStartScan = std::int64_t(1) << 18;
+} // namespace
+
+namespace {
+// Window rectangle (x0, y0, x1, y1) of the points' projections, grown by two pixels and clamped to
+// W x H; the whole frame if a point is not in front of the eye.
+glm::ivec4 windowRect(const glm::dmat4& vp, const std::vector<glm::dvec3>& pts, int W, int H)
+{
+    const glm::ivec4 full(0, 0, W, H);
+    if (pts.empty())
+        return glm::ivec4(0);
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const glm::dvec3& q : pts) {
+        const glm::dvec4 c = vp * glm::dvec4(q, 1.0);
+        if (!(c.w > 1e-12))
+            return full;
+        const double x = (c.x / c.w * 0.5 + 0.5) * W, y = (c.y / c.w * 0.5 + 0.5) * H;
+        if (!std::isfinite(x) || !std::isfinite(y))
+            return full;
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+    }
+    return glm::ivec4(int(std::clamp(std::floor(x0) - 2.0, 0.0, double(W))), int(std::clamp(std::floor(y0) - 2.0, 0.0, double(H))),
+                      int(std::clamp(std::ceil(x1) + 2.0, 0.0, double(W))), int(std::clamp(std::ceil(y1) + 2.0, 0.0, double(H))));
+}
+
+glm::dmat4 frameViewProj(const Camera& cam, int W, int H, double nearPlane, double farPlane)
+{
+    const double aspect = double(W) / double(H);
+    glm::dmat4 proj;
+    if (cam.projection == Camera::Projection::Orthographic) {
+        const double hh = cam.orthoHalfHeight;
+        const double hw = cam.orthoHalfWidth > 0.0 ? cam.orthoHalfWidth : hh * aspect;
+        proj = glm::ortho(-hw, hw, -hh, hh, nearPlane, farPlane);
+    } else {
+        proj = glm::perspective(glm::radians(cam.fovYDeg), aspect, nearPlane, farPlane);
+    }
+    return proj * glm::lookAt(cam.eye, cam.target, cam.up);
+}
+
+void boxCorners(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<glm::dvec3>& out)
+{
+    for (int c = 0; c < 8; ++c)
+        out.emplace_back((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+}
+} // namespace
+
+bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect)
+{
+    const int W = p.width, H = p.height;
+    const std::size_t levels = pyramid.levelDims.size();
+    if (levels == 0 || pyramidHost.empty())
+        return false;
+    auto holds = [&](const glm::vec2& r) {
+        for (int s = 0; s < iso.count; ++s)
+            if (r.x <= iso.isovalue[std::size_t(s)] && iso.isovalue[std::size_t(s)] <= r.y)
+                return true;
+        return false;
+    };
+    // The finest level whose candidate bricks are few enough.
+    std::size_t level = 0;
+    std::vector<glm::ivec3> cand;
+    for (; level < levels; ++level) {
+        const glm::ivec3 ld = pyramid.levelDims[level];
+        if (std::int64_t(ld.x) * ld.y * ld.z > kMaxStartScan && level + 1 < levels)
+            continue;
+        cand.clear();
+        const std::size_t off = std::size_t(pyramid.levelOffset[level]);
+        bool tooMany = false;
+        for (int z = 0; z < ld.z && !tooMany; ++z)
+            for (int y = 0; y < ld.y && !tooMany; ++y)
+                for (int x = 0; x < ld.x; ++x)
+                    if (holds(pyramidHost[off + std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z))])) {
+                        cand.emplace_back(x, y, z);
+                        if (cand.size() > kMaxStartBoxes) {
+                            tooMany = true;
+                            break;
+                        }
+                    }
+        if (!tooMany)
+            break;
+    }
+    if (level >= levels)
+        return false;
+    const Camera& cam = p.camera;
+    const bool ortho = cam.projection == Camera::Projection::Orthographic;
+    const glm::dvec3 fwd = glm::normalize(cam.target - cam.eye);
+    const glm::dvec3 lo = spec.box.lo, cs = spec.cellSizeWS();
+    // Margin: two pixel footprints at the far end of the domain (every brick is nearer), so the
+    // rasterised inflated box covers every pixel whose ray meets the brick, whatever the
+    // rasteriser's sub-pixel snapping; plus a float slack relative to the scene's size.
+    double far = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 q((c & 1) ? spec.box.hi.x : spec.box.lo.x, (c & 2) ? spec.box.hi.y : spec.box.lo.y,
+                           (c & 4) ? spec.box.hi.z : spec.box.lo.z);
+        far = std::max(far, ortho ? glm::dot(q - cam.eye, fwd) : glm::length(q - cam.eye));
+    }
+    const double aspect = double(W) / double(H);
+    double footprint;
+    if (ortho) {
+        const double hh = cam.orthoHalfHeight;
+        const double hw = cam.orthoHalfWidth > 0.0 ? cam.orthoHalfWidth : hh * aspect;
+        footprint = std::max(2.0 * hh / H, 2.0 * hw / W);
+    } else {
+        const double th = std::tan(glm::radians(cam.fovYDeg) * 0.5);
+        footprint = std::max(2.0 * th / H, 2.0 * th * aspect / W) * std::max(far, 0.0);
+    }
+    const double slack = 1e-5 * (glm::length(spec.box.hi - spec.box.lo) + glm::length(cam.eye - spec.box.center()));
+    const double margin = 2.0 * footprint + slack;
+    std::vector<glm::vec4> boxes;
+    boxes.reserve(cand.size() * 2);
+    const int bs = pyramid.levelBrick[level];
+    double nearest = std::numeric_limits<double>::infinity(), farthest = 0.0;
+    for (const glm::ivec3& b : cand) {
+        const glm::dvec3 c0 = glm::dvec3(b * bs), c1 = glm::dvec3(glm::min((b + 1) * bs, spec.dims));
+        const glm::dvec3 blo = lo + c0 * cs - margin, bhi = lo + c1 * cs + margin;
+        // Distance of the eye (ortho: its plane) to the inflated box; at or inside it the
+        // box's faces are clipped by the near plane: no start pass for this frame.
+        double dist;
+        if (ortho) {
+            dist = std::numeric_limits<double>::infinity();
+            for (int c = 0; c < 8; ++c) {
+                const glm::dvec3 q((c & 1) ? bhi.x : blo.x, (c & 2) ? bhi.y : blo.y, (c & 4) ? bhi.z : blo.z);
+                const double t = glm::dot(q - cam.eye, fwd);
+                dist = std::min(dist, t);
+                farthest = std::max(farthest, t);
+            }
+        } else {
+            dist = glm::length(glm::max(glm::max(blo - cam.eye, cam.eye - bhi), glm::dvec3(0.0)));
+            for (int c = 0; c < 8; ++c) {
+                const glm::dvec3 q((c & 1) ? bhi.x : blo.x, (c & 2) ? bhi.y : blo.y, (c & 4) ? bhi.z : blo.z);
+                farthest = std::max(farthest, glm::length(q - cam.eye));
+            }
+        }
+        nearest = std::min(nearest, dist);
+        boxes.emplace_back(glm::vec3(blo), 0.0f);
+        boxes.emplace_back(glm::vec3(bhi), 0.0f);
+    }
+    if (!cand.empty() && !(nearest > slack))
+        return false;
+
+    if (!proxyProg) {
+        ShaderSourceLoader loader;
+        Program prog;
+        if (!buildProgram(f, loader, "proxy.vert", "proxy.frag", ShaderDefines{}, prog, error))
+            return false;
+        proxyProg = std::move(prog);
+        const GLuint id = proxyProg.id();
+        proxyViewProj = f.GetUniformLocation(id, "uViewProj");
+        proxyEye = f.GetUniformLocation(id, "uEyeWS");
+        proxyForward = f.GetUniformLocation(id, "uForwardWS");
+        proxyOrtho = f.GetUniformLocation(id, "uOrtho");
+        proxyMargin = f.GetUniformLocation(id, "uMarginT");
+        f.ProgramUniform1i(id, f.GetUniformLocation(id, "uProxyBoxes"), GLint(unit(TextureUnit::ProxyBoxes)));
+    }
+    if (!startFbo || startW != W || startH != H) {
+        startFbo.reset();
+        startTex = Texture::create(f, GL_TEXTURE_2D);
+        f.TextureStorage2D(startTex.id(), 1, GL_R32F, W, H);
+        f.TextureParameteri(startTex.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        f.TextureParameteri(startTex.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        startFbo = Framebuffer::create(f);
+        f.NamedFramebufferTexture(startFbo.id(), GL_COLOR_ATTACHMENT0, startTex.id(), 0);
+        const GLenum buf0 = GL_COLOR_ATTACHMENT0;
+        f.NamedFramebufferDrawBuffers(startFbo.id(), 1, &buf0);
+        if (f.CheckNamedFramebufferStatus(startFbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            startFbo.reset();
+            startTex.reset();
+            startW = startH = 0;
+            f.takeError();
+            return false;
+        }
+        startW = W;
+        startH = H;
+    }
+    rect = glm::ivec4(0);
+    const float never[4] = {3.0e38f, 0.0f, 0.0f, 0.0f};
+    f.ClearNamedFramebufferfv(startFbo.id(), GL_COLOR, 0, never);
+    if (!cand.empty()) {
+        proxyBuf = Buffer::create(f);
+        f.NamedBufferStorage(proxyBuf.id(), GLsizeiptr(boxes.size() * sizeof(glm::vec4)), boxes.data(), 0);
+        proxyTex = Texture::create(f, GL_TEXTURE_BUFFER);
+        f.TextureBuffer(proxyTex.id(), GL_RGBA32F, proxyBuf.id());
+        const glm::dmat4 vpd = frameViewProj(cam, W, H, 0.5 * nearest, 2.0 * farthest + 1.0);
+        const glm::mat4 vp(vpd);
+        std::vector<glm::dvec3> corners;
+        corners.reserve(boxes.size() * 4);
+        for (std::size_t i = 0; i < boxes.size(); i += 2)
+            boxCorners(glm::dvec3(boxes[i]), glm::dvec3(boxes[i + 1]), corners);
+        rect = windowRect(vpd, corners, W, H);
+        const GLuint id = proxyProg.id();
+        f.ProgramUniformMatrix4fv(id, proxyViewProj, 1, GL_FALSE, glm::value_ptr(vp));
+        const glm::vec3 eye(cam.eye), fw(fwd);
+        f.ProgramUniform3fv(id, proxyEye, 1, &eye.x);
+        f.ProgramUniform3fv(id, proxyForward, 1, &fw.x);
+        f.ProgramUniform1i(id, proxyOrtho, ortho ? 1 : 0);
+        f.ProgramUniform1f(id, proxyMargin, float(margin));
+        GLint prevDraw = 0, blendEq = GL_FUNC_ADD, cullMode = GL_BACK;
+        f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
+        f.GetIntegerv(GL_BLEND_EQUATION_RGB, &blendEq);
+        f.GetIntegerv(GL_CULL_FACE_MODE, &cullMode);
+        const GLboolean blend = f.IsEnabled(GL_BLEND), cull = f.IsEnabled(GL_CULL_FACE), depth = f.IsEnabled(GL_DEPTH_TEST);
+        f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, startFbo.id());
+        f.Viewport(0, 0, W, H);
+        f.Disable(GL_DEPTH_TEST);
+        f.Enable(GL_BLEND);
+        f.BlendEquation(GL_MIN);
+        f.Enable(GL_CULL_FACE);
+        f.CullFace(GL_BACK);
+        f.BindTextureUnit(unit(TextureUnit::ProxyBoxes), proxyTex.id());
+        f.UseProgram(id);
+        f.BindVertexArray(vao.id());
+        f.DrawArraysInstanced(GL_TRIANGLES, 0, 36, GLsizei(cand.size()));
+        f.BindVertexArray(0);
+        f.UseProgram(0);
+        f.BlendEquation(GLenum(blendEq));
+        f.CullFace(GLenum(cullMode));
+        if (!blend)
+            f.Disable(GL_BLEND);
+        if (!cull)
+            f.Disable(GL_CULL_FACE);
+        if (depth)
+            f.Enable(GL_DEPTH_TEST);
+        f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
+    }
+    f.BindTextureUnit(unit(TextureUnit::StartT), startTex.id());
+    return true;
+}
 
 bool Renderer::draw(const FrameParams& p)
 {
@@ -239,7 +500,11 @@ bool Renderer::draw(const FrameParams& p)
         return false;
     }
 
-    RaycastProgram* prog = m.program(p.mode);
+    if (p.debugCounters && p.mode != RenderMode::Exact) {
+        m.error = "draw: work counters (debugCounters) exist in Exact mode only";
+        return false;
+    }
+    RaycastProgram* prog = m.program(p.mode, p.debugCounters);
     if (!prog)
         return false;
 
@@ -355,6 +620,17 @@ bool Renderer::draw(const FrameParams& p)
     }
     rays.viewProj = glm::mat4(proj * glm::lookAt(cam.eye, cam.target, cam.up));
 
+    // Exact: the start pass first (it binds its target as uStartT).
+    bool startPass = false;
+    glm::ivec4 startRect(0, 0, W, H);
+    if (p.mode == RenderMode::Exact && iso.count > 0 && m.startPassEnabled) {
+        startPass = m.drawStartPass(p, iso, startRect);
+        if (!startPass && !m.f.takeError().empty()) {
+            m.error = "draw: GL error in the start pass";
+            return false;
+        }
+    }
+    prog->setStartPass(startPass);
     prog->setRays(rays);
     prog->setGrid(gridU);
     prog->setShading(shading);
@@ -371,8 +647,9 @@ bool Renderer::draw(const FrameParams& p)
     // Target.
     GLint prevDraw = 0;
     m.f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
-    if (p.outputHitDepth) {
-        if (!m.ensureTarget(W, H))
+    const bool offscreen = p.outputHitDepth || p.debugCounters;
+    if (offscreen) {
+        if (!m.ensureTarget(W, H, p.debugCounters))
             return false;
         m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.id());
     }
@@ -384,12 +661,45 @@ bool Renderer::draw(const FrameParams& p)
     m.f.DepthFunc(GL_ALWAYS);
     m.f.DepthMask(GL_TRUE);
     m.f.Viewport(0, 0, W, H);
-    m.f.UseProgram(prog->id());
-    m.f.BindVertexArray(m.vao.id());
-    m.f.DrawArrays(GL_TRIANGLES, 0, 3);
-    m.f.BindVertexArray(0);
-    m.f.UseProgram(0);
-    if (p.outputHitDepth) {
+    // With the start pass and no slice, a pixel outside startRect is the background (its ray
+    // meets no candidate brick): clear the frame, then cast rays inside the rectangle only.
+    const bool scissor = startPass && slices.count == 0;
+    const GLboolean hostScissor = m.f.IsEnabled(GL_SCISSOR_TEST);
+    GLint hostBox[4] = {0, 0, W, H};
+    m.f.GetIntegerv(GL_SCISSOR_BOX, hostBox);
+    if (scissor) {
+        const float bg[4] = {shading.background.x, shading.background.y, shading.background.z, 1.0f};
+        m.f.ClearNamedFramebufferfv(offscreen ? m.fbo.id() : GLuint(prevDraw), GL_COLOR, 0, bg);
+        if (offscreen) {
+            const float inf[4] = {std::numeric_limits<float>::infinity(), 0.0f, 0.0f, 0.0f};
+            m.f.ClearNamedFramebufferfv(m.fbo.id(), GL_COLOR, 1, inf);
+            if (p.debugCounters) {
+                const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+                m.f.ClearNamedFramebufferfv(m.fbo.id(), GL_COLOR, 2, zero);
+            }
+        }
+        const float one = 1.0f;
+        m.f.ClearNamedFramebufferfv(offscreen ? m.fbo.id() : GLuint(prevDraw), GL_DEPTH, 0, &one);
+        glm::ivec4 r = startRect;
+        if (hostScissor)
+            r = glm::ivec4(glm::max(r.x, hostBox[0]), glm::max(r.y, hostBox[1]), glm::min(r.z, hostBox[0] + hostBox[2]),
+                           glm::min(r.w, hostBox[1] + hostBox[3]));
+        m.f.Enable(GL_SCISSOR_TEST);
+        m.f.Scissor(r.x, r.y, std::max(0, r.z - r.x), std::max(0, r.w - r.y));
+    }
+    if (!scissor || (startRect.z > startRect.x && startRect.w > startRect.y)) {
+        m.f.UseProgram(prog->id());
+        m.f.BindVertexArray(m.vao.id());
+        m.f.DrawArrays(GL_TRIANGLES, 0, 3);
+        m.f.BindVertexArray(0);
+        m.f.UseProgram(0);
+    }
+    if (scissor) {
+        m.f.Scissor(hostBox[0], hostBox[1], hostBox[2], hostBox[3]);
+        if (!hostScissor)
+            m.f.Disable(GL_SCISSOR_TEST);
+    }
+    if (offscreen) {
         // Show the frame in the host's framebuffer too.
         m.f.BlitNamedFramebuffer(m.fbo.id(), GLuint(prevDraw), 0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
         m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
@@ -398,7 +708,8 @@ bool Renderer::draw(const FrameParams& p)
     m.f.DepthMask(GLboolean(depthMask));
     if (!depthTest)
         m.f.Disable(GL_DEPTH_TEST);
-    m.lastOffscreen = p.outputHitDepth;
+    m.lastOffscreen = offscreen;
+    m.lastCounters = p.debugCounters;
     const std::string glErr = m.f.takeError();
     if (!glErr.empty()) {
         m.error = "draw: GL error " + glErr;
@@ -451,6 +762,37 @@ bool Renderer::readback(RenderImage& out)
     return true;
 }
 
+bool Renderer::readbackCounters(WorkCounters& out)
+{
+    Impl& m = *d;
+    if (!m.initialized || !m.lastOffscreen || !m.lastCounters || !m.fbo || !m.fboCounters) {
+        m.error = "readbackCounters: the last frame was not drawn with debugCounters";
+        return false;
+    }
+    const int W = m.fboW, H = m.fboH;
+    std::vector<glm::vec4> raw(std::size_t(W) * H);
+    GLint prevRead = 0;
+    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
+    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT2);
+    m.f.ReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, raw.data());
+    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
+    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
+    out.width = W;
+    out.height = H;
+    out.perPixel.resize(raw.size());
+    for (int y = 0; y < H; ++y)
+        std::memcpy(out.perPixel.data() + std::size_t(y) * W, raw.data() + std::size_t(H - 1 - y) * W,
+                    std::size_t(W) * sizeof(glm::vec4));
+    const std::string glErr = m.f.takeError();
+    if (!glErr.empty()) {
+        m.error = "readbackCounters: GL error " + glErr;
+        return false;
+    }
+    return true;
+}
+
 bool Renderer::readbackWindowDepth(std::vector<float>& out)
 {
     Impl& m = *d;
@@ -487,8 +829,9 @@ bool Renderer::reloadShaders()
     // Rebuild every cached variant into a new map; only replace the programs if all succeed.
     std::map<std::string, RaycastProgram> rebuilt;
     ShaderSourceLoader loader;
-    for (RenderMode mode : {RenderMode::Exact, RenderMode::PaperMarch}) {
-        const ShaderDefines defs = m.definesFor(mode);
+    for (const auto& [mode, counters] : {std::pair{RenderMode::Exact, false}, std::pair{RenderMode::PaperMarch, false},
+                                          std::pair{RenderMode::Exact, true}}) {
+        const ShaderDefines defs = m.definesFor(mode, counters);
         if (!m.programs.count(defs.key()))
             continue;
         RaycastProgram p;

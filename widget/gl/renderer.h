@@ -73,9 +73,24 @@ struct FrameParams {
     /// hit, +inf = none) into a float attachment of the renderer's own target; readback() then
     /// returns colour and depth.
     bool outputHitDepth = false;
+    /// Exact mode: draw with the counting variant of the program (POLYISO_DEBUG_COUNTERS; the
+    /// normal variant compiles no counter code) into the renderer's own target, which then has
+    /// a third, RGBA32F attachment of per-pixel work counters; readbackCounters() returns them
+    /// (readback() the colour and hit depth). The frame's pixels are those of the normal path.
+    bool debugCounters = false;
     /// Depth range used for gl_FragDepth of the first opaque hit (the host's projection).
     double nearPlane = 0.01;
     double farPlane = 1000.0;
+};
+
+/// Per-pixel work of an Exact frame drawn with FrameParams::debugCounters, row 0 = top.
+struct WorkCounters {
+    int width = 0;
+    int height = 0;
+    /// x: cells visited (cells of non-skipped bricks the DDA enters), y: degree-6 ray
+    /// polynomials built (cells whose Bernstein range passes the isovalue test), z: root
+    /// iterations (subdivision nodes + Newton steps), w: pyramid tests (brick range lookups).
+    std::vector<glm::vec4> perPixel;
 };
 
 /// Bytes the renderer holds on the GPU.
@@ -149,12 +164,21 @@ public:
     /// If false, setGrid() does not build the PaperMarch monomials (saves 27 floats per cell).
     void setPaperMarchEnabled(bool enabled);
 
+    /// Exact mode's start pass (default on): before the ray casting pass, the bricks of one
+    /// pyramid level whose range holds an isovalue are rasterised as boxes inflated by two pixel
+    /// footprints, and each ray's surface traversal starts at the nearest one (rays that meet
+    /// none skip it). Exact: no candidate brick lies before that start. Off: rays start at the
+    /// domain box (the switch exists for measurements and tests).
+    void setStartPassEnabled(bool enabled);
+    bool startPassEnabled() const;
     /// Renders one frame. False + errorString() on invalid parameters or GL failure.
     bool draw(const FrameParams& params);
     /// Waits until every GL command issued so far has completed (glFinish), for frame timing.
     void finish();
     /// After a draw with outputHitDepth: colour (RGBA8) and hit depth, row 0 = top.
     bool readback(RenderImage& out);
+    /// After a draw with debugCounters: the per-pixel work counters.
+    bool readbackCounters(WorkCounters& out);
     /// Window depth ([0,1], gl_FragDepth) of the last offscreen frame, row 0 = top.
     bool readbackWindowDepth(std::vector<float>& out);
 

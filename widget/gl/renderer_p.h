@@ -60,16 +60,35 @@ struct Renderer::Impl {
     Texture brickSlotTex;
     SparseParameters sparseParams; // sub-bricks of 2^level cells in the cell-range mip levels
 
+    // Start pass (Exact): the pyramid's texels on the host (the candidate bricks are picked per
+    // frame), its program, boxes and per-pixel start target.
+    std::vector<glm::vec2> pyramidHost;
+    Program proxyProg;
+    GLint proxyViewProj = -1, proxyEye = -1, proxyForward = -1, proxyOrtho = -1, proxyMargin = -1;
+    Buffer proxyBuf;
+    Texture proxyTex;
+    Texture startTex;
+    Framebuffer startFbo;
+    int startW = 0, startH = 0;
+    bool startPassEnabled = true;
+    /// Draws the start target for this frame; false (and nothing drawn) where the pass cannot be
+    /// exact (eye inside or at a candidate box), then the rays start at the domain box.
+    /// On success `rect` is the window rectangle (x0, y0, x1, y1, y up) outside which no ray
+    /// meets a candidate brick (empty when x0 >= x1); the ray casting pass is scissored to it.
+    bool drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect);
+
     // Offscreen target.
     Framebuffer fbo;
     Texture fboColor, fboHitDepth, fboDepth;
+    Texture fboCounters; // RGBA32F work counters (only when a counting frame asked for it)
     int fboW = 0, fboH = 0;
     bool lastOffscreen = false;
+    bool lastCounters = false;
 
-    ShaderDefines definesFor(RenderMode mode) const;
-    RaycastProgram* program(RenderMode mode);
+    ShaderDefines definesFor(RenderMode mode, bool counters = false) const;
+    RaycastProgram* program(RenderMode mode, bool counters = false);
     void releaseGrid();
-    bool ensureTarget(int w, int h);
+    bool ensureTarget(int w, int h, bool counters = false);
     void bindTextures() const;
 };
 
