@@ -14,30 +14,15 @@
 #include <QRegularExpression>
 #include <QtTest>
 
+#include "../common/runtool.h"
+
 namespace {
 
-struct Run {
-    int code = -1;
-    QString err;
-};
+using Run = polyiso::test::ToolText;
 
 Run runBench(const QStringList& args)
 {
-    QProcess p;
-    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-    env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("offscreen"));
-    p.setProcessEnvironment(env);
-    p.start(QStringLiteral(POLYISO_BENCH_EXE), args);
-    Run r;
-    if (!p.waitForFinished(150000)) {
-        p.kill();
-        p.waitForFinished();
-        r.err = QStringLiteral("timed out");
-        return r;
-    }
-    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-    r.err = QString::fromUtf8(p.readAllStandardError());
-    return r;
+    return polyiso::test::runToolText(QStringLiteral(POLYISO_BENCH_EXE), args, 150000, polyiso::test::offscreenEnvironment());
 }
 
 /// section name -> (key -> type) from the tables of schema.md.
@@ -223,6 +208,50 @@ private slots:
         const Run bad = runBench({QStringLiteral("--report-only"), QStringLiteral("--out"), QStringLiteral(POLYISO_TEST_OUT "/bench-nothing-here")});
         QCOMPARE(bad.code, 2);
         QVERIFY2(bad.err.contains(QLatin1String("bench-nothing-here/results.json")), qPrintable(bad.err));
+    }
+
+    void interactiveBench()
+    {
+        // A real widget on the test's display (Xvfb under ctest), a short drag and its refinement.
+        const auto interactive = [](const QStringList& extra) {
+            return polyiso::test::runToolText(QStringLiteral(POLYISO_BENCH_EXE),
+                                              QStringList{QStringLiteral("--interactive"), QStringLiteral("--size"), QStringLiteral("200x120"),
+                                                          QStringLiteral("--frames"), QStringLiteral("6"), QStringLiteral("--json")} +
+                                                  extra,
+                                              150000);
+        };
+        const Run r = interactive({});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QJsonParseError pe;
+        const QJsonObject o = QJsonDocument::fromJson(r.out.toUtf8(), &pe).object();
+        QVERIFY2(pe.error == QJsonParseError::NoError, qPrintable(r.out));
+        for (const char* key : {"drag_frame_ms_median", "drag_frame_ms_p90", "drag_scale_median", "refine_ms", "full_frame_ms"})
+            QVERIFY2(o.value(QLatin1String(key)).toDouble() > 0, key);
+        QCOMPARE(o.value(QStringLiteral("frames")).toInt(), 6);
+        QCOMPARE(o.value(QStringLiteral("size")).toString(), QStringLiteral("200x120"));
+        QVERIFY(o.value(QStringLiteral("drag_frame_ms_p90")).toDouble() >= o.value(QStringLiteral("drag_frame_ms_median")).toDouble());
+        QVERIFY(o.value(QStringLiteral("drag_scale_min")).toDouble() >= o.value(QStringLiteral("min_scale")).toDouble());
+        QVERIFY(o.value(QStringLiteral("drag_scale_max")).toDouble() <= 1.0);
+        const QJsonArray ladder = o.value(QStringLiteral("refine_scales")).toArray();
+        QVERIFY(!ladder.isEmpty());
+        QCOMPARE(ladder.last().toDouble(), 1.0);
+        QVERIFY(o.value(QStringLiteral("refine_ms")).toDouble() >= o.value(QStringLiteral("refine_delay_ms")).toDouble());
+
+        // No budget: every drag frame at exactly interactiveScale.
+        const Run fixed = interactive({QStringLiteral("--target-ms"), QStringLiteral("0")});
+        QVERIFY2(fixed.code == 0, qPrintable(fixed.err));
+        const QJsonObject f = QJsonDocument::fromJson(fixed.out.toUtf8()).object();
+        QCOMPARE(f.value(QStringLiteral("drag_scale_min")).toDouble(), f.value(QStringLiteral("min_scale")).toDouble());
+        QCOMPARE(f.value(QStringLiteral("drag_scale_max")).toDouble(), f.value(QStringLiteral("min_scale")).toDouble());
+
+        // Without a display: a clear error, not a crash.
+        const Run headless = polyiso::test::runToolText(QStringLiteral(POLYISO_BENCH_EXE), {QStringLiteral("--interactive")}, 60000,
+                                                        polyiso::test::offscreenEnvironment());
+        QCOMPARE(headless.code, 1);
+        QVERIFY2(headless.err.contains(QLatin1String("needs a display")), qPrintable(headless.err));
+        const Run bad = interactive({QStringLiteral("--frames"), QStringLiteral("1")});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains(QLatin1String("--frames")), qPrintable(bad.err));
     }
 
     void badArguments_data()

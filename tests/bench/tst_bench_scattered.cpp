@@ -12,29 +12,13 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
+#include "../common/runtool.h"
+
 namespace {
 
-struct Run {
-    int code = -1;
-    QString out, err;
-};
+using Run = polyiso::test::ToolText;
 
-Run runBench(const QStringList& args)
-{
-    QProcess p;
-    p.start(QStringLiteral(POLYISO_BENCH_SCATTERED_EXE), args);
-    Run r;
-    if (!p.waitForFinished(150000)) {
-        p.kill();
-        p.waitForFinished();
-        r.err = QStringLiteral("timed out");
-        return r;
-    }
-    r.code = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-    r.out = QString::fromUtf8(p.readAllStandardOutput());
-    r.err = QString::fromUtf8(p.readAllStandardError());
-    return r;
-}
+Run runBench(const QStringList& args) { return polyiso::test::runToolText(QStringLiteral(POLYISO_BENCH_SCATTERED_EXE), args, 150000); }
 
 } // namespace
 

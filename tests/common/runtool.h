@@ -4,6 +4,7 @@
 #include <QByteArray>
 #include <QFile>
 #include <QProcess>
+#include <QProcessEnvironment>
 #include <QString>
 #include <QStringList>
 
@@ -17,9 +18,11 @@ struct ToolResult {
     QByteArray out, err;
 };
 
-inline ToolResult runTool(const QString& exe, const QStringList& args, int timeoutMs = 120000)
+inline ToolResult runTool(const QString& exe, const QStringList& args, int timeoutMs = 120000,
+                          const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment())
 {
     QProcess p;
+    p.setProcessEnvironment(env);
     p.start(exe, args);
     ToolResult r;
     if (!p.waitForFinished(timeoutMs)) {
@@ -33,6 +36,35 @@ inline ToolResult runTool(const QString& exe, const QStringList& args, int timeo
     r.err = p.readAllStandardError();
     return r;
 }
+
+/// runTool's result as text (UTF-8), for tests that match messages.
+struct ToolText {
+    int code = -1; ///< as ToolResult::code
+    QString out, err;
+};
+
+inline ToolText runToolText(const QString& exe, const QStringList& args, int timeoutMs = 120000,
+                            const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment())
+{
+    const ToolResult r = runTool(exe, args, timeoutMs, env);
+    return {r.code, QString::fromUtf8(r.out), QString::fromUtf8(r.err)};
+}
+
+/// The environment with Qt's offscreen platform (tools that paint with QPainter, no display).
+inline QProcessEnvironment offscreenEnvironment()
+{
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("QT_QPA_PLATFORM"), QStringLiteral("offscreen"));
+    return env;
+}
+
+/// POLYISO_TEST_OUT/<name>: scratch output in the test build's folder.
+inline QString testOutput(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
+
+#ifdef POLYISO_RENDER_EXE
+/// polyiso-render with `args`.
+inline ToolResult runRender(const QStringList& args) { return runTool(QStringLiteral(POLYISO_RENDER_EXE), args); }
+#endif
 
 /// CI must have GL; POLYISO_ALLOW_NO_GL=1 marks a machine that cannot. Then, and only then, a
 /// tool that found no GL 4.5 context may make its test skip.

@@ -1,6 +1,7 @@
 // Cell evaluation: analytic gradient, Bernstein bounds and the pyramid contain g, the monomial
 // forms agree with the B-spline form, and the local form keeps its digits where the global
 // (paper-style) form loses them.
+#include "../common/analyticgrid.h"
 #include "core/analytic.h"
 #include "core/bounds.h"
 #include "core/build.h"
@@ -11,15 +12,7 @@
 #include <random>
 
 using namespace polyiso;
-
-namespace {
-BuiltGrid buildAnalytic(const char* name, int n)
-{
-    FieldInput in;
-    in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
-    return buildGrid(in, BuildOptions{n, 4});
-}
-} // namespace
+using polyiso::test::buildAnalytic;
 
 class TestEvaluation : public QObject {
     Q_OBJECT

@@ -1,4 +1,5 @@
 // The CPU reference tracer against the analytic sphere (the spline reproduces |p|^2 exactly).
+#include "../common/analyticgrid.h"
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/tracer.h"
@@ -8,15 +9,7 @@
 #include <cmath>
 
 using namespace polyiso;
-
-namespace {
-BuiltGrid build(const char* name, int n)
-{
-    FieldInput in;
-    in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
-    return buildGrid(in, BuildOptions{n, 4});
-}
-} // namespace
+using polyiso::test::buildAnalytic;
 
 class TestTracer : public QObject {
     Q_OBJECT
@@ -34,7 +27,7 @@ private slots:
         QFETCH(int, n);
         QFETCH(int, w);
         QFETCH(int, h);
-        const BuiltGrid b = build("sphere", n);
+        const BuiltGrid b = buildAnalytic("sphere", n);
         const Box3 box = b.grid->grid().box;
         const RenderImage img = renderReference(*b.grid, b.pyramid.get(), Camera::orthoFront(box), w, h, 0.36);
         const double r = 0.6, size = box.diagonal();
@@ -62,7 +55,7 @@ private slots:
 
     void perspectiveSphereMatchesAnalytic()
     {
-        const BuiltGrid b = build("sphere", 20);
+        const BuiltGrid b = buildAnalytic("sphere", 20);
         const Box3 box = b.grid->grid().box;
         for (double dist : {1.2, 1e4}) { // a near and a very far camera
             const Camera cam = Camera::orbit(box, 35.0, 25.0, dist, dist > 100 ? 0.004 : 40.0);
@@ -92,7 +85,7 @@ private slots:
 
     void shadingUsesTheAnalyticNormal()
     {
-        const BuiltGrid b = build("sphere", 16);
+        const BuiltGrid b = buildAnalytic("sphere", 16);
         const Box3 box = b.grid->grid().box;
         const Camera cam = Camera::orthoFront(box);
         Shading s;
@@ -112,7 +105,7 @@ private slots:
     {
         // The 0.02-thick shell: every ortho ray whose distance from the axis is < 0.61 - margin
         // must hit the outer sphere of radius sqrt(0.36) +- 0.01.
-        const BuiltGrid b = build("thin-shell", 64);
+        const BuiltGrid b = buildAnalytic("thin-shell", 64);
         const Box3 box = b.grid->grid().box;
         const int w = 80, h = 80;
         const RenderImage img = renderReference(*b.grid, b.pyramid.get(), Camera::orthoFront(box), w, h, 1e-4);

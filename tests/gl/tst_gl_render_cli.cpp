@@ -13,13 +13,7 @@
 #include <cstring>
 #include <vector>
 
-namespace {
-using Result = polyiso::test::ToolResult;
-Result runTool(const QStringList& args) { return polyiso::test::runTool(QStringLiteral(POLYISO_RENDER_EXE), args); }
-using polyiso::test::noGlAllowed;
-using polyiso::test::readPfm;
-QString out(const char* name) { return QStringLiteral(POLYISO_TEST_OUT "/") + QLatin1String(name); }
-} // namespace
+using namespace polyiso::test;
 
 class TstGlRenderCli : public QObject {
     Q_OBJECT
@@ -29,11 +23,11 @@ private slots:
     void glIsTheDefaultAndMatchesReference()
     {
         const QStringList common{"analytic:torus", "--grid", "24", "--size", "64x48", "--json"};
-        const Result g = runTool(common + QStringList{"--out", out("cli-gl.png"), "--depth", out("cli-gl.pfm"), "--frames", "3"});
+        const ToolResult g = runRender(common + QStringList{"--out", testOutput("cli-gl.png"), "--depth", testOutput("cli-gl.pfm"), "--frames", "3"});
         if (noGlAllowed(g))
             QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(g.code == 0, g.err.constData());
-        const Result r = runTool(common + QStringList{"--reference", "--depth", out("cli-ref.pfm")});
+        const ToolResult r = runRender(common + QStringList{"--reference", "--depth", testOutput("cli-ref.pfm")});
         QVERIFY2(r.code == 0, r.err.constData());
         const QJsonObject j = QJsonDocument::fromJson(g.out).object();
         QCOMPARE(j.value("renderer").toString(), QStringLiteral("gl"));
@@ -44,8 +38,8 @@ private slots:
         QCOMPARE(j.value("gpu_bytes_coefficients").toDouble(), 26.0 * 26 * 26 * 4);
         QCOMPARE(j.value("gpu_bytes_paper_monomials").toDouble(), 24.0 * 24 * 24 * 27 * 4);
         QVERIFY(j.value("gpu_bytes").toDouble() >= j.value("gpu_bytes_coefficients").toDouble() + j.value("gpu_bytes_paper_monomials").toDouble());
-        QCOMPARE(QImage(out("cli-gl.png")).size(), QSize(64, 48));
-        const std::vector<float> dg = readPfm(out("cli-gl.pfm"), 64, 48), dr = readPfm(out("cli-ref.pfm"), 64, 48);
+        QCOMPARE(QImage(testOutput("cli-gl.png")).size(), QSize(64, 48));
+        const std::vector<float> dg = readPfm(testOutput("cli-gl.pfm"), 64, 48), dr = readPfm(testOutput("cli-ref.pfm"), 64, 48);
         QVERIFY(!dg.empty() && !dr.empty());
         int hits = 0, mismatch = 0;
         for (std::size_t i = 0; i < dg.size(); ++i) {
@@ -65,7 +59,7 @@ private slots:
 
     void newOptions()
     {
-        const Result p = runTool({"analytic:sphere", "--grid", "16", "--size", "32x32", "--json", "--mode", "paper", "--max-steps", "50"});
+        const ToolResult p = runRender({"analytic:sphere", "--grid", "16", "--size", "32x32", "--json", "--mode", "paper", "--max-steps", "50"});
         if (noGlAllowed(p))
             QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(p.code == 0, p.err.constData());
@@ -75,14 +69,14 @@ private slots:
         QVERIFY(jp.value("hit_pixels").toInt() > 50);
 
         // Fig. 7 in one pass: opaque surface, two transparent ones, a slice, a plane, a clip box.
-        const Result f = runTool({"analytic:sphere", "--grid", "16", "--size", "48x48", "--json", "--out", out("cli-fig7.png"),
+        const ToolResult f = runRender({"analytic:sphere", "--grid", "16", "--size", "48x48", "--json", "--out", testOutput("cli-fig7.png"),
                                   "--iso", "0.09:#ff8000", "--iso", "0.36:#2080ff:0.3", "--iso", "0.64::0.2", "--slice", "z:0",
                                   "--slice-plane", "1,0,1,0.2", "--clip", "-1,-1,-1,1,1,0.5"});
         QVERIFY2(f.code == 0, f.err.constData());
         const QJsonObject jf = QJsonDocument::fromJson(f.out).object();
         QCOMPARE(jf.value("isovalues").toArray().size(), 3);
         QCOMPARE(jf.value("isovalues").toArray().at(0).toDouble(), 0.09);
-        const QImage img(out("cli-fig7.png"));
+        const QImage img(testOutput("cli-fig7.png"));
         QCOMPARE(img.size(), QSize(48, 48));
         // The opaque surface's colour (#ff8000, shaded) dominates the centre: red > green > blue.
         const QColor c = img.pixelColor(24, 24);
@@ -94,11 +88,11 @@ private slots:
     void sparseOptions()
     {
         const QStringList base{"analytic:thin-shell", "--grid", "48", "--size", "48x48", "--json"};
-        const Result d = runTool(base + QStringList{"--dense", "--depth", out("cli-dense.pfm")});
+        const ToolResult d = runRender(base + QStringList{"--dense", "--depth", testOutput("cli-dense.pfm")});
         if (noGlAllowed(d))
             QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
         QVERIFY2(d.code == 0, d.err.constData());
-        const Result r = runTool(base + QStringList{"--sparse", "--iso-range", "0:0.001", "--compare-dense", "--depth", out("cli-sparse.pfm")});
+        const ToolResult r = runRender(base + QStringList{"--sparse", "--iso-range", "0:0.001", "--compare-dense", "--depth", testOutput("cli-sparse.pfm")});
         QVERIFY2(r.code == 0, r.err.constData());
         const QJsonObject j = QJsonDocument::fromJson(r.out).object();
         QVERIFY(j.value("sparse").toBool());
@@ -107,7 +101,7 @@ private slots:
         QCOMPARE(j.value("iso_range").toArray().at(1).toDouble(), 0.001);
         QVERIFY(j.value("gpu_bytes").toDouble() < j.value("dense_gpu_bytes").toDouble());
         QVERIFY(j.value("frame_ms_median").toDouble() > 0.0 && j.value("dense_frame_ms_median").toDouble() > 0.0);
-        const std::vector<float> a = readPfm(out("cli-dense.pfm"), 48, 48), b = readPfm(out("cli-sparse.pfm"), 48, 48);
+        const std::vector<float> a = readPfm(testOutput("cli-dense.pfm"), 48, 48), b = readPfm(testOutput("cli-sparse.pfm"), 48, 48);
         QVERIFY(!a.empty() && a.size() == b.size());
         int hits = 0;
         for (std::size_t i = 0; i < a.size(); ++i) {
@@ -119,12 +113,12 @@ private slots:
         }
         QVERIFY(hits > 100);
         // --error-target chooses N and reports it with its estimate.
-        const Result e = runTool({"analytic:marschner-lobb", "--error-target", "0.02", "--size", "16x16", "--json"});
+        const ToolResult e = runRender({"analytic:marschner-lobb", "--error-target", "0.02", "--size", "16x16", "--json"});
         QVERIFY2(e.code == 0, e.err.constData());
         const QJsonObject je = QJsonDocument::fromJson(e.out).object();
         QVERIFY(je.value("chosen_n").toInt() > 8 && je.value("error_estimate").toDouble() <= 0.02);
         QCOMPARE(je.value("grid").toArray().at(0).toInt(), je.value("chosen_n").toInt());
-        const Result tight = runTool(base + QStringList{"--sparse", "--memory-budget", "10000"});
+        const ToolResult tight = runRender(base + QStringList{"--sparse", "--memory-budget", "10000"});
         QCOMPARE(tight.code, 2);
         QVERIFY2(tight.err.contains("memory budget") && tight.err.contains("of 216 bricks"), tight.err.constData());
     }
@@ -162,7 +156,7 @@ private slots:
     {
         QFETCH(QStringList, args);
         QFETCH(QString, needle);
-        const Result r = runTool(args);
+        const ToolResult r = runRender(args);
         QCOMPARE(r.code, 2);
         QVERIFY2(QString::fromUtf8(r.err).contains(needle), r.err.constData());
         QCOMPARE(r.err.count('\n'), 1);

@@ -2,6 +2,7 @@
 // reach the range of interest (or that a slice crosses), values in kept bricks equal the dense
 // grid's bit for bit, constant bricks evaluate to their constant, re-bricking follows the
 // isovalue, the memory budget is enforced with a clear message, and memory on real data.
+#include "../common/analyticgrid.h"
 #include "core/analytic.h"
 #include "core/build.h"
 #include "io/open.h"
@@ -13,15 +14,9 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::buildAnalytic;
 
 namespace {
-BuiltGrid buildAnalytic(const char* name, int n)
-{
-    FieldInput in;
-    in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
-    return buildGrid(in, BuildOptions{n, 4});
-}
-
 // Bricks over every level of a pyramid with `b` level-0 bricks per axis, each level halving
 // (rounded up) down to one brick.
 std::int64_t pyramidBricks(glm::ivec3 b)
