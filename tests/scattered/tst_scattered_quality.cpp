@@ -3,6 +3,7 @@
 // zero set far from the data; ray-parity orientation repairs whole faces that point inward
 // (cube.pwn, checked against the box's true outward normals); robust MLS keeps a cube's edges
 // sharp and ignores outliers; Auto keeps the better of its candidates and reports it.
+#include "../common/boxnormals.h"
 #include "scattered/scattered.h"
 
 #include <QtTest>
@@ -263,22 +264,7 @@ private slots:
         PointSet set = readPointSet(dataFile("cube.pwn"));
         set.validate();
         const Box3 bb = set.bounds();
-        auto outward = [&](const PointSet& s, std::size_t& onFaces) {
-            std::size_t ok = 0;
-            onFaces = 0;
-            for (std::size_t i = 0; i < s.size(); ++i)
-                for (int a = 0; a < 3; ++a)
-                    for (int side = 0; side < 2; ++side) {
-                        const double d = side ? bb.hi[a] - s.positions[i][a] : s.positions[i][a] - bb.lo[a];
-                        if (d > 1e-4 || std::abs(s.normals[i][a]) < 0.9)
-                            continue;
-                        ++onFaces;
-                        glm::dvec3 truth(0.0);
-                        truth[a] = side ? 1.0 : -1.0;
-                        ok += glm::dot(s.normals[i], truth) > 0.9 ? 1 : 0;
-                    }
-            return double(ok) / double(std::max<std::size_t>(onFaces, 1));
-        };
+        auto outward = [&](const PointSet& s, std::size_t& onFaces) { return polyiso::test::outwardOnBoxFaces(s, bb, onFaces); };
         std::size_t onFaces = 0;
         const double before = outward(set, onFaces);
         const GlobalOrientation g = repairGlobalOrientation(set);

@@ -2,6 +2,7 @@
 // buildGrid (sampling, prefilter, bounds) -> CPU reference tracer; the reconstructed surface
 // is measured from hit depths. Hard cases: the noisy sphere, the cube's sharp edges, and the
 // fin with inconsistently oriented normals.
+#include "../common/boxnormals.h"
 #include "core/build.h"
 #include "core/tracer.h"
 #include "scattered/scattered.h"
@@ -112,20 +113,7 @@ private slots:
         PointSet pts = readPointSet(dataFile("cube.pwn"));
         pts.validate();
         const Box3 bb = pts.bounds();
-        auto outerFaceAgreement = [&](const PointSet& s, std::size_t& onFaces) {
-            std::size_t ok = 0;
-            onFaces = 0;
-            for (std::size_t i = 0; i < s.size(); ++i)
-                for (int a = 0; a < 3; ++a)
-                    for (int side = 0; side < 2; ++side) {
-                        const double d = side ? bb.hi[a] - s.positions[i][a] : s.positions[i][a] - bb.lo[a];
-                        if (d > 1e-4 || std::abs(s.normals[i][a]) < 0.9)
-                            continue;
-                        ++onFaces;
-                        ok += (s.normals[i][a] > 0.0) == (side == 1) ? 1 : 0;
-                    }
-            return double(ok) / double(std::max<std::size_t>(onFaces, 1));
-        };
+        auto outerFaceAgreement = [&](const PointSet& s, std::size_t& onFaces) { return polyiso::test::outwardOnBoxFaces(s, bb, onFaces); };
         std::size_t onFaces = 0;
         const double before = outerFaceAgreement(pts, onFaces);
         QVERIFY(checkOrientation(pts).opposedFraction() > 0.01); // what makes Auto re-orient
