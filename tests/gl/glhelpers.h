@@ -23,6 +23,12 @@ namespace polyiso::test {
 bool makeContext(gl::OffscreenContext& ctx, std::string& why);
 /// True if POLYISO_ALLOW_NO_GL=1 is set.
 bool allowNoGl();
+/// In cleanupTestCase: releases `renderer`'s GL objects with `ctx` current.
+inline void releaseRenderer(gl::OffscreenContext& ctx, gl::Renderer& renderer)
+{
+    ctx.makeCurrent();
+    renderer.release();
+}
 
 /// Draws `p` and reads the frame back; false (with a warning naming the renderer's error) on a
 /// GL failure.
@@ -51,3 +57,15 @@ QString writeFailureImages(const QString& tag, const RenderImage& gl, const Rend
 QString describe(const FrameDiff& d);
 
 } // namespace polyiso::test
+
+/// In initTestCase: a current GL 4.5 context in `ctx`, or the test case skips (only where
+/// POLYISO_ALLOW_NO_GL=1) or fails, saying why.
+#define POLYISO_REQUIRE_GL_CONTEXT(ctx)                                                                                   \
+    do {                                                                                                                  \
+        std::string whyNoGl;                                                                                              \
+        if (!polyiso::test::makeContext(ctx, whyNoGl)) {                                                                  \
+            if (polyiso::test::allowNoGl())                                                                               \
+                QSKIP(qPrintable(QStringLiteral("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1): ") + QString::fromStdString(whyNoGl))); \
+            QFAIL(qPrintable(QStringLiteral("no GL 4.5 context: ") + QString::fromStdString(whyNoGl)));                  \
+        }                                                                                                                 \
+    } while (false)

@@ -42,12 +42,7 @@ private:
 private slots:
     void initTestCase()
     {
-        std::string why;
-        if (!makeContext(m_ctx, why)) {
-            if (allowNoGl())
-                QSKIP(qPrintable(QStringLiteral("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1): ") + QString::fromStdString(why)));
-            QFAIL(qPrintable(QStringLiteral("no GL 4.5 context: ") + QString::fromStdString(why)));
-        }
+        POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
     }
 
     void contextWithoutGl45()

@@ -69,12 +69,7 @@ private:
 private slots:
     void initTestCase()
     {
-        std::string why;
-        if (!makeContext(m_ctx, why)) {
-            if (allowNoGl())
-                QSKIP(qPrintable(QStringLiteral("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1): ") + QString::fromStdString(why)));
-            QFAIL(qPrintable(QStringLiteral("no GL 4.5 context: ") + QString::fromStdString(why)));
-        }
+        POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
         if (!m_renderer.initialize(m_ctx.resolver()))
             QFAIL(m_renderer.errorString().c_str());
         qInfo("GL: %s", m_renderer.rendererString().c_str());
@@ -82,10 +77,8 @@ private slots:
     }
     void cleanupTestCase()
     {
-        if (m_ok) {
-            m_ctx.makeCurrent();
-            m_renderer.release();
-        }
+        if (m_ok)
+            releaseRenderer(m_ctx, m_renderer);
     }
 
     // Tolerances, per field (see the table's comment for the reasons).
