@@ -266,8 +266,10 @@ void boxCorners(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<glm::dve
 }
 } // namespace
 
-bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect)
+bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect,
+                                   std::vector<glm::ivec4>& runs)
 {
+    runs.clear();
     const int W = p.width, H = p.height;
     const std::size_t levels = pyramid.levelDims.size();
     if (levels == 0 || pyramidHost.empty())
@@ -409,6 +411,29 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
         for (std::size_t i = 0; i < boxes.size(); i += 2)
             boxCorners(glm::dvec3(boxes[i]), glm::dvec3(boxes[i + 1]), corners);
         rect = windowRect(vpd, corners, W, H);
+        // Tiles touched by some box's window rectangle; rows of them merged into runs.
+        constexpr int kTile = 16;
+        const int tx = (W + kTile - 1) / kTile, ty = (H + kTile - 1) / kTile;
+        std::vector<char> touched(std::size_t(tx) * std::size_t(ty), 0);
+        std::vector<glm::dvec3> one;
+        for (std::size_t i = 0; i < corners.size(); i += 8) {
+            one.assign(corners.begin() + std::ptrdiff_t(i), corners.begin() + std::ptrdiff_t(i + 8));
+            const glm::ivec4 r = windowRect(vpd, one, W, H);
+            for (int y = r.y / kTile; y < std::min(ty, (r.w + kTile - 1) / kTile); ++y)
+                for (int x = r.x / kTile; x < std::min(tx, (r.z + kTile - 1) / kTile); ++x)
+                    touched[std::size_t(y) * std::size_t(tx) + std::size_t(x)] = 1;
+        }
+        for (int y = 0; y < ty; ++y)
+            for (int x = 0; x < tx;) {
+                if (!touched[std::size_t(y) * std::size_t(tx) + std::size_t(x)]) {
+                    ++x;
+                    continue;
+                }
+                const int x0 = x;
+                while (x < tx && touched[std::size_t(y) * std::size_t(tx) + std::size_t(x)])
+                    ++x;
+                runs.emplace_back(x0 * kTile, y * kTile, std::min(W, x * kTile), std::min(H, (y + 1) * kTile));
+            }
         const GLuint id = proxyProg.id();
         f.ProgramUniformMatrix4fv(id, proxyViewProj, 1, GL_FALSE, glm::value_ptr(vp));
         const glm::vec3 eye(cam.eye), fw(fwd);
@@ -623,8 +648,9 @@ bool Renderer::draw(const FrameParams& p)
     // Exact: the start pass first (it binds its target as uStartT).
     bool startPass = false;
     glm::ivec4 startRect(0, 0, W, H);
+    std::vector<glm::ivec4> runs;
     if (p.mode == RenderMode::Exact && iso.count > 0 && m.startPassEnabled) {
-        startPass = m.drawStartPass(p, iso, startRect);
+        startPass = m.drawStartPass(p, iso, startRect, runs);
         if (!startPass && !m.f.takeError().empty()) {
             m.error = "draw: GL error in the start pass";
             return false;
@@ -680,20 +706,28 @@ bool Renderer::draw(const FrameParams& p)
         }
         const float one = 1.0f;
         m.f.ClearNamedFramebufferfv(offscreen ? m.fbo.id() : GLuint(prevDraw), GL_DEPTH, 0, &one);
-        glm::ivec4 r = startRect;
-        if (hostScissor)
-            r = glm::ivec4(glm::max(r.x, hostBox[0]), glm::max(r.y, hostBox[1]), glm::min(r.z, hostBox[0] + hostBox[2]),
-                           glm::min(r.w, hostBox[1] + hostBox[3]));
         m.f.Enable(GL_SCISSOR_TEST);
-        m.f.Scissor(r.x, r.y, std::max(0, r.z - r.x), std::max(0, r.w - r.y));
     }
-    if (!scissor || (startRect.z > startRect.x && startRect.w > startRect.y)) {
-        m.f.UseProgram(prog->id());
-        m.f.BindVertexArray(m.vao.id());
+    m.f.UseProgram(prog->id());
+    m.f.BindVertexArray(m.vao.id());
+    if (!scissor) {
         m.f.DrawArrays(GL_TRIANGLES, 0, 3);
-        m.f.BindVertexArray(0);
-        m.f.UseProgram(0);
+    } else {
+        // One scissored draw per run of tiles (within the candidates' rectangle and the host's
+        // scissor box): every other pixel stays the cleared background.
+        for (glm::ivec4 r : runs) {
+            r = glm::ivec4(glm::max(r.x, startRect.x), glm::max(r.y, startRect.y), glm::min(r.z, startRect.z), glm::min(r.w, startRect.w));
+            if (hostScissor)
+                r = glm::ivec4(glm::max(r.x, hostBox[0]), glm::max(r.y, hostBox[1]), glm::min(r.z, hostBox[0] + hostBox[2]),
+                               glm::min(r.w, hostBox[1] + hostBox[3]));
+            if (r.z <= r.x || r.w <= r.y)
+                continue;
+            m.f.Scissor(r.x, r.y, r.z - r.x, r.w - r.y);
+            m.f.DrawArrays(GL_TRIANGLES, 0, 3);
+        }
     }
+    m.f.BindVertexArray(0);
+    m.f.UseProgram(0);
     if (scissor) {
         m.f.Scissor(hostBox[0], hostBox[1], hostBox[2], hostBox[3]);
         if (!hostScissor)

@@ -75,7 +75,10 @@ struct Renderer::Impl {
     /// exact (eye inside or at a candidate box), then the rays start at the domain box.
     /// On success `rect` is the window rectangle (x0, y0, x1, y1, y up) outside which no ray
     /// meets a candidate brick (empty when x0 >= x1); the ray casting pass is scissored to it.
-    bool drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect);
+    /// `runs` are disjoint window rectangles covering every pixel whose ray may meet a candidate
+    /// (rows of kStartTile-pixel tiles touched by a box's projection, merged along x).
+    bool drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect,
+                       std::vector<glm::ivec4>& runs);
 
     // Offscreen target.
     Framebuffer fbo;
