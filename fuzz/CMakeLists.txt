@@ -15,6 +15,18 @@ foreach(reader ${POLYISO_FUZZ_READERS})
   add_dependencies(polyiso_fuzzers fuzz_${reader})
 endforeach()
 
+# The point-set parsers (widget/scattered): text, CSV and PLY, from fuzz_pointset.cpp.
+if(TARGET polyiso_scattered)
+  foreach(parser points csv ply)
+    add_executable(fuzz_${parser} fuzz_pointset.cpp)
+    target_compile_definitions(fuzz_${parser} PRIVATE POLYISO_FUZZ_POINTS="${parser}")
+    target_compile_options(fuzz_${parser} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${parser} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${parser} PRIVATE polyiso_scattered)
+    add_dependencies(polyiso_fuzzers fuzz_${parser})
+  endforeach()
+endif()
+
 find_package(BZip2 REQUIRED)
 if(NOT TARGET OpenVDB::openvdb)
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")

@@ -6,12 +6,98 @@
 #include "formatwriters.h"
 #include "testwriters.h"
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <sys/stat.h>
 
 using namespace polyiso;
 using namespace polyiso::testio;
+
+namespace {
+
+void writeSeedFile(const std::string& path, const std::string& text)
+{
+    FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0) {
+        std::fprintf(stderr, "cannot write %s\n", path.c_str());
+        std::exit(1);
+    }
+}
+
+template <typename T>
+void put(std::string& out, T v, bool bigEndian)
+{
+    unsigned char b[sizeof v];
+    std::memcpy(b, &v, sizeof v);
+    for (std::size_t i = 0; i < sizeof v; ++i)
+        out.push_back(char(b[bigEndian ? sizeof v - 1 - i : i]));
+}
+
+// Point-set seeds (fuzz_points, fuzz_csv, fuzz_ply): the forms tests/scattered reads.
+void writePointSeeds(const std::string& root)
+{
+    const char* texts[] = {
+        "0 0 0 1\n1 0 0 2\n0 1 0 3\n",
+        "# oriented\n0 0 1 0 0 1\n1, 0, 0, 1, 0, 0\n// comment\n\n0 1 0 0 1 0\n",
+        "3\n0.5 1e-3 -2 4.25\n1 2 3 -1\n-1.5 0 0 0\n",
+        "2\n0 0 0 0 0 -1\n1 1 1 0.57 0.57 0.57\n",
+    };
+    int n = 0;
+    for (const char* t : texts)
+        writeSeedFile(root + "/points/seed" + std::to_string(n++) + ".xyz", t);
+    const char* csvs[] = {
+        "x,y,z,value\n0,0,0,1\n1,0,0,2\n0,1,0,3\n",
+        "\"X\",\"Y\",\"Z\",\"Density\"\n1,2,3,4\n# c\n5, 6 ,7,8\n",
+        "nx,ny,nz,x,y,z\n0,0,1,1,2,3\n1,0,0,0,0,0\n",
+        "x,y,z,pressure\n1,2,3,9\n",
+        "@b\nx,y,z,a,b\n1,2,3,9,10\n4,5,6,7,8\n", // the harness reads '@column' as the value column
+    };
+    n = 0;
+    for (const char* c : csvs)
+        writeSeedFile(root + "/csv/seed" + std::to_string(n++) + ".csv", c);
+    n = 0;
+    writeSeedFile(root + "/ply/seed" + std::to_string(n++) + ".ply",
+              "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty double x\r\nproperty double y\r\n"
+              "property double z\r\nproperty float nx\r\nproperty float ny\r\nproperty float nz\r\n"
+              "property float value\r\nelement face 1\r\nproperty list uchar uint vertex_indices\r\n"
+              "end_header\r\n1 2 3 0 0 1 5\r\n4 5 6 1 0 0 6\r\n3 0 1 1\r\n");
+    writeSeedFile(root + "/ply/seed" + std::to_string(n++) + ".ply",
+              "ply\nformat ascii 1.0\ncomment values\nelement vertex 3\nproperty float x\nproperty float y\n"
+              "property float z\nproperty float density\nend_header\n0 0 0 1\n1 0 0 2\n0 1 0 3\n");
+    for (bool big : {false, true}) {
+        // Faces (lists) before the vertices, float positions, uchar colours, a float scalar.
+        std::string s = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian")
+            + " 1.0\nelement face 2\nproperty list uchar int vertex_indices\n"
+              "element vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty uchar red\n"
+              "property uchar green\nproperty uchar blue\nproperty float temperature\nend_header\n";
+        put<std::uint8_t>(s, 3, big);
+        for (int i : {0, 1, 2})
+            put<std::int32_t>(s, i, big);
+        put<std::uint8_t>(s, 4, big);
+        for (int i : {0, 1, 2, 0})
+            put<std::int32_t>(s, i, big);
+        const float v[3][4] = {{0.5f, 1.5f, -2.0f, 10.0f}, {1.0f, 0.0f, 0.25f, 20.0f}, {-3.0f, 2.0f, 1.0f, 30.0f}};
+        for (const auto& r : v) {
+            for (int k = 0; k < 3; ++k)
+                put<float>(s, r[k], big);
+            for (int c : {200, 100, 50})
+                put<std::uint8_t>(s, std::uint8_t(c), big);
+            put<float>(s, r[3], big);
+        }
+        writeSeedFile(root + "/ply/seed" + std::to_string(n++) + ".ply", s);
+        // Doubles with normals, no other properties.
+        std::string o = std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian")
+            + " 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\n"
+              "property double nx\nproperty double ny\nproperty double nz\nend_header\n";
+        for (double d : {0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 2.0, 3.0, 1.0, 0.0, 0.0})
+            put<double>(o, d, big);
+        writeSeedFile(root + "/ply/seed" + std::to_string(n++) + ".ply", o);
+    }
+}
+
+} // namespace
 
 int main(int argc, char** argv)
 {
@@ -20,7 +106,7 @@ int main(int argc, char** argv)
         return 2;
     }
     const std::string root = argv[1];
-    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr", "/dicom", "/tiff", "/vti", "/vtk"})
+    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr", "/dicom", "/tiff", "/vti", "/vtk", "/points", "/csv", "/ply"})
         ::mkdir((root + r).c_str(), 0755);
     const glm::ivec3 small(3, 2, 2);
     int n = 0;
@@ -99,7 +185,7 @@ int main(int argc, char** argv)
                            "x>0 ? y : z", "min(x,y)+max(z,1)*abs(-2)"};
     n = 0;
     for (const char* e : exprs)
-        writeText(root + "/expr/seed" + std::to_string(n++), e);
+        writeSeedFile(root + "/expr/seed" + std::to_string(n++), e);
     // dicom: two slices of a series as <4-byte length of the first><first><second>.
     n = 0;
     for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle"}) {
@@ -154,6 +240,7 @@ int main(int argc, char** argv)
             s.type = t;
             writeVtkLegacy(root + "/vtk/seed" + std::to_string(n++) + ".vtk", s);
         }
+    writePointSeeds(root);
     std::printf("seeds written to %s\n", root.c_str());
     return 0;
 }

@@ -1,41 +1,38 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan; OpenVDB: UBSan only, see configure below)
-# in build-fuzz/ (and build-fuzz-vdb/) and runs each reader's
+# Builds the libFuzzer targets (clang, ASan + UBSan) in build-fuzz/ and runs each reader's
 # fuzzer for an equal share of SECONDS_TOTAL (default 120), seeded with small valid files of
 # every format (polyiso-fuzz-seeds, the io tests' writers). The corpus grows in
 # build-fuzz/fuzz/corpus/ across runs. Exits non-zero if any fuzzer finds a crash, leak,
 # timeout or sanitizer report; the input is copied to tests/io/fuzz-regressions/<reader>-<hash>
 # so that tst_io_badinput keeps it as a regression test.
 #   scripts/run-fuzzers.sh [SECONDS_TOTAL] [READER...]
+# Environment: FUZZ_EACH=S gives every reader S seconds instead (SECONDS_TOTAL is then ignored);
+# FUZZ_PARALLEL=N runs N fuzzers at a time (default 1); FUZZ_BUILD_DIR (default build-fuzz);
+# FUZZ_TESTS=ON also builds the test suite in that folder (scripts/ci-sanitizers.sh shares one
+# ASan+UBSan build between the fuzzers and the sanitizer test run); FUZZ_OPT: the compiler's
+# optimisation flags (default -O2 -g -DNDEBUG, CMake's RelWithDebInfo). JOBS: build jobs (default 2).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 total=${1:-120}
 shift || true
 readers=("$@")
-[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk)
+[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk points csv ply)
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 JOBS=${JOBS:-2}
 
-# configure DIR SANITIZE: ASan+UBSan for every reader except OpenVDB. OpenVDB allocates sizes
-# read from the file (blosc chunk sizes); ASan aborts on such an allocation instead of throwing
-# std::bad_alloc (which PolyIso reports as an InputError), so fuzz_vdb runs with UBSan only.
+# configure DIR SANITIZE CFLAGS [TESTS]: ASan+UBSan for every reader, OpenVDB included (the VDB
+# reader's scan bounds what OpenVDB allocates before it reads: fuzz/known-issues/README.md).
 configure() {
   cmake -S . -B "$1" -G Ninja \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DPOLYISO_FUZZ=ON -DPOLYISO_SANITIZE="$2" -DPOLYISO_WERROR=OFF -DPOLYISO_BUILD_TESTS=OFF \
-    -DCMAKE_C_FLAGS="$3" -DCMAKE_CXX_FLAGS="$3" >/dev/null
+    -DPOLYISO_FUZZ=ON -DPOLYISO_SANITIZE="$2" -DPOLYISO_WERROR=OFF -DPOLYISO_BUILD_TESTS="${4:-OFF}" \
+    -DCMAKE_C_FLAGS="$3" -DCMAKE_CXX_FLAGS="$3" \
+    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=${FUZZ_OPT:--O2 -g -DNDEBUG}" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${FUZZ_OPT:--O2 -g -DNDEBUG}" >/dev/null
 }
 targets=(polyiso-fuzz-seeds)
-vdb=0
-for r in "${readers[@]}"; do
-  if [ "$r" = vdb ]; then vdb=1; else targets+=("fuzz_$r"); fi
-done
-configure "$BUILD" ON "-fsanitize=fuzzer-no-link"
+for r in "${readers[@]}"; do targets+=("fuzz_$r"); done
+configure "$BUILD" ON "-fsanitize=fuzzer-no-link" "${FUZZ_TESTS:-OFF}"
 cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}"
-if [ $vdb = 1 ]; then
-  configure "$BUILD-vdb" OFF "-fsanitize=fuzzer-no-link,undefined -fno-sanitize-recover=undefined -fno-sanitize=alignment"
-  cmake --build "$BUILD-vdb" -j "$JOBS" --target fuzz_vdb
-fi
 
 out="$BUILD/fuzz"
 rm -rf "$out/seeds"
@@ -44,32 +41,53 @@ ASAN_OPTIONS=detect_leaks=0 "$out/polyiso-fuzz-seeds" "$out/seeds" >/dev/null
 
 per=$(( total / ${#readers[@]} ))
 [ "$per" -ge 5 ] || per=5
-status=0
+[ -z "${FUZZ_EACH:-}" ] || per=$FUZZ_EACH
+parallel=${FUZZ_PARALLEL:-1}
 export POLYISO_THREADS=1
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+
+# fuzz_one READER: runs one fuzzer, keeps what it found, writes its report to $out/fuzz_READER.report
+# and exits non-zero on any finding.
+fuzz_one() {
+  local r=$1 exe="$out/fuzz_$1" rc=0 f h
+  mkdir -p "$out/corpus/$r" "$out/crashes/$r" "$out/seeds/$r"
+  rm -f "$out/fuzz_$r.rc"
+  {
+    echo "== fuzz_$r for ${per}s"
+    if ! "$exe" -max_total_time="$per" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
+          -print_final_stats=1 -artifact_prefix="$out/crashes/$r/" "$out/corpus/$r" "$out/seeds/$r" \
+          > "$out/fuzz_$r.log" 2>&1; then
+      echo "!! fuzz_$r failed; log: $out/fuzz_$r.log"
+      tail -n 40 "$out/fuzz_$r.log"
+      rc=1
+    fi
+    grep -E "^stat::(number_of_executed_units|peak_rss_mb)" "$out/fuzz_$r.log" | tr '\n' ' ' || true
+    echo
+    for f in "$out/crashes/$r"/*; do
+      [ -f "$f" ] || continue
+      h=$(sha1sum "$f" | cut -c1-12)
+      cp "$f" "tests/io/fuzz-regressions/$r-$h"
+      echo "!! kept $f as tests/io/fuzz-regressions/$r-$h"
+      rm -f "$f"
+      rc=1
+    done
+  } > "$out/fuzz_$r.report"
+  echo $rc > "$out/fuzz_$r.rc"
+  return $rc
+}
+
+status=0
+declare -A pids=()
 for r in "${readers[@]}"; do
-  mkdir -p "$out/corpus/$r" "$out/crashes/$r"
-  echo "== fuzz_$r for ${per}s"
-  exe="$out/fuzz_$r"
-  [ "$r" != vdb ] || exe="$BUILD-vdb/fuzz/fuzz_vdb"
-  if ! "$exe" -max_total_time="$per" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
-        -print_final_stats=1 -artifact_prefix="$out/crashes/$r/" "$out/corpus/$r" "$out/seeds/$r" \
-        > "$out/fuzz_$r.log" 2>&1; then
-    echo "!! fuzz_$r failed; log: $out/fuzz_$r.log"
-    tail -n 40 "$out/fuzz_$r.log"
-    status=1
-  fi
-  grep -E "^stat::(number_of_executed_units|peak_rss_mb)" "$out/fuzz_$r.log" | tr '\n' ' ' || true
-  echo
-  for f in "$out/crashes/$r"/*; do
-    [ -f "$f" ] || continue
-    h=$(sha1sum "$f" | cut -c1-12)
-    cp "$f" "tests/io/fuzz-regressions/$r-$h"
-    echo "!! kept $f as tests/io/fuzz-regressions/$r-$h"
-    rm -f "$f"
-    status=1
-  done
+  while [ "$(jobs -rp | wc -l)" -ge "$parallel" ]; do wait -n || true; done
+  fuzz_one "$r" &
+  pids[$r]=$!
+done
+for r in "${readers[@]}"; do
+  wait "${pids[$r]}" 2>/dev/null || true
+  cat "$out/fuzz_$r.report"
+  [ "$(cat "$out/fuzz_$r.rc" 2>/dev/null)" = 0 ] || status=1
 done
 exit $status

@@ -9,6 +9,8 @@
 #include "testwriters.h"
 
 #include "io/open.h"
+#include "scattered/ply.h"
+#include "scattered/pointset.h"
 
 #include <QtTest>
 
@@ -522,16 +524,34 @@ private slots:
             const QString f = it.next();
             if (f.endsWith(".md"))
                 continue;
-#if defined(__SANITIZE_ADDRESS__)
-            // OpenVDB allocates sizes read from the file; ASan aborts on a huge allocation where
-            // the normal build gets std::bad_alloc and reports an InputError (fuzz/README.md).
-            if (QFileInfo(f).fileName().contains("-oom-")) {
-                qInfo("not under ASan: %s", qPrintable(QFileInfo(f).fileName()));
-                continue;
-            }
-#endif
             // The file name is <reader>-<id>; the reader's extension picks the format.
             const QString reader = QFileInfo(f).fileName().section('-', 0, 0);
+            if (reader == "points" || reader == "csv" || reader == "ply") {
+                // The point-set parsers (fuzz_pointset.cpp): the bytes as text, CSV (a first line
+                // "@name" names the value column) or PLY; an InputError or a valid set.
+                const auto raw = readBytes(f.toStdString());
+                std::string bytes(raw.begin(), raw.end()), column;
+                try {
+                    PointSet set;
+                    if (reader == "points") {
+                        set = parsePointText(bytes, "regression.xyz");
+                    } else if (reader == "csv") {
+                        if (!bytes.empty() && bytes[0] == '@') {
+                            const std::size_t nl = bytes.find('\n');
+                            column = bytes.substr(1, nl == std::string::npos ? std::string::npos : nl - 1);
+                            bytes.erase(0, nl == std::string::npos ? bytes.size() : nl + 1);
+                        }
+                        set = parsePointCsv(bytes, "regression.csv", column);
+                    } else {
+                        set = parsePly(bytes, "regression.ply");
+                    }
+                    set.validate();
+                } catch (const InputError& e) {
+                    QVERIFY2(validUtf8(e.what()), e.what());
+                }
+                ++n;
+                continue;
+            }
             const std::string ext = reader == "nifti"       ? ".nii"
                                     : reader == "metaimage" ? ".mha"
                                     : reader == "tiff"      ? ".tif"

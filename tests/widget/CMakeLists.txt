@@ -3,3 +3,5 @@ polyiso_add_test(tst_widget SOURCES tst_widget.cpp LIBS PolyIso::Widget polyiso_
 polyiso_add_test(tst_widget_export SOURCES tst_widget_export.cpp LIBS PolyIso::Widget TIMEOUT 120)
 # The property contract of every writable PolyIsoWidget property, from its QMetaObject.
 polyiso_add_test(tst_widget_properties SOURCES tst_widget_properties.cpp LIBS PolyIso::Widget TIMEOUT 60)
+# Soak: random seeded operations through the public API (POLYISO_SOAK_OPS, default 2000).
+polyiso_add_test(tst_soak SOURCES tst_soak.cpp LIBS PolyIso::Widget TIMEOUT 1200)

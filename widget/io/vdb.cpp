@@ -17,11 +17,15 @@
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
+#include <array>
+#include <bitset>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <sstream>
+#include <vector>
 
 namespace polyiso::io {
 
@@ -318,13 +322,29 @@ void keepSparse(const std::string& path, const std::string& gridName, const type
 }
 
 /// OpenVDB trusts the length fields of a file: a corrupt string or metadata length makes it
-/// allocate and clear gigabytes before it notices (found by fuzz_vdb). This walks the header,
-/// the file metadata, the grid descriptors and each grid's metadata of a current-format file
-/// and checks every length against the file size first. Only the current layout (version >= 222,
-/// grid offsets present, as openvdb::io::File writes it) is accepted.
+/// allocate and clear gigabytes before it notices, and it does not check for the end of the
+/// stream while it reads a tree, so a child mask read past the end allocates thousands of nodes
+/// (found by fuzz_vdb). This walks the header, the file metadata, the grid descriptors and each
+/// grid's metadata of a current-format file and checks every length against the file size
+/// first. Only the current layout (version >= 222, grid offsets present, as openvdb::io::File
+/// writes it) is accepted. For every float and double grid it then walks the transform, the
+/// tree topology and the leaf buffers the way OpenVDB 10 reads them (RootNode, InternalNode and
+/// LeafNode readTopology/readBuffers, io::readCompressedValues, readData, bloscFromStream,
+/// unzipFromStream): each must lie inside its grid's block of the file, every compressed chunk
+/// inside the file and every uncompressed chunk of exactly the size OpenVDB will copy, and the
+/// memory the tree will take (nodes, leaf buffers) is summed up, so that readVdb refuses a grid
+/// over the memory limit before OpenVDB allocates any of it.
 class VdbScanner {
 public:
-    VdbScanner(const std::string& path, std::int64_t size) : m_path(path), m_size(size), m_in(path, std::ios::binary) {}
+    VdbScanner(const std::string& path, std::int64_t size) : m_path(path), m_size(size), m_limit(size), m_in(path, std::ios::binary) {}
+
+    /// Bytes in memory that reading grid `name` builds (tree nodes and leaf buffers, and the
+    /// largest temporary value array); -1 when check() did not walk such a grid.
+    std::int64_t treeBytes(const std::string& name) const
+    {
+        const auto it = m_treeBytes.find(name);
+        return it == m_treeBytes.end() ? -1 : it->second;
+    }
 
     void check()
     {
@@ -345,29 +365,187 @@ public:
         const std::int32_t grids = i32();
         if (grids < 0 || grids > 100000)
             bad("a grid count of " + std::to_string(grids));
+        std::map<std::string, std::string> instances; // grid name -> parent name
         for (std::int32_t g = 0; g < grids; ++g) {
-            string("grid name");
-            string("grid type");
-            string("grid parent name");
+            std::string name = string("grid name", 4096);
+            name = name.substr(0, name.find('\x1e')); // a duplicate name's unique suffix
+            std::string type = string("grid type", 4096);
+            const std::string parent = string("grid parent name", 4096);
             const std::int64_t gridPos = i64(), blockPos = i64(), endPos = i64();
             for (std::int64_t pos : {gridPos, blockPos, endPos})
                 if (pos < 0 || pos > m_size)
                     bad("a grid offset of " + std::to_string(pos) + " outside the file");
             seek(gridPos);
-            skip(4); // compression flags
+            const std::uint32_t compression = u32();
             metaMap("grid");
-            seek(endPos);
+            const std::string half = "_HalfFloat";
+            const bool fromHalf = type.size() > half.size() && type.compare(type.size() - half.size(), half.size(), half) == 0;
+            if (fromHalf)
+                type.resize(type.size() - half.size());
+            const int valueSize = type == "Tree_float_5_4_3" ? 4 : type == "Tree_double_5_4_3" ? 8 : 0;
+            if (!parent.empty())
+                instances[name] = parent;
+            else if (valueSize > 0) {
+                if (!(gridPos <= blockPos && blockPos <= endPos))
+                    bad("grid offsets out of order");
+                const std::int64_t bytes = walkTree(compression, fromHalf, valueSize, blockPos, endPos);
+                std::int64_t& held = m_treeBytes[name];
+                held = std::max(held, bytes);
+            }
+            m_limit = m_size;
+            seek(endPos); // the next grid's descriptor follows this grid's data
         }
+        for (const auto& [name, parent] : instances) // an instance reads its parent's tree
+            if (m_treeBytes.count(parent))
+                m_treeBytes[name] = std::max(m_treeBytes[name], m_treeBytes[parent]);
     }
 
 private:
     [[noreturn]] void bad(const std::string& what) { fail(m_path, "is a corrupt OpenVDB file (" + what + ")"); }
-    std::int64_t remaining() { return m_size - std::int64_t(m_in.tellg()); }
+    std::int64_t remaining() const { return m_limit - m_pos; }
+
+    /// The transform: a registered map type and its fixed-size data (a frustum adds a second map).
+    void transform()
+    {
+        const std::string type = string("transform map type", 256);
+        if (type == "NonlinearFrustumMap") {
+            skip(48 + 16); // box (2 Vec3d), taper, depth
+            const std::string second = string("transform map type", 256);
+            skip(mapBytes(second));
+        } else {
+            skip(mapBytes(type));
+        }
+    }
+    std::int64_t mapBytes(const std::string& type)
+    {
+        if (type == "AffineMap" || type == "UnitaryMap")
+            return 128; // Mat4d
+        if (type == "ScaleMap" || type == "UniformScaleMap")
+            return 5 * 24; // five Vec3d
+        if (type == "ScaleTranslateMap" || type == "UniformScaleTranslateMap")
+            return 6 * 24;
+        if (type == "TranslationMap")
+            return 24;
+        bad("an unknown transform map type \"" + type.substr(0, 64) + "\"");
+    }
+
+    struct Tree {
+        std::uint32_t compression = 0;
+        bool fromHalf = false;
+        int valueSize = 4;
+        std::int64_t internal5 = 0, internal4 = 0, leaves = 0, tiles = 0;
+    };
+    /// A node mask of `bytes` bytes; returns its number of bits set (and the positions, when asked).
+    std::int64_t mask(std::size_t bytes, std::vector<unsigned char>* bits = nullptr)
+    {
+        std::vector<unsigned char> m(bytes);
+        read(m.data(), bytes);
+        std::int64_t on = 0;
+        for (unsigned char b : m)
+            on += std::bitset<8>(b).count();
+        if (bits)
+            *bits = std::move(m);
+        return on;
+    }
+    /// io::readCompressedValues for `count` values of a node whose value mask has `active` bits
+    /// set and whose masks have `maskBytes` bytes (the reading, not the seeking, branch).
+    void compressedValues(const Tree& t, std::int64_t count, std::int64_t active, std::size_t maskBytes)
+    {
+        const auto metadata = std::int8_t(u8());
+        if (metadata == 2 || metadata == 4 || metadata == 5) // one inactive value, at full size
+            skip(t.valueSize);
+        if (metadata == 5) // a second one
+            skip(t.valueSize);
+        if (metadata == 3 || metadata == 4 || metadata == 5) // the selection mask
+            skip(std::int64_t(maskBytes));
+        const bool maskCompressed = t.compression & 0x2; // COMPRESS_ACTIVE_MASK
+        const std::int64_t n = (maskCompressed && metadata != 6) ? active : count;
+        data(t, n * (t.fromHalf ? 2 : t.valueSize));
+    }
+    /// io::readData: blosc (0x4) or zip (0x1) chunks start with their compressed size (<= 0:
+    /// stored, and OpenVDB copies that many bytes into the node's buffer, so it must be the size).
+    void data(const Tree& t, std::int64_t bytes)
+    {
+        if (t.compression & 0x5) {
+            const std::int64_t n = i64();
+            if (n <= 0) {
+                if (n != -bytes)
+                    bad("a stored chunk of " + std::to_string(-n) + " bytes where " + std::to_string(bytes) + " are expected");
+                skip(bytes);
+            } else {
+                skip(n);
+            }
+        } else {
+            skip(bytes);
+        }
+    }
+    /// Walks the tree of one float or double grid (after its metadata) and its leaf buffers
+    /// (blockPos..endPos); returns the bytes OpenVDB will allocate for it.
+    std::int64_t walkTree(std::uint32_t compression, bool fromHalf, int valueSize, std::int64_t blockPos, std::int64_t endPos)
+    {
+        Tree t;
+        t.compression = compression;
+        t.fromHalf = fromHalf;
+        t.valueSize = valueSize;
+        m_limit = blockPos; // the transform and the topology come before the buffers
+        transform();
+        skip(4);         // buffer count
+        skip(valueSize); // background
+        const std::uint32_t numTiles = u32(), numChildren = u32();
+        if (std::int64_t(numTiles) * (12 + valueSize + 1) > remaining())
+            bad(std::to_string(numTiles) + " root tiles beyond the end of the grid");
+        skip(std::int64_t(numTiles) * (12 + valueSize + 1));
+        t.tiles = numTiles;
+        if (std::int64_t(numChildren) * (12 + 2 * 4096 + 1) > remaining())
+            bad(std::to_string(numChildren) + " root children beyond the end of the grid");
+        // Root children by origin (a std::map: sorted, a repeated origin replaces the earlier
+        // node), each with the active-voxel counts of its leaves in reading order.
+        std::map<std::array<std::int32_t, 3>, std::vector<std::int16_t>> children;
+        std::vector<unsigned char> childMask5, childMask4;
+        for (std::uint32_t c = 0; c < numChildren; ++c) {
+            std::array<std::int32_t, 3> origin{};
+            read(origin.data(), sizeof origin);
+            std::vector<std::int16_t> leaves;
+            ++t.internal5;
+            mask(4096, &childMask5);
+            compressedValues(t, 32768, mask(4096), 4096);
+            for (int i = 0; i < 32768; ++i) {
+                if (!(childMask5[std::size_t(i) >> 3] & (1u << (i & 7))))
+                    continue;
+                ++t.internal4;
+                mask(512, &childMask4);
+                compressedValues(t, 4096, mask(512), 512);
+                for (int j = 0; j < 4096; ++j)
+                    if (childMask4[std::size_t(j) >> 3] & (1u << (j & 7)))
+                        leaves.push_back(std::int16_t(mask(64)));
+            }
+            t.leaves += std::int64_t(leaves.size());
+            children[origin] = std::move(leaves);
+        }
+        // The leaf buffers: each leaf's value mask again (it must match the topology's, which
+        // OpenVDB uses when it seeks over this copy) and its 512 values.
+        m_limit = endPos;
+        seek(blockPos);
+        for (const auto& [origin, leaves] : children)
+            for (const std::int16_t active : leaves) {
+                if (mask(64) != active)
+                    bad("a leaf value mask that differs from the topology's");
+                compressedValues(t, 512, active, 64);
+            }
+        // What the tree holds: InternalNode<.., 5> and <.., 4> (a table of 8-byte unions and two
+        // masks), leaves (512 values and a mask), root table entries; plus the largest temporary
+        // array (an internal node's values while its topology is read).
+        return t.internal5 * (32768 * 8 + 2 * 4096 + 64) + t.internal4 * (4096 * 8 + 2 * 512 + 64) +
+               t.leaves * (512 * std::int64_t(valueSize) + 64 + 64) + (t.tiles + std::int64_t(children.size())) * 96 +
+               (t.internal5 > 0 ? 32768 * std::int64_t(valueSize) : 0);
+    }
+
     void read(void* p, std::size_t n)
     {
         m_in.read(static_cast<char*>(p), std::streamsize(n));
         if (std::size_t(m_in.gcount()) != n)
             bad("it ends early");
+        m_pos += std::int64_t(n);
     }
     template <class T>
     T value()
@@ -384,20 +562,31 @@ private:
     {
         if (n < 0 || n > remaining())
             bad("a length of " + std::to_string(n) + " bytes beyond the end of the file");
-        m_in.seekg(n, std::ios::cur);
+        // Short skips through the stream's buffer: a seek drops the buffer, and a tree has a
+        // few short fields per leaf.
+        if (n <= (1 << 16)) {
+            m_in.ignore(std::streamsize(n));
+            if (m_in.gcount() != n)
+                bad("it ends early");
+            m_pos += n;
+        } else {
+            seek(m_pos + n);
+        }
     }
     void seek(std::int64_t pos)
     {
         m_in.clear();
         m_in.seekg(pos);
+        m_pos = pos;
     }
-    std::string string(const char* what)
+    /// A length-prefixed string; kept when shorter than `keep` bytes (else skipped, returned empty).
+    std::string string(const char* what, std::uint32_t keep = 64)
     {
         const std::uint32_t n = u32();
         if (std::int64_t(n) > remaining())
             bad(std::string("a ") + what + " of " + std::to_string(n) + " bytes beyond the end of the file");
-        std::string s(n < 64 ? n : 0, '\0');
-        if (n < 64)
+        std::string s(n < keep ? n : 0, '\0');
+        if (n < keep)
             read(s.data(), n);
         else
             skip(n);
@@ -437,7 +626,10 @@ private:
 
     const std::string& m_path;
     std::int64_t m_size;
+    std::int64_t m_limit; ///< reads end here (the file, or the part of one grid being walked)
+    std::int64_t m_pos = 0; ///< the stream's position (tellg() costs a system call)
     std::ifstream m_in;
+    std::map<std::string, std::int64_t> m_treeBytes;
 };
 
 } // namespace
@@ -453,7 +645,8 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
         if (magic != openvdb::OPENVDB_MAGIC)
             fail(path, "is not an OpenVDB file (wrong magic number)");
     }
-    VdbScanner(path, size).check();
+    VdbScanner scan(path, size);
+    scan.check();
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
 
@@ -505,6 +698,14 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
                     tableBytes *= std::int64_t(blockOf(bmax->value()[a])) - blockOf(bmin->value()[a]) + 1;
             }
         }
+        // The tree as the scan walked it: OpenVDB allocates this much while it reads the grid.
+        const std::int64_t tree = scan.treeBytes(v.vdbGrid);
+        if (tree < 0)
+            fail(path, "grid \"" + v.vdbGrid + "\" was not found by the file scan");
+        if (tree > opt.memoryLimitBytes - tableBytes)
+            fail(path, "grid \"" + v.vdbGrid + "\" needs " + std::to_string((tree + tableBytes) / (1024 * 1024)) +
+                           " MiB in memory (tree and coarse table), more than the memory limit of " +
+                           std::to_string(opt.memoryLimitBytes / (1024 * 1024)) + " MiB");
         if (const auto mem = chosen->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_MEM_BYTES))
             if (mem->value() > opt.memoryLimitBytes - tableBytes)
                 fail(path, "grid \"" + v.vdbGrid + "\" needs " + std::to_string((mem->value() + tableBytes) / (1024 * 1024)) +
