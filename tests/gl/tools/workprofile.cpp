@@ -68,8 +68,8 @@ int main(int argc, char** argv)
                                     QStringLiteral("now"));
     const QCommandLineOption optPasses(QStringLiteral("start-pass"), QStringLiteral("start pass variants, in this order: off,on"),
                                        QStringLiteral("LIST"), QStringLiteral("off,on"));
-    const QCommandLineOption optScale(QStringLiteral("scale"), QStringLiteral("heat-map maxima of cells,polys,root iterations"),
-                                      QStringLiteral("C,P,R"), QStringLiteral("64,16,64"));
+    const QCommandLineOption optScale(QStringLiteral("scale"), QStringLiteral("heat-map maxima of cells,polys,root iterations,pyramid tests"),
+                                      QStringLiteral("C,P,R,T"), QStringLiteral("64,16,64,32"));
     const QCommandLineOption optRef(QStringLiteral("reference"), QStringLiteral("also count hit pixels missed / extra against the CPU reference"));
     cl.addOption(optRef);
     cl.addOptions({optData, optGrids, optSize, optCam, optIso, optFrames, optOut, optTag, optPasses, optScale});
@@ -78,7 +78,7 @@ int main(int argc, char** argv)
     const QStringList size = cl.value(optSize).split(QLatin1Char('x'));
     const QStringList cam = cl.value(optCam).split(QLatin1Char(','));
     const QStringList scale = cl.value(optScale).split(QLatin1Char(','));
-    if (size.size() != 2 || cam.size() != 4 || scale.size() != 3) {
+    if (size.size() != 2 || cam.size() != 4 || scale.size() != 4) {
         std::fprintf(stderr, "bad --size, --camera or --scale\n");
         return 2;
     }
@@ -169,8 +169,8 @@ int main(int argc, char** argv)
             std::fflush(stdout);
             if (cl.isSet(optOut)) {
                 QDir().mkpath(cl.value(optOut));
-                const char* names[3] = {"cells", "polys", "roots"};
-                for (int k = 0; k < 3; ++k) {
+                const char* names[4] = {"cells", "polys", "roots", "pyramid"};
+                for (int k = 0; k < 4; ++k) {
                     const std::vector<std::uint8_t> rgba = gl::counterHeatmap(wc, gl::WorkCounter(k), scale[k].toDouble());
                     QImage im(rgba.data(), W, H, W * 4, QImage::Format_RGBA8888);
                     const QString file = QStringLiteral("%1/heat-%2-N%3-%4-%5%6.png")
