@@ -13,6 +13,7 @@
 #include "core/parallel.h"
 #include "core/reconstruct.h"
 #include "core/tracer.h"
+#include "gl/heatmap.h"
 #include "gl/offscreencontext.h"
 #include "gl/renderer.h"
 #include "sparse/resolution.h"
@@ -66,6 +67,8 @@ struct Options {
     double azimuth = 30.0, elevation = 20.0, distance = 1.6, fov = 30.0;
     QString out, depth;
     bool json = false;
+    std::optional<gl::WorkCounter> heatmap; ///< --heatmap: --out gets this counter's heat map
+    double heatmapMax = 0.0;                ///< its top of scale (0: the frame's largest count)
     bool reference = false;
     bool fieldError = false;
     std::int64_t samples = 1000000;
@@ -126,9 +129,10 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption exportMeshOpt(QStringLiteral("export-mesh"), QStringLiteral("write the isosurface of the opaque --iso as a mesh on the spline (binary PLY with normals, OBJ or binary STL, by extension; cut at --clip) instead of rendering; needs no GL"), QStringLiteral("FILE"));
     const QCommandLineOption insideOpt(QStringLiteral("inside"), QStringLiteral("--export-mesh: the side the normals face away from: auto (default: the side away from the domain boundary), above (g > iso) or below (g < iso)"), QStringLiteral("auto|above|below"));
     const QCommandLineOption meshRefineOpt(QStringLiteral("mesh-refine"), QStringLiteral("--export-mesh: lattice steps per cell edge, 1-8 (default: automatic, 1 refined to 2 and 4 while cubes disagree with the exact surface in topology)"), QStringLiteral("K"));
+    const QCommandLineOption heatmapOpt(QStringLiteral("heatmap"), QStringLiteral("Exact mode: render a second frame that counts the work of every pixel (cells visited, degree-6 polynomials built, root iterations, pyramid tests); --out gets the heat map of KIND (viridis from 0 to MAX, default the frame's largest; black = 0) and --json the totals, per-pixel means and the cost of divergence in 4x4 blocks"), QStringLiteral("cells|polys|roots|pyramid[:MAX]"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
                   slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt,
-                  reconstructOpt, labelOpt, exportMeshOpt, insideOpt, meshRefineOpt});
+                  reconstructOpt, labelOpt, exportMeshOpt, insideOpt, meshRefineOpt, heatmapOpt});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -325,6 +329,25 @@ Options parseOptions(const QCoreApplication& app)
         o.meshRefine = int(parseInteger(p.value(meshRefineOpt), "--mesh-refine", 1, 8));
     if ((p.isSet(insideOpt) || p.isSet(meshRefineOpt)) && o.exportMesh.isEmpty())
         throw UsageError("--inside and --mesh-refine need --export-mesh");
+    if (p.isSet(heatmapOpt)) {
+        const QStringList hv = p.value(heatmapOpt).split(QLatin1Char(':'));
+        static const std::pair<const char*, gl::WorkCounter> kinds[] = {{"cells", gl::WorkCounter::CellsVisited},
+                                                                        {"polys", gl::WorkCounter::PolynomialsBuilt},
+                                                                        {"roots", gl::WorkCounter::RootIterations},
+                                                                        {"pyramid", gl::WorkCounter::PyramidTests}};
+        for (const auto& [name, kind] : kinds)
+            if (hv[0] == QLatin1String(name))
+                o.heatmap = kind;
+        if (!o.heatmap || hv.size() > 2)
+            throw UsageError("--heatmap must be cells, polys, roots or pyramid, optionally :MAX (got \"" + p.value(heatmapOpt).toStdString() + "\")");
+        if (hv.size() == 2) {
+            o.heatmapMax = parseNumber(hv[1], "--heatmap MAX");
+            if (!(o.heatmapMax > 0))
+                throw UsageError("--heatmap MAX must be > 0");
+        }
+        if (o.mode != gl::RenderMode::Exact || o.reference)
+            throw UsageError("--heatmap counts the work of the Exact GL ray caster: it needs --mode exact and no --reference");
+    }
     return o;
 }
 
@@ -641,6 +664,27 @@ int run(const Options& o)
         j[QStringLiteral("frames")] = o.frames;
         j[QStringLiteral("frame_ms_median")] = median;
         j[QStringLiteral("render_ms")] = std::accumulate(frameMs.begin(), frameMs.end(), 0.0);
+        if (o.heatmap) {
+            // A second frame of the counting shader variant (its pixels equal the frame's).
+            fp.debugCounters = true;
+            gl::WorkCounters wc;
+            if (!renderer.draw(fp) || !renderer.readbackCounters(wc))
+                throw std::runtime_error(renderer.errorString());
+            const gl::WorkSummary ws = gl::summarizeCounters(wc);
+            static const char* names[] = {"cells", "polys", "roots", "pyramid"};
+            QJsonObject work;
+            const double hits = std::max(1.0, double(img.hitCount()));
+            for (int k = 0; k < 4; ++k) {
+                const auto i = std::size_t(k);
+                work[QLatin1String(names[k])] = QJsonObject{{QStringLiteral("total"), ws.sum[i]},
+                                                            {QStringLiteral("per_pixel"), ws.sum[i] / double(std::max<std::int64_t>(1, ws.pixels))},
+                                                            {QStringLiteral("per_hit_pixel"), ws.sum[i] / hits},
+                                                            {QStringLiteral("max"), ws.max[i]},
+                                                            {QStringLiteral("block_spread"), ws.sum[i] > 0 ? ws.blockMaxSum[i] / ws.sum[i] : 1.0}};
+            }
+            j[QStringLiteral("work")] = work;
+            img.rgba = gl::counterHeatmap(wc, *o.heatmap, o.heatmapMax);
+        }
         ctx.makeCurrent();
         renderer.release();
     }

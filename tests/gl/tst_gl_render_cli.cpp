@@ -83,6 +83,45 @@ private slots:
         QVERIFY2(c.red() > c.green() && c.green() >= c.blue(), qPrintable(c.name()));
     }
 
+    // --heatmap: the work counters of the Exact frame as an image and as JSON totals.
+    void heatmap()
+    {
+        const QStringList base{"analytic:sphere", "--grid", "16", "--size", "48x48", "--json"};
+        const ToolResult h = runRender(base + QStringList{"--heatmap", "cells", "--out", testOutput("cli-heat.png")});
+        if (noGlAllowed(h))
+            QSKIP("no GL 4.5 context (POLYISO_ALLOW_NO_GL=1)");
+        QVERIFY2(h.code == 0, h.err.constData());
+        const QJsonObject j = QJsonDocument::fromJson(h.out).object();
+        const QJsonObject work = j.value("work").toObject();
+        for (const char* k : {"cells", "polys", "roots", "pyramid"})
+            QVERIFY2(work.value(QLatin1String(k)).toObject().contains("per_hit_pixel"), k);
+        const double cells = work.value("cells").toObject().value("total").toDouble();
+        const double polys = work.value("polys").toObject().value("total").toDouble();
+        QVERIFY(cells > 0);
+        QVERIFY(polys > 0 && polys <= cells); // a polynomial is built only in a visited cell
+        QVERIFY(work.value("cells").toObject().value("block_spread").toDouble() >= 1.0);
+        // Every pixel that hits the sphere visited a cell: it is not black in the heat map.
+        const QImage img(testOutput("cli-heat.png"));
+        QCOMPARE(img.size(), QSize(48, 48));
+        int worked = 0;
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 48; ++x)
+                worked += (img.pixel(x, y) & 0xffffff) != 0;
+        QVERIFY2(worked >= j.value("hit_pixels").toInt() && j.value("hit_pixels").toInt() > 100,
+                 qPrintable(QStringLiteral("%1 pixels with work, %2 hits").arg(worked).arg(j.value("hit_pixels").toInt())));
+
+        // An isovalue outside the field's range: no cell, no polynomial, a black heat map.
+        const ToolResult none = runRender(base + QStringList{"--iso", "100", "--heatmap", "polys:4", "--out", testOutput("cli-heat-none.png")});
+        QVERIFY2(none.code == 0, none.err.constData());
+        const QJsonObject jn = QJsonDocument::fromJson(none.out).object().value("work").toObject();
+        QCOMPARE(jn.value("cells").toObject().value("total").toDouble(), 0.0);
+        QCOMPARE(jn.value("polys").toObject().value("total").toDouble(), 0.0);
+        const QImage black(testOutput("cli-heat-none.png"));
+        for (int y = 0; y < 48; ++y)
+            for (int x = 0; x < 48; ++x)
+                QCOMPARE(black.pixel(x, y) & 0xffffff, 0u);
+    }
+
     // --sparse renders the same picture as the dense grid from fewer GPU bytes, the
     // JSON reports bricks and both runs' bytes and frame times, the budget is enforced.
     void sparseOptions()
@@ -146,6 +185,9 @@ private slots:
         QTest::newRow("error-target range") << (s + QStringList{"--error-target", "2"}) << "--error-target";
         QTest::newRow("error-target grid") << (QStringList{"analytic:sphere", "--grid", "8", "--error-target", "0.1"}) << "excludes --grid";
         QTest::newRow("memory-budget") << (s + QStringList{"--memory-budget", "0"}) << "--memory-budget";
+        QTest::newRow("heatmap kind") << (s + QStringList{"--heatmap", "time"}) << "--heatmap";
+        QTest::newRow("heatmap max") << (s + QStringList{"--heatmap", "cells:0"}) << "MAX";
+        QTest::newRow("heatmap paper") << (s + QStringList{"--heatmap", "cells", "--mode", "paper"}) << "--mode exact";
         QTest::newRow("reference slice") << (s + QStringList{"--reference", "--slice", "x:0"}) << "GL renderer";
         QStringList many = s;
         for (int i = 0; i < 8; ++i)
