@@ -143,11 +143,16 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--size", type=int, default=192, help="ortho rays per axis for the distances")
     ap.add_argument("--quick", action="store_true", help="small datasets only")
+    ap.add_argument("--large-only", action="store_true", help="the 256^3 volumes and ch2bet only")
+    ap.add_argument("--times-only", action="store_true",
+                    help="times and vertex counts only, no ray distances (they depend on the mesh alone)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs/bench/mesh-export"))
     args = ap.parse_args()
 
     datasets = [("analytic:sphere", 48, None), ("analytic:torus", 64, None), ("analytic:hydrogen", 64, None),
                 ("analytic:thin-shell", 64, None)]
+    if args.large_only:
+        datasets = []
     if not args.quick:
         datasets += [("analytic:marschner-lobb", 256, None), ("analytic:tangle", 256, None),
                      (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0)]
@@ -197,19 +202,22 @@ def main():
         fe_tris = numpy_support.vtk_to_numpy(fe_out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
 
         pts, tris = read_ply(ply)
-        pfm = os.path.join(tmp, "ref.pfm")
-        run([args.render] + common + ["--reference", "--ortho", "--size", f"{args.size}x{args.size}", "--depth", pfm])
-        ref = read_pfm(pfm).astype(np.float64)
-        cell = float(h.min())
-        ours_d = compare(ray_depths(polydata(pts, tris), lo, hi, args.size, args.size), ref, cell)
-        fe_d = compare(ray_depths(polydata(fe_pts, fe_tris), lo, hi, args.size, args.size), ref, cell)
+        if args.times_only:
+            ours_d = fe_d = {"pixels_both": 0, "missing": 0, "extra": 0, "mean_cells": None, "p99_cells": None, "max_cells": None}
+        else:
+            pfm = os.path.join(tmp, "ref.pfm")
+            run([args.render] + common + ["--reference", "--ortho", "--size", f"{args.size}x{args.size}", "--depth", pfm])
+            ref = read_pfm(pfm).astype(np.float64)
+            cell = float(h.min())
+            ours_d = compare(ray_depths(polydata(pts, tris), lo, hi, args.size, args.size), ref, cell)
+            fe_d = compare(ray_depths(polydata(fe_pts, fe_tris), lo, hi, args.size, args.size), ref, cell)
         row = {
             "input": os.path.basename(inp), "grid": [int(d) for d in dims], "iso": iso_v,
             "ours": {"vertices": int(m["vertices"]), "triangles": int(m["triangles"]), "mesh_ms": m["mesh_ms"],
-                     "write_ms": m["write_ms"], "refine": m["refine"], "topology_cubes": m["topology_cubes"],
+                     "write_ms": m["write_ms"], "all_mesh_ms": [r["mesh"]["mesh_ms"] for r in runs], "refine": m["refine"], "topology_cubes": m["topology_cubes"],
                      "max_residual_rel": m["max_residual_rel"], "ray": ours_d},
             "vtk_flying_edges": {"vertices": int(fe_out.GetNumberOfPoints()), "triangles": int(fe_out.GetNumberOfCells()),
-                                 "ms": min(fe_ms), "ray": fe_d},
+                                 "ms": min(fe_ms), "all_ms": fe_ms, "ray": fe_d},
         }
         if name and true_distance(name, pts) is not None:
             row["ours"]["true_max"] = float(true_distance(name, pts).max())
@@ -217,7 +225,7 @@ def main():
         rows.append(row)
         print(json.dumps(row), flush=True)
 
-    meta = {"threads_polyiso": runs[0]["threads"], "vtk": vtk.vtkVersion.GetVTKVersion(),
+    meta = {"threads_polyiso": runs[0]["threads"], "load_average": list(os.getloadavg()), "times_only": args.times_only, "vtk": vtk.vtkVersion.GetVTKVersion(),
             "vtk_smp_backend": vtk.vtkSMPTools.GetBackend(), "repeats": args.repeats, "rays": args.size}
     with open(args.out + ".json", "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
