@@ -20,10 +20,7 @@ std::optional<Hit> traceFirstHit(const CoefficientGrid& grid, const BoundsPyrami
 
 glm::dvec3 shadeBlinnPhong(const Shading& s, const Camera& cam, const glm::dvec3& normalWS, const glm::dvec3& viewDirWS)
 {
-    const glm::dvec3 f = glm::normalize(cam.target - cam.eye);
-    const glm::dvec3 r = glm::normalize(glm::cross(f, cam.up));
-    const glm::dvec3 u = glm::cross(r, f);
-    const glm::dvec3 L = glm::normalize(s.lightDirView.x * r + s.lightDirView.y * u - s.lightDirView.z * f);
+    const glm::dvec3 L = cam.lightToWorld(s.lightDirView);
     const glm::dvec3 V = -glm::normalize(viewDirWS);
     glm::dvec3 N = normalWS;
     if (glm::dot(N, V) < 0.0)

@@ -569,7 +569,7 @@ bool Renderer::draw(const FrameParams& p)
     // Rays: exactly those of Camera::rayForPixel, as affine maps of the integer pixel index.
     const int W = p.width, H = p.height;
     const Ray r00 = cam.rayForPixel(0, 0, W, H), r10 = cam.rayForPixel(1, 0, W, H), r01 = cam.rayForPixel(0, 1, W, H);
-    const glm::dvec3 fwd = glm::normalize(cam.target - cam.eye);
+    const glm::dvec3 fwd = cam.basis().forward;
     glm::dvec3 o0, ox(0.0), oy(0.0), d0, dx(0.0), dy(0.0);
     if (cam.projection == Camera::Projection::Perspective) {
         // Points where the rays meet the plane at unit distance along the view axis are affine.
@@ -606,10 +606,7 @@ bool Renderer::draw(const FrameParams& p)
     const GridUniforms gridU{spec.dims, f3(lo), f3(cs), f3(1.0 / cs), f3(rlo), f3(rhi)};
 
     // Shading: the light as core shadeBlinnPhong builds it from the camera frame.
-    const glm::dvec3 right = glm::normalize(glm::cross(fwd, cam.up));
-    const glm::dvec3 upv = glm::cross(right, fwd);
-    const glm::dvec3 ld = p.shading.lightDirView;
-    const glm::dvec3 L = glm::normalize(ld.x * right + ld.y * upv - ld.z * fwd);
+    const glm::dvec3 L = cam.lightToWorld(p.shading.lightDirView);
     const ShadingUniforms shading{f3(L),
                                   float(p.shading.ambient),
                                   float(p.shading.diffuse),
