@@ -207,6 +207,26 @@ SparseGrid SparseGrid::build(const CoefficientGrid& dense, const RangeOfInterest
     return g;
 }
 
+bool SparseGrid::coversSlice(int axis, double positionWS) const
+{
+    const int a = axis, b1 = (a + 1) % 3, b2 = (a + 2) % 3;
+    const double h = m_grid.cellSizeWS()[a];
+    const int B = m_brick;
+    for (int layer = 0; layer < m_brickDims[a]; ++layer) {
+        const double lo = m_grid.box.lo[a] + double(layer * B) * h;
+        const double hi = m_grid.box.lo[a] + double(std::min(layer * B + B, m_grid.dims[a])) * h;
+        if (positionWS < lo || positionWS > hi)
+            continue;
+        glm::ivec3 b;
+        b[a] = layer;
+        for (b[b2] = 0; b[b2] < m_brickDims[b2]; ++b[b2])
+            for (b[b1] = 0; b[b1] < m_brickDims[b1]; ++b[b1])
+                if (kind(b) == BrickKind::Empty)
+                    return false;
+    }
+    return true;
+}
+
 BrickKind SparseGrid::kind(const glm::ivec3& brick) const
 {
     const std::int32_t s = m_slot[std::size_t(brickIndex(brick))];

@@ -106,6 +106,10 @@ public:
     glm::dvec2 valueRange() const { return m_valueRange; }
     /// True if `iso` can be drawn from this grid; false means re-brick with a new range.
     bool covers(double iso) const { return m_valueRange.x <= iso && iso <= m_valueRange.y; }
+    /// True if the axis-aligned slice at world position `positionWS` along `axis` (0/1/2 = x/y/z)
+    /// crosses only stored or constant bricks: it can be drawn from this grid. The same closed-box
+    /// test that keeps the bricks of a slice in the range of interest.
+    bool coversSlice(int axis, double positionWS) const;
 
     /// Linear brick index of brick (bx,by,bz).
     std::int64_t brickIndex(const glm::ivec3& b) const
