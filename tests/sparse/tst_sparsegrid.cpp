@@ -191,6 +191,24 @@ private slots:
         QCOMPARE(o.storedCount(), std::int64_t(want));
     }
 
+    void coversSliceOnlyWhereEveryCrossedBrickIsKept()
+    {
+        // Only the slice z = 0.1 is of interest: the bricks of layer 2 (z in [0, 0.5]) are kept,
+        // every other brick of the sphere's field is empty.
+        const BuiltGrid b = buildAnalytic("sphere", 32);
+        RangeOfInterest roi;
+        roi.slices.push_back(SlicePlaneWS{{0.0, 0.0, 1.0}, 0.1});
+        const SparseGrid s = SparseGrid::build(*b.grid, roi, {8, 0});
+        QVERIFY(s.coversSlice(2, 0.1));
+        QVERIFY(s.coversSlice(2, 0.3));   // the same brick layer
+        QVERIFY(s.coversSlice(2, 0.49));
+        QVERIFY(!s.coversSlice(2, -0.5)); // layer 1: empty bricks
+        QVERIFY(!s.coversSlice(2, 0.0));  // on the face of layers 1 and 2: both are crossed (closed boxes)
+        QVERIFY(!s.coversSlice(2, 0.5));  // on the face of layers 2 and 3
+        QVERIFY(!s.coversSlice(0, 0.1));  // an x slice crosses every z layer
+        QVERIFY(s.coversSlice(2, 2.0));   // outside the domain: no brick is crossed
+    }
+
     void rebrickingWhenTheIsovalueLeavesTheRange()
     {
         const BuiltGrid b = buildAnalytic("sphere", 40);
