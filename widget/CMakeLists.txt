@@ -9,7 +9,8 @@ polyiso_warnings(polyiso_gl_present)
 
 add_library(PolyIsoWidget SHARED
   polyiso/polyisowidget.h polyiso/polyisocamera.h polyiso/polyisotypes.h
-  polyisowidget.cpp polyisocamera.cpp
+  polyisowidget.cpp polyisowidget_p.cpp polyisowidget_p.h polyisocamera.cpp
+  buildcontroller.cpp buildcontroller.h orbitinteractor.cpp orbitinteractor.h
   gridbuilder.cpp gridbuilder.h
   meshexporter.cpp meshexporter.h)
 add_library(PolyIso::Widget ALIAS PolyIsoWidget)

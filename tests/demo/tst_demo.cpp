@@ -49,17 +49,14 @@ bool waitForBuild(PolyIsoWidget* w, int timeoutMs = 120000)
     return !w->isBuilding();
 }
 
+/// The widget's core camera: core's orbit camera from the public PolyIsoCamera and domain.
 Camera expectedCamera(const PolyIsoWidget* w)
 {
     const PolyIsoCamera* c = w->camera();
     const Box3 box{glm::dvec3(w->domainMin().x(), w->domainMin().y(), w->domainMin().z()),
                    glm::dvec3(w->domainMax().x(), w->domainMax().y(), w->domainMax().z())};
-    const double az = glm::radians(c->azimuth()), el = glm::radians(c->elevation());
-    Camera cam;
-    cam.target = glm::dvec3(c->target().x(), c->target().y(), c->target().z());
-    cam.eye = cam.target + c->distance() * box.diagonal() * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
-    cam.fovYDeg = c->fieldOfView();
-    return cam;
+    return Camera::orbitAround(glm::dvec3(c->target().x(), c->target().y(), c->target().z()), c->azimuth(), c->elevation(),
+                               c->distance() * box.diagonal(), c->fieldOfView(), Camera::Projection::Perspective);
 }
 
 /// Fraction of pixels whose hit/no-hit differs between the frame and the CPU reference, and

@@ -404,7 +404,7 @@ private slots:
                 ++hits;
                 // Eye-space distance along the view axis; the standard GL depth of it.
                 const Ray ray = p.camera.rayForPixel(x, y, size, size);
-                const double zEye = double(img.depth[i]) * glm::dot(ray.dir, glm::normalize(p.camera.target - p.camera.eye));
+                const double zEye = double(img.depth[i]) * glm::dot(ray.dir, p.camera.basis().forward);
                 const double expect = ortho ? (zEye - n) / (f - n) : (f / (f - n)) * (1.0 - n / zEye);
                 QVERIFY2(std::abs(double(wd[i]) - expect) < 2e-5,
                          qPrintable(QStringLiteral("pixel %1,%2: depth %3, expected %4").arg(x).arg(y).arg(wd[i]).arg(expect)));

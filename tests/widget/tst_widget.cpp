@@ -42,23 +42,17 @@ bool waitForBuild(PolyIsoWidget& w, int timeoutMs = 120000)
     return !w.isBuilding();
 }
 
-/// The core camera the widget uses for its PolyIsoCamera (independent re-statement of the
-/// documented orbit convention).
+/// The core camera the widget uses for its PolyIsoCamera: core's orbit camera (the one the
+/// widget calls; its conventions are checked in tst_camera) from the public camera and domain.
 Camera expectedCamera(const PolyIsoWidget& w)
 {
     const PolyIsoCamera* c = w.camera();
     const Box3 box{glm::dvec3(w.domainMin().x(), w.domainMin().y(), w.domainMin().z()),
                    glm::dvec3(w.domainMax().x(), w.domainMax().y(), w.domainMax().z())};
-    const double az = glm::radians(c->azimuth()), el = glm::radians(c->elevation());
-    Camera cam;
-    cam.target = glm::dvec3(c->target().x(), c->target().y(), c->target().z());
-    cam.eye = cam.target + c->distance() * box.diagonal() * glm::dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
-    cam.fovYDeg = c->fieldOfView();
-    if (c->projection() == PolyIsoCamera::Projection::Orthographic) {
-        cam.projection = Camera::Projection::Orthographic;
-        cam.orthoHalfHeight = c->distance() * box.diagonal() * std::tan(glm::radians(c->fieldOfView()) * 0.5);
-    }
-    return cam;
+    const auto projection = c->projection() == PolyIsoCamera::Projection::Orthographic ? Camera::Projection::Orthographic
+                                                                                        : Camera::Projection::Perspective;
+    return Camera::orbitAround(glm::dvec3(c->target().x(), c->target().y(), c->target().z()), c->azimuth(), c->elevation(),
+                               c->distance() * box.diagonal(), c->fieldOfView(), projection);
 }
 
 // Frame tolerances (framecompare), per data row. Against the CPU reference: the widget's frame
