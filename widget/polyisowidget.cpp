@@ -18,6 +18,7 @@
 
 using namespace polyiso;
 using widget::fuzzyEqual;
+using widget::GridOnScreen;
 using widget::toGlm;
 using widget::toQt;
 
@@ -573,8 +574,9 @@ PolyIsoPick PolyIsoWidget::pickAt(const QPoint& pos) const
     const Camera cam = d->coreCamera();
     const Ray ray = cam.rayForPixel(pos.x() * dpr, pos.y() * dpr, w, h);
     // The surface on screen: the drawn isovalue (it lags the property while a re-brick runs).
-    const auto hit = d->shown().sparse ? traceFirstHit(*d->shown().sparse, ray, d->build->drawn().isovalue)
-                                     : traceFirstHit(*d->shown().dense, d->shown().pyramid.get(), ray, d->build->drawn().isovalue);
+    const GridOnScreen& g = d->shown();
+    const double iso = d->build->drawn().isovalue;
+    const auto hit = g.sparse ? traceFirstHit(*g.sparse, ray, iso) : traceFirstHit(*g.dense, g.pyramid.get(), ray, iso);
     if (!hit)
         return pick;
     pick.hit = true;
