@@ -307,7 +307,7 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
         return false;
     const Camera& cam = p.camera;
     const bool ortho = cam.projection == Camera::Projection::Orthographic;
-    const glm::dvec3 fwd = glm::normalize(cam.target - cam.eye);
+    const glm::dvec3 fwd = cam.basis().forward;
     const glm::dvec3 lo = spec.box.lo, cs = spec.cellSizeWS();
     // Margin: two pixel footprints at the far end of the domain (every brick is nearer), so the
     // rasterised inflated box covers every pixel whose ray meets the brick, whatever the
