@@ -311,9 +311,11 @@ public:
     QVector3D lightDirection() const;
     /// Render at reduced resolution while interacting. Default true.
     bool progressive() const;
-    /// Resolution factor while interacting, clamped to [0.1, 1]. Default 0.5.
+    /// Smallest resolution factor while interacting, clamped to [0.1, 1]. Default 0.1.
     double interactiveScale() const;
+    /// Frame-time budget of interactive frames in ms, [0, 10000]; 0 = off. Default 50.
     double targetFrameMs() const;
+    /// Resolution factor of the frame last drawn, (0, 1]; 1 = full resolution.
     double frameScale() const;
     /// Delay before the full-resolution refinement, clamped to [0, 5000] ms. Default 150.
     int refineDelayMs() const;
