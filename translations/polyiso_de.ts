@@ -512,6 +512,14 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>The sparse grid on screen does not cover the isovalue %1</source>
         <translation>Das angezeigte dünn besetzte Gitter deckt den Isowert %1 nicht ab</translation>
     </message>
+    <message>
+        <source>The ray-casting shaders cannot be built by this OpenGL driver: %1</source>
+        <translation>Die Raycasting-Shader lassen sich mit diesem OpenGL-Treiber nicht erstellen: %1</translation>
+    </message>
+    <message>
+        <source>OpenGL could not be set up: %1</source>
+        <translation>OpenGL konnte nicht eingerichtet werden: %1</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>

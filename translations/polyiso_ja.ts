@@ -512,6 +512,14 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>The sparse grid on screen does not cover the isovalue %1</source>
         <translation>表示中の疎グリッドは等値 %1 をカバーしていません</translation>
     </message>
+    <message>
+        <source>The ray-casting shaders cannot be built by this OpenGL driver: %1</source>
+        <translation>この OpenGL ドライバではレイキャスティング用シェーダーを構築できません: %1</translation>
+    </message>
+    <message>
+        <source>OpenGL could not be set up: %1</source>
+        <translation>OpenGL を初期化できませんでした: %1</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>

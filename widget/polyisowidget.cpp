@@ -631,8 +631,14 @@ void PolyIsoWidget::initializeGL()
         d->renderer = std::make_unique<gl::Renderer>();
     d->glReady = false;
     if (!d->renderer->initialize(resolve) || !d->presenter.initialize(resolve)) {
-        const std::string why = d->renderer->isInitialized() ? d->presenter.errorString() : d->renderer->errorString();
-        d->glError = tr("OpenGL 4.5 core is not available: %1").arg(QString::fromStdString(why));
+        const bool rendererOk = d->renderer->isInitialized();
+        const QString why = QString::fromStdString(rendererOk ? d->presenter.errorString() : d->renderer->errorString());
+        if (!rendererOk && d->renderer->initFailure() == gl::Renderer::InitFailure::Shaders)
+            d->glError = tr("The ray-casting shaders cannot be built by this OpenGL driver: %1").arg(why);
+        else if (rendererOk || d->renderer->initFailure() == gl::Renderer::InitFailure::GlError)
+            d->glError = tr("OpenGL could not be set up: %1").arg(why);
+        else
+            d->glError = tr("OpenGL 4.5 core is not available: %1").arg(why);
         d->setError(d->glError);
         return;
     }

@@ -84,6 +84,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent)
         m_status->update();
         m_renderPanel->updateMemoryLabel();
     });
+    // Whatever the widget reports (GL set-up and rendering failures included) reaches the status
+    // bar, so a window that cannot draw still says why.
+    connect(m_view, &PolyIsoWidget::errorStringChanged, this, [this](const QString& message) {
+        if (!message.isEmpty())
+            statusBar()->showMessage(message);
+    });
     connect(m_view, &PolyIsoWidget::buildFailed, this, [this](const QString& why) {
         m_pendingScene = QJsonObject();
         if (m_cancelRequested) {

@@ -26,6 +26,7 @@
 #include <QScreen>
 #include <QSlider>
 #include <QSpinBox>
+#include <QStatusBar>
 #include <QTableWidget>
 #include <QTemporaryDir>
 
@@ -341,6 +342,17 @@ private slots:
             for (int x = 0; x < img.width(); ++x)
                 nonBackground += polyiso::test::isHit(img.pixelColor(x, y), bg);
         QVERIFY(nonBackground > 320 * 200 / 20);
+    }
+
+    // A failure the widget reports only through errorString (here: a render request it refuses)
+    // shows in the status bar.
+    void widgetErrorsReachTheStatusBar()
+    {
+        PolyIsoWidget* v = m_win->view();
+        QVERIFY(openScene(QStringLiteral("analytic:sphere")));
+        QVERIFY(v->renderToImage(QSize(0, 10)).isNull());
+        QVERIFY(!v->errorString().isEmpty());
+        QCOMPARE(m_win->statusBar()->currentMessage(), v->errorString());
     }
 
     void corruptFileKeepsTheScene()

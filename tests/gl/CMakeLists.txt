@@ -8,6 +8,7 @@ polyiso_warnings(polyiso_gl_testhelpers)
 
 polyiso_add_test(tst_gl_frames SOURCES tst_gl_frames.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
 polyiso_add_test(tst_gl_errors SOURCES tst_gl_errors.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
+target_compile_definitions(tst_gl_errors PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 polyiso_add_test(tst_gl_sparse SOURCES tst_gl_sparse.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
 polyiso_add_test(tst_gl_kernels SOURCES tst_gl_kernels.cpp LIBS polyiso_gl_testhelpers TIMEOUT 60)
 target_compile_definitions(tst_gl_kernels PRIVATE POLYISO_KERNEL_SHADER="${CMAKE_CURRENT_SOURCE_DIR}/shaders/kernels.frag")

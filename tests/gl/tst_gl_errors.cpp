@@ -3,6 +3,9 @@
 // error, keeps the previous state and never crashes.
 #include "glhelpers.h"
 
+#include <QDir>
+#include <QFile>
+#include <QTemporaryDir>
 #include <QTest>
 
 using namespace polyiso;
@@ -59,6 +62,7 @@ private slots:
         };
         QVERIFY(!r.initialize(old));
         QVERIFY(!r.isInitialized());
+        QCOMPARE(r.initFailure(), Renderer::InitFailure::MissingFunctions);
         QVERIFY2(r.errorString().find("needs OpenGL 4.5") != std::string::npos, r.errorString().c_str());
         QVERIFY2(r.errorString().find("3.3") != std::string::npos, r.errorString().c_str());
 
@@ -84,6 +88,34 @@ private slots:
         QVERIFY2(tooNew.errorString().find("9.9") != std::string::npos, tooNew.errorString().c_str());
         QVERIFY(!tooNew.create(0, 16));
         QVERIFY(m_ctx.makeCurrent());
+    }
+
+    void shaderThatDoesNotBuild()
+    {
+        // The shader folder of a hot reload (POLYISO_SHADER_DIR) with a broken fragment shader:
+        // initialisation fails as a shader failure, naming the compile error, and nothing is left
+        // half made; the embedded shaders initialise again afterwards.
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const QDir src(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"));
+        for (const QString& name : src.entryList(QDir::Files))
+            QVERIFY(QFile::copy(src.filePath(name), dir.filePath(name)));
+        QFile frag(dir.filePath(QStringLiteral("raycast.frag")));
+        QVERIFY(frag.open(QIODevice::Append));
+        frag.write("\nvoid brokenOnPurpose() { undeclaredIdentifier = 1; }\n");
+        frag.close();
+        qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
+        Renderer r;
+        const bool ok = r.initialize(m_ctx.resolver());
+        qunsetenv("POLYISO_SHADER_DIR");
+        QVERIFY(!ok);
+        QVERIFY(!r.isInitialized());
+        QCOMPARE(r.initFailure(), Renderer::InitFailure::Shaders);
+        QVERIFY2(r.errorString().find("undeclaredIdentifier") != std::string::npos, r.errorString().c_str());
+        QVERIFY(!r.draw(FrameParams{}));
+        QVERIFY(r.initialize(m_ctx.resolver()));
+        QCOMPARE(r.initFailure(), Renderer::InitFailure::None);
+        r.release();
     }
 
     void gridBeyondGlLimits()

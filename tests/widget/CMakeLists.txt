@@ -1,5 +1,6 @@
 # Widget tests: the real PolyIsoWidget under Xvfb (QT_QPA_PLATFORM=xcb), as the README runs them.
 polyiso_add_test(tst_widget SOURCES tst_widget.cpp LIBS PolyIso::Widget polyiso_core polyiso_framecompare TIMEOUT 900)
+target_compile_definitions(tst_widget PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 polyiso_add_test(tst_widget_export SOURCES tst_widget_export.cpp LIBS PolyIso::Widget TIMEOUT 120)
 # The property contract of every writable PolyIsoWidget property, from its QMetaObject.
 polyiso_add_test(tst_widget_properties SOURCES tst_widget_properties.cpp LIBS PolyIso::Widget TIMEOUT 60)

@@ -11,9 +11,11 @@
 #include <QtTest>
 
 #include <QDir>
+#include <QFile>
 #include <QMainWindow>
 #include <QOpenGLContext>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QVBoxLayout>
 
 #include <cmath>
@@ -584,6 +586,34 @@ private slots:
         QVERIFY(waitForBuild(*w));
         QCOMPARE(w->usedReconstruction(), PolyIsoWidget::Reconstruction::Interpolate);
         QVERIFY(w->reconstructionSummary().contains("not a sampled volume"));
+    }
+
+    // A driver whose GLSL compiler refuses the shaders (here: a broken copy in the hot-reload
+    // folder) gives a message that says so, not "OpenGL 4.5 is not available", and no crash.
+    void shaderFailureIsReported()
+    {
+        QTemporaryDir dir;
+        QVERIFY(dir.isValid());
+        const QDir src(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"));
+        for (const QString& name : src.entryList(QDir::Files))
+            QVERIFY(QFile::copy(src.filePath(name), dir.filePath(name)));
+        QFile frag(dir.filePath(QStringLiteral("raycast.frag")));
+        QVERIFY(frag.open(QIODevice::Append));
+        frag.write("\nvoid brokenOnPurpose() { undeclaredIdentifier = 1; }\n");
+        frag.close();
+        qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
+        PolyIsoWidget w;
+        w.resize(64, 64);
+        QSignalSpy error(&w, &PolyIsoWidget::errorStringChanged);
+        w.show();
+        const bool exposed = QTest::qWaitForWindowExposed(&w);
+        QTRY_VERIFY_WITH_TIMEOUT(!w.errorString().isEmpty(), 10000);
+        qunsetenv("POLYISO_SHADER_DIR");
+        QVERIFY(exposed);
+        QVERIFY2(w.errorString().contains(QLatin1String("shaders cannot be built")), qPrintable(w.errorString()));
+        QVERIFY2(w.errorString().contains(QLatin1String("undeclaredIdentifier")), qPrintable(w.errorString()));
+        QVERIFY(!error.isEmpty());
+        w.repaint(); // painting the message again does not crash
     }
 
     void renderToImageAtAnySize()

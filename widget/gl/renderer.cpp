@@ -147,8 +147,11 @@ bool Renderer::initialize(const ProcResolver& resolve)
     if (d->initialized)
         release();
     d->error.clear();
-    if (!d->f.load(resolve, d->error))
+    d->initFailure = InitFailure::None;
+    if (!d->f.load(resolve, d->error)) {
+        d->initFailure = InitFailure::MissingFunctions;
         return false;
+    }
     d->vao = VertexArray::create(d->f);
     // Colour maps: one RGBA32F row per built-in map.
     const std::vector<float> table = colorMapTable();
@@ -166,16 +169,20 @@ bool Renderer::initialize(const ProcResolver& resolve)
         const std::string err = d->error;
         release();
         d->error = err;
+        d->initFailure = InitFailure::Shaders;
         return false;
     }
     const std::string glErr = d->f.takeError();
     if (!glErr.empty()) {
         release();
         d->error = "GL error during initialisation: " + glErr;
+        d->initFailure = InitFailure::GlError;
         return false;
     }
     return true;
 }
+
+Renderer::InitFailure Renderer::initFailure() const { return d->initFailure; }
 
 bool Renderer::isInitialized() const { return d->initialized; }
 

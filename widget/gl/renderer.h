@@ -132,6 +132,11 @@ public:
     /// programs. False + errorString() on failure.
     bool initialize(const ProcResolver& resolve);
     bool isInitialized() const;
+    /// Why the last initialize() failed: the context lacks GL 4.5 functions, or it has them but
+    /// the ray-casting shaders did not compile or link (a driver's GLSL compiler), or the GL
+    /// reported an error while the resources were made.
+    enum class InitFailure { None, MissingFunctions, Shaders, GlError };
+    InitFailure initFailure() const;
     /// Deletes every GL object (context current). initialize() may be called again afterwards.
     void release();
 

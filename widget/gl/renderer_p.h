@@ -34,6 +34,7 @@ inline std::string mib(std::int64_t b)
 struct Renderer::Impl {
     GlFunctions f;
     bool initialized = false;
+    Renderer::InitFailure initFailure = Renderer::InitFailure::None;
     std::string error;
     std::string paperError;
     std::map<std::string, RaycastProgram> programs; // key: defines
