@@ -1,6 +1,7 @@
 // Bad input for the GL layer: grids beyond the GL limits or the memory budget, PaperMarch data
 // that does not fit, contexts without GL 4.5, invalid frame parameters. Each gives a clear
 // error, keeps the previous state and never crashes.
+#include "brokenshaders.h"
 #include "glhelpers.h"
 
 #include <QDir>
@@ -97,13 +98,7 @@ private slots:
         // half made; the embedded shaders initialise again afterwards.
         QTemporaryDir dir;
         QVERIFY(dir.isValid());
-        const QDir src(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"));
-        for (const QString& name : src.entryList(QDir::Files))
-            QVERIFY(QFile::copy(src.filePath(name), dir.filePath(name)));
-        QFile frag(dir.filePath(QStringLiteral("raycast.frag")));
-        QVERIFY(frag.open(QIODevice::Append));
-        frag.write("\nvoid brokenOnPurpose() { undeclaredIdentifier = 1; }\n");
-        frag.close();
+        QVERIFY(polyiso::test::writeBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir.path()));
         qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
         Renderer r;
         const bool ok = r.initialize(m_ctx.resolver());

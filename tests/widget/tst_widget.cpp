@@ -6,6 +6,7 @@
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/tracer.h"
+#include "brokenshaders.h"
 #include "framecompare.h"
 
 #include <QtTest>
@@ -594,13 +595,7 @@ private slots:
     {
         QTemporaryDir dir;
         QVERIFY(dir.isValid());
-        const QDir src(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"));
-        for (const QString& name : src.entryList(QDir::Files))
-            QVERIFY(QFile::copy(src.filePath(name), dir.filePath(name)));
-        QFile frag(dir.filePath(QStringLiteral("raycast.frag")));
-        QVERIFY(frag.open(QIODevice::Append));
-        frag.write("\nvoid brokenOnPurpose() { undeclaredIdentifier = 1; }\n");
-        frag.close();
+        QVERIFY(polyiso::test::writeBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir.path()));
         qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
         PolyIsoWidget w;
         w.resize(64, 64);
