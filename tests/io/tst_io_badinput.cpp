@@ -546,6 +546,10 @@ private slots:
                         set = parsePly(bytes, "regression.ply");
                     }
                     set.validate();
+                    // What fuzz_pointset asserts of a set that validates: unit normals.
+                    if (set.kind == PointSet::Kind::Oriented)
+                        for (const glm::dvec3& nrm : set.normals)
+                            QVERIFY2(std::abs(glm::length(nrm) - 1.0) <= 1e-9, qPrintable(f));
                 } catch (const InputError& e) {
                     QVERIFY2(validUtf8(e.what()), e.what());
                 }

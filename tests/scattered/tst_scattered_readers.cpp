@@ -393,6 +393,32 @@ private slots:
             QVERIFY(std::abs(glm::length(n) - 1.0) < 1e-12);
     }
 
+    // Normals of any scale are normalised exactly: subnormal components (whose squares
+    // underflow) and huge ones (whose squares overflow) give unit normals along the same
+    // direction; only an all-zero normal is refused.
+    void normalsOfAnyScale()
+    {
+        PointSet s;
+        s.kind = PointSet::Kind::Oriented;
+        s.source = "scales";
+        s.positions = {glm::dvec3(0), glm::dvec3(1), glm::dvec3(2), glm::dvec3(3)};
+        s.normals = {glm::dvec3(-5e-160, -5e-160, 0.0), glm::dvec3(1e-320, 0.0, 0.0), glm::dvec3(1e200, 0.0, -1e200),
+                     glm::dvec3(0.0, 3.0, 4.0)};
+        s.validate();
+        const glm::dvec3 expect[] = {glm::dvec3(-1.0, -1.0, 0.0) / std::sqrt(2.0), glm::dvec3(1.0, 0.0, 0.0),
+                                     glm::dvec3(1.0, 0.0, -1.0) / std::sqrt(2.0), glm::dvec3(0.0, 0.6, 0.8)};
+        for (std::size_t i = 0; i < 4; ++i)
+            QVERIFY2(glm::length(s.normals[i] - expect[i]) < 1e-15, qPrintable(QString::number(i)));
+        PointSet z = s;
+        z.normals[2] = glm::dvec3(0.0);
+        try {
+            z.validate();
+            QFAIL("a zero normal was accepted");
+        } catch (const InputError& e) {
+            QVERIFY2(std::string(e.what()).find("point 3 has a zero-length normal") != std::string::npos, e.what());
+        }
+    }
+
     void missingFile()
     {
         try {

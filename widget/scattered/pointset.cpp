@@ -112,10 +112,13 @@ void PointSet::validate()
             const auto& n = normals[i];
             if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z))
                 throw InputError(source + ": point " + std::to_string(i + 1) + " has a normal that is not finite");
-            const double len = glm::length(n);
-            if (!(len > 1e-300) || !std::isfinite(len))
+            // Scaled by the largest component first, so tiny (subnormal) and huge normals
+            // normalise exactly instead of underflowing or overflowing in the squares.
+            const double m = std::max({std::abs(n.x), std::abs(n.y), std::abs(n.z)});
+            if (!(m > 0.0))
                 throw InputError(source + ": point " + std::to_string(i + 1) + " has a zero-length normal");
-            normals[i] = n / len;
+            const glm::dvec3 u = n / m;
+            normals[i] = u / glm::length(u);
         }
     }
 }
