@@ -502,6 +502,32 @@ void Renderer::finish()
         d->f.Finish();
 }
 
+namespace {
+// Reads one plane of the offscreen target (colour attachment `attachment`, or the depth buffer
+// for GL_DEPTH_ATTACHMENT) into `out`, rows flipped so that row 0 is the top; `comps` T values
+// per pixel. The read framebuffer binding is restored.
+template <class T>
+void readTarget(GlFunctions& f, GLuint fbo, int W, int H, GLenum attachment, GLenum format, GLenum type, int comps,
+                std::vector<T>& out)
+{
+    const std::size_t row = std::size_t(W) * std::size_t(comps);
+    std::vector<T> raw(row * std::size_t(H));
+    GLint prevRead = 0;
+    f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
+    f.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
+    f.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    if (attachment != GL_DEPTH_ATTACHMENT)
+        f.NamedFramebufferReadBuffer(fbo, attachment);
+    f.ReadPixels(0, 0, W, H, format, type, raw.data());
+    if (attachment != GL_DEPTH_ATTACHMENT)
+        f.NamedFramebufferReadBuffer(fbo, GL_COLOR_ATTACHMENT0);
+    f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
+    out.resize(raw.size());
+    for (int y = 0; y < H; ++y)
+        std::memcpy(out.data() + std::size_t(y) * row, raw.data() + std::size_t(H - 1 - y) * row, row * sizeof(T));
+}
+} // namespace
+
 bool Renderer::readback(RenderImage& out)
 {
     Impl& m = *d;
@@ -509,29 +535,10 @@ bool Renderer::readback(RenderImage& out)
         m.error = "readback: the last frame was not drawn with outputHitDepth";
         return false;
     }
-    const int W = m.fboW, H = m.fboH;
-    out.width = W;
-    out.height = H;
-    std::vector<std::uint8_t> rgba(std::size_t(W) * H * 4);
-    std::vector<float> depth(std::size_t(W) * H);
-    GLint prevRead = 0;
-    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
-    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
-    m.f.ReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT1);
-    m.f.ReadPixels(0, 0, W, H, GL_RED, GL_FLOAT, depth.data());
-    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
-    out.rgba.resize(rgba.size());
-    out.depth.resize(depth.size());
-    const std::size_t row = std::size_t(W);
-    for (int y = 0; y < H; ++y) {
-        const std::size_t src = std::size_t(H - 1 - y) * row, dst = std::size_t(y) * row;
-        std::memcpy(out.rgba.data() + dst * 4, rgba.data() + src * 4, row * 4);
-        std::memcpy(out.depth.data() + dst, depth.data() + src, row * sizeof(float));
-    }
+    out.width = m.fboW;
+    out.height = m.fboH;
+    readTarget(m.f, m.fbo.id(), m.fboW, m.fboH, GL_COLOR_ATTACHMENT0, GL_RGBA, GL_UNSIGNED_BYTE, 4, out.rgba);
+    readTarget(m.f, m.fbo.id(), m.fboW, m.fboH, GL_COLOR_ATTACHMENT1, GL_RED, GL_FLOAT, 1, out.depth);
     const std::string glErr = m.f.takeError();
     if (!glErr.empty()) {
         m.error = "readback: GL error " + glErr;
@@ -547,22 +554,9 @@ bool Renderer::readbackCounters(WorkCounters& out)
         m.error = "readbackCounters: the last frame was not drawn with debugCounters";
         return false;
     }
-    const int W = m.fboW, H = m.fboH;
-    std::vector<glm::vec4> raw(std::size_t(W) * H);
-    GLint prevRead = 0;
-    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
-    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT2);
-    m.f.ReadPixels(0, 0, W, H, GL_RGBA, GL_FLOAT, raw.data());
-    m.f.NamedFramebufferReadBuffer(m.fbo.id(), GL_COLOR_ATTACHMENT0);
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
-    out.width = W;
-    out.height = H;
-    out.perPixel.resize(raw.size());
-    for (int y = 0; y < H; ++y)
-        std::memcpy(out.perPixel.data() + std::size_t(y) * W, raw.data() + std::size_t(H - 1 - y) * W,
-                    std::size_t(W) * sizeof(glm::vec4));
+    out.width = m.fboW;
+    out.height = m.fboH;
+    readTarget(m.f, m.fbo.id(), m.fboW, m.fboH, GL_COLOR_ATTACHMENT2, GL_RGBA, GL_FLOAT, 1, out.perPixel);
     const std::string glErr = m.f.takeError();
     if (!glErr.empty()) {
         m.error = "readbackCounters: GL error " + glErr;
@@ -578,17 +572,7 @@ bool Renderer::readbackWindowDepth(std::vector<float>& out)
         m.error = "readbackWindowDepth: the last frame was not drawn with outputHitDepth";
         return false;
     }
-    const int W = m.fboW, H = m.fboH;
-    std::vector<float> depth(std::size_t(W) * H);
-    GLint prevRead = 0;
-    m.f.GetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &prevRead);
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, m.fbo.id());
-    m.f.PixelStorei(GL_PACK_ALIGNMENT, 1);
-    m.f.ReadPixels(0, 0, W, H, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
-    m.f.BindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(prevRead));
-    out.resize(depth.size());
-    for (int y = 0; y < H; ++y)
-        std::memcpy(out.data() + std::size_t(y) * W, depth.data() + std::size_t(H - 1 - y) * W, std::size_t(W) * sizeof(float));
+    readTarget(m.f, m.fbo.id(), m.fboW, m.fboH, GL_DEPTH_ATTACHMENT, GL_DEPTH_COMPONENT, GL_FLOAT, 1, out);
     const std::string glErr = m.f.takeError();
     if (!glErr.empty()) {
         m.error = "readbackWindowDepth: GL error " + glErr;
