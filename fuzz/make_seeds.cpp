@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <sys/stat.h>
@@ -99,6 +100,18 @@ void writePointSeeds(const std::string& root)
 
 } // namespace
 
+/// Overwrites the 36-character UUID that OpenVDB writes after the header's first 21 bytes
+/// (magic, format version, library version, the offsets flag) with a fixed one.
+static void fixVdbUuid(const std::string& path)
+{
+    std::FILE* f = std::fopen(path.c_str(), "r+b");
+    if (!f || std::fseek(f, 21, SEEK_SET) != 0 || std::fwrite("00000000-0000-4000-8000-000000000000", 1, 36, f) != 36) {
+        std::fprintf(stderr, "cannot fix the UUID of %s\n", path.c_str());
+        std::exit(1);
+    }
+    std::fclose(f);
+}
+
 int main(int argc, char** argv)
 {
     if (argc != 2) {
@@ -178,6 +191,8 @@ int main(int argc, char** argv)
         auto d = openvdb::DoubleGrid::create(0.0);
         d->tree().setValue(openvdb::Coord(1, 1, 1), 3.0);
         openvdb::io::File(root + "/vdb/seed2.vdb").write({d, fog});
+        for (int k = 0; k < 3; ++k) // OpenVDB writes a random file UUID: the seeds must be the same on every run
+            fixVdbUuid(root + "/vdb/seed" + std::to_string(k) + ".vdb");
     }
     // raw: 6 layout bytes (see fuzz_reader.cpp) then data.
     writeBytes(root + "/raw/seed0", {2, 1, 1, 2, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20});

@@ -6,7 +6,11 @@
 # timeout or sanitizer report; the input is copied to tests/io/fuzz-regressions/<reader>-<hash>
 # so that tst_io_badinput keeps it as a regression test.
 #   scripts/run-fuzzers.sh [SECONDS_TOTAL] [READER...]
+# A READER may be given as NAME:RUNS, which stops that fuzzer after RUNS inputs.
 # Environment: FUZZ_EACH=S gives every reader S seconds instead (SECONDS_TOTAL is then ignored);
+# FUZZ_SEED=N makes a run reproducible (CI's gate): libFuzzer's random seed is N, the seeds are
+# passed in name order, and each fuzzer starts from an empty corpus (corpus-seeded/), so with
+# NAME:RUNS the same inputs are tried on every machine; S is then only a cap;
 # FUZZ_PARALLEL=N runs N fuzzers at a time (default 1); FUZZ_BUILD_DIR (default build-fuzz);
 # FUZZ_TESTS=ON also builds the test suite in that folder (scripts/ci-sanitizers.sh shares one
 # ASan+UBSan build between the fuzzers and the sanitizer test run); FUZZ_OPT: the compiler's
@@ -29,6 +33,11 @@ configure() {
     -DCMAKE_C_FLAGS="$3" -DCMAKE_CXX_FLAGS="$3" \
     "-DCMAKE_C_FLAGS_RELWITHDEBINFO=${FUZZ_OPT:--O2 -g -DNDEBUG}" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=${FUZZ_OPT:--O2 -g -DNDEBUG}" >/dev/null
 }
+declare -A runs=()
+for i in "${!readers[@]}"; do
+  r=${readers[$i]}
+  if [[ $r == *:* ]]; then runs[${r%%:*}]=${r#*:}; readers[$i]=${r%%:*}; fi
+done
 targets=(polyiso-fuzz-seeds)
 for r in "${readers[@]}"; do targets+=("fuzz_$r"); done
 configure "$BUILD" ON "-fsanitize=fuzzer-no-link" "${FUZZ_TESTS:-OFF}"
@@ -51,13 +60,22 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 # fuzz_one READER: runs one fuzzer, keeps what it found, writes its report to $out/fuzz_READER.report
 # and exits non-zero on any finding.
 fuzz_one() {
-  local r=$1 exe="$out/fuzz_$1" rc=0 f h
-  mkdir -p "$out/corpus/$r" "$out/crashes/$r" "$out/seeds/$r"
+  local r=$1 exe="$out/fuzz_$1" rc=0 f h corpus="$out/corpus/$1" args=()
+  mkdir -p "$out/crashes/$r" "$out/seeds/$r"
   rm -f "$out/fuzz_$r.rc"
+  if [ -n "${FUZZ_SEED:-}" ]; then
+    corpus="$out/corpus-seeded/$r"
+    rm -rf "$corpus"
+    args+=(-seed="$FUZZ_SEED" "-seed_inputs=$(find "$out/seeds/$r" -type f | LC_ALL=C sort | paste -sd, -)")
+  else
+    args+=("$out/seeds/$r")
+  fi
+  [ -z "${runs[$r]:-}" ] || args=(-runs="${runs[$r]}" "${args[@]}")
+  mkdir -p "$corpus"
   {
-    echo "== fuzz_$r for ${per}s"
+    echo "== fuzz_$r for ${runs[$r]:+${runs[$r]} inputs or }${per}s${FUZZ_SEED:+, seed $FUZZ_SEED}"
     if ! "$exe" -max_total_time="$per" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
-          -print_final_stats=1 -artifact_prefix="$out/crashes/$r/" "$out/corpus/$r" "$out/seeds/$r" \
+          -print_final_stats=1 -artifact_prefix="$out/crashes/$r/" "$corpus" "${args[@]}" \
           > "$out/fuzz_$r.log" 2>&1; then
       echo "!! fuzz_$r failed; log: $out/fuzz_$r.log"
       tail -n 40 "$out/fuzz_$r.log"

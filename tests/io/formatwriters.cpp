@@ -130,6 +130,8 @@ std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSer
         putUid(ds, gdcm::Tag(0x0008, 0x0018), s.seriesUid + "." + std::to_string(k + 1));
         putUid(ds, gdcm::Tag(0x0020, 0x000d), "1.2.826.0.1.3680043.9.7433.9");
         putUid(ds, gdcm::Tag(0x0020, 0x000e), s.seriesUid);
+        put<0x0008, 0x0020>(ds, "20260101"); // a fixed study date and time: GDCM would write today's,
+        put<0x0008, 0x0030>(ds, "120000");   // and the fuzzers' seeds must be the same on every run
         put<0x0008, 0x0060>(ds, s.modality.c_str());
         put<0x0008, 0x103e>(ds, s.description.c_str());
         put<0x0018, 0x0050>(ds, s.thickness);

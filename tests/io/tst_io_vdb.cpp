@@ -7,12 +7,14 @@
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include "iotest.h"
+#include "testwriters.h"
 
 #include "core/build.h"
 #include "io/open.h"
 
 #include <QtTest>
 
+#include <cstring>
 #include <random>
 
 using namespace polyiso;
@@ -283,6 +285,13 @@ private slots:
         QVERIFY2(err.find("far.vdb") != std::string::npos && err.find("coarse table") != std::string::npos &&
                      err.find("memory limit of 100 MiB") != std::string::npos,
                  err.c_str());
+        // Voxels at the edge of the 32-bit index space (fuzz_vdb: the box's size overflowed).
+        auto edge = openvdb::FloatGrid::create(0.0f);
+        edge->setName("edge");
+        edge->tree().setValue(openvdb::Coord(std::numeric_limits<std::int32_t>::max() - 1, 0, 0), 1.0f);
+        writeGrids(path("edge.vdb"), {edge});
+        err = openError(path("edge.vdb"));
+        QVERIFY2(err.find("edge.vdb") != std::string::npos && err.find("beyond +-2^30") != std::string::npos, err.c_str());
         // A box longer than the per-axis limit still fails before anything is read.
         auto longer = openvdb::FloatGrid::create(0.0f);
         longer->setName("long");
@@ -460,6 +469,75 @@ private slots:
                 QCOMPARE(range, glm::dvec2(-1.5, 6.0));
                 QVERIFY(std::count(whole.values.begin(), whole.values.end(), 5.0f) > 0);
                 QVERIFY(std::count(whole.values.begin(), whole.values.end(), 2.0f) > 0);
+            }
+        }
+    }
+
+    /// io::File writes DelayedLoadMetadata into every grid: per-leaf masks and compressed sizes,
+    /// raw for a few leaves and Blosc-compressed for many. Both forms read; a leaf count or an
+    /// array length that does not fit the metadata's bytes is refused, naming the file, before
+    /// OpenVDB allocates the count it reads (fuzz_vdb: a count of 2^32 - 2^16 + 1 allocated 4 GiB).
+    void delayedLoadMetadata()
+    {
+        auto few = denseFog(openvdb::Coord(0), openvdb::Coord(3, 2, 2));
+        few->setName("few");
+        auto many = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.0f), 0.02f, 3.0f);
+        many->setName("many");
+        QVERIFY(many->tree().leafCount() > 1000);
+        const std::string tag = "__delayedload";
+        // The metadata's value: its length, then the leaf count and the mask array's length
+        // (0 = raw), read from a file written by OpenVDB.
+        struct Value {
+            std::size_t at = 0; // offset of the length field
+            std::uint32_t n = 0, count = 0, maskBytes = 0;
+        };
+        const auto find = [&](const std::string& bytes) {
+            Value v;
+            const std::size_t t = bytes.find(tag);
+            if (t == std::string::npos)
+                return v;
+            v.at = t + tag.size();
+            std::memcpy(&v.n, bytes.data() + v.at, 4);
+            std::memcpy(&v.count, bytes.data() + v.at + 4, 4);
+            std::memcpy(&v.maskBytes, bytes.data() + v.at + 8, 4);
+            return v;
+        };
+        for (const auto& grid : {openvdb::GridBase::Ptr(few), openvdb::GridBase::Ptr(many)}) {
+            const std::string name = grid->getName(), file = path("delayed-" + name + ".vdb");
+            writeGrids(file, {grid});
+            const std::vector<unsigned char> raw = readBytes(file);
+            const std::string bytes(raw.begin(), raw.end());
+            const Value v = find(bytes);
+            QVERIFY2(v.at > 0, name.c_str());
+            QCOMPARE(std::size_t(v.count), std::size_t(openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().leafCount()));
+            if (name == "many")
+                QVERIFY2(v.maskBytes > 0, "many leaves: a Blosc-compressed mask array");
+            else
+                QCOMPARE(v.maskBytes, 0u); // raw
+            QVERIFY(!samplesOf(openInput(file, {})).values.empty());
+
+            // A leaf count beyond what the file can hold, and (raw) one leaf more than the bytes carry.
+            for (const std::uint32_t count : {0xffff0001u, v.count + (v.maskBytes == 0 ? 1u : 0u)}) {
+                if (count == v.count)
+                    continue; // a Blosc array names its own length: checked below
+                std::string bad = bytes;
+                std::memcpy(bad.data() + v.at + 4, &count, 4);
+                const std::string badPath = path("delayed-count-" + name + ".vdb");
+                writeBytes(badPath, {bad.begin(), bad.end()});
+                const std::string err = openError(badPath);
+                QVERIFY2(err.find(badPath) != std::string::npos && err.find("corrupt OpenVDB") != std::string::npos &&
+                             (err.find("delayed-load") != std::string::npos || err.find("Blosc") != std::string::npos),
+                         err.c_str());
+            }
+            if (v.maskBytes > 0) {
+                // The Blosc header's uncompressed size must be one byte per leaf.
+                std::string bad = bytes;
+                const std::uint32_t lie = v.count * 2;
+                std::memcpy(bad.data() + v.at + 12 + 4, &lie, 4);
+                const std::string badPath = path("delayed-blosc-" + name + ".vdb");
+                writeBytes(badPath, {bad.begin(), bad.end()});
+                const std::string err = openError(badPath);
+                QVERIFY2(err.find(badPath) != std::string::npos && err.find("Blosc mask array") != std::string::npos, err.c_str());
             }
         }
     }

@@ -620,8 +620,58 @@ private:
             const int fixed = fixedSize(type);
             if (fixed >= 0 && std::int64_t(n) != fixed)
                 bad("metadata of type " + type + " with " + std::to_string(n) + " bytes instead of " + std::to_string(fixed));
-            skip(n);
+            if (type == "__delayedload")
+                delayedLoad(n);
+            else
+                skip(n);
         }
+    }
+    /// io::DelayedLoadMetadata (the per-leaf masks and compressed sizes that io::File writes
+    /// into every grid) reads its own counts from its value, whatever length the file declares:
+    /// a leaf count, then a mask array of one byte per leaf and an array of 8-byte sizes, each
+    /// raw or as a Blosc buffer (a zero length means raw; the sizes' length may be 2^32 - 1 for
+    /// none). OpenVDB allocates count entries before it reads them, so the count must be
+    /// bounded and both arrays must lie inside the declared length.
+    void delayedLoad(std::uint32_t n)
+    {
+        if (n == 0)
+            return;
+        const std::int64_t end = m_pos + n;
+        const auto within = [&](std::int64_t bytes, const char* what) {
+            if (bytes < 0 || m_pos + bytes > end)
+                bad(std::string("delayed-load metadata whose ") + what + " runs past its " + std::to_string(n) + " bytes");
+        };
+        within(8, "header");
+        const std::uint32_t count = u32();
+        if (std::int64_t(count) > m_size)
+            bad("delayed-load metadata for " + std::to_string(count) + " leaves, more than the file can hold");
+        const auto array = [&](std::uint32_t bytes, int entrySize, const char* what) {
+            if (bytes == 0) { // raw
+                within(std::int64_t(count) * entrySize, what);
+                skip(std::int64_t(count) * entrySize);
+                return;
+            }
+            within(bytes, what);
+            if (bytes < 16)
+                bad(std::string("a Blosc ") + what + " of " + std::to_string(bytes) + " bytes, shorter than its header");
+            unsigned char header[16];
+            read(header, sizeof header);
+            const auto word = [&](int at) {
+                return std::uint32_t(header[at]) | std::uint32_t(header[at + 1]) << 8 | std::uint32_t(header[at + 2]) << 16 |
+                       std::uint32_t(header[at + 3]) << 24;
+            };
+            const std::uint32_t uncompressed = word(4), compressed = word(12);
+            if (std::int64_t(uncompressed) != std::int64_t(count) * entrySize || compressed > bytes)
+                bad(std::string("a Blosc ") + what + " of " + std::to_string(uncompressed) + " bytes for " +
+                    std::to_string(count) + " leaves");
+            skip(bytes - 16);
+        };
+        array(u32(), 1, "mask array");
+        within(4, "size array");
+        const std::uint32_t sizes = u32();
+        if (sizes != std::numeric_limits<std::uint32_t>::max())
+            array(sizes, 8, "size array");
+        skip(end - m_pos); // what a later OpenVDB may add; this one skips it
     }
 
     const std::string& m_path;
@@ -717,6 +767,12 @@ FileVolume readVdb(const std::string& path, const OpenOptions& opt)
         const openvdb::CoordBBox bbox = base->evalActiveVoxelBoundingBox();
         if (bbox.empty())
             fail(path, "grid \"" + v.vdbGrid + "\" has no active voxels");
+        // Index coordinates near the 32-bit limits overflow Coord arithmetic (the box's size,
+        // one past its corner); no real grid comes near them.
+        constexpr std::int32_t kIndexLimit = 1 << 30;
+        for (int a = 0; a < 3; ++a)
+            if (bbox.min()[a] < -kIndexLimit || bbox.max()[a] > kIndexLimit)
+                fail(path, "grid \"" + v.vdbGrid + "\" has active voxels at index coordinates beyond +-2^30");
         const openvdb::Coord dim = bbox.dim();
         const std::int64_t dims[3] = {dim.x(), dim.y(), dim.z()};
         checkVolumeAxes(path, dims, ("the active box of grid \"" + v.vdbGrid + "\"").c_str());
