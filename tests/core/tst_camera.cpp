@@ -1,12 +1,14 @@
 // The camera model against its documented conventions: the orbit eye, the view basis, the light
 // in world space and the orthographic height (the tracer, the renderer and the widget share them).
 #include "core/camera.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
 #include <cmath>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
 
 namespace {
 bool near(const glm::dvec3& a, const glm::dvec3& b, double tol = 1e-12) { return glm::length(a - b) <= tol; }
@@ -20,9 +22,7 @@ class TestCamera : public QObject {
 private slots:
     void orbitEye_data()
     {
-        QTest::addColumn<double>("az");
-        QTest::addColumn<double>("el");
-        QTest::addColumn<glm::dvec3>("direction");
+        addColumns<double, double, glm::dvec3>("az", "el", "direction");
         QTest::newRow("front") << 0.0 << 0.0 << glm::dvec3(0, 0, 1);
         QTest::newRow("az 90 = +x") << 90.0 << 0.0 << glm::dvec3(1, 0, 0);
         QTest::newRow("az -90 = -x") << -90.0 << 0.0 << glm::dvec3(-1, 0, 0);

@@ -7,6 +7,7 @@
 #include "core/meshio.h"
 #include "sparse/sparsegrid.h"
 #include "sparse/sparsemesh.h"
+#include "../common/datatable.h"
 
 #include <QDir>
 #include <QFile>
@@ -19,6 +20,7 @@
 #include <numeric>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
 
 namespace {
 
@@ -194,10 +196,7 @@ private slots:
 
     void thinShellAndHydrogenClosed_data()
     {
-        QTest::addColumn<QString>("name");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("iso");
-        QTest::addColumn<int>("parts");
+        addColumns<QString, int, double, int>("name", "n", "iso", "parts");
         QTest::newRow("thin-shell N=64") << "thin-shell" << 64 << 1e-4 << 2;
         QTest::newRow("hydrogen N=64") << "hydrogen" << 64 << 0.02 << 3;
     }
@@ -301,10 +300,7 @@ private slots:
 
     void skippedBricksChangeNothing_data()
     {
-        QTest::addColumn<QString>("name");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("iso");
-        QTest::addColumn<bool>("clip");
+        addColumns<QString, int, double, bool>("name", "n", "iso", "clip");
         QTest::newRow("torus N=40 (topology cubes)") << "torus" << 40 << 0.0625 << false;
         QTest::newRow("thin-shell N=48 (refined)") << "thin-shell" << 48 << 0.0001 << false;
         QTest::newRow("tangle N=40 clipped") << "tangle" << 40 << 0.0 << true;

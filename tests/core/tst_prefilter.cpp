@@ -2,6 +2,7 @@
 // tiny/huge values and degenerate volumes.
 #include "core/analytic.h"
 #include "core/build.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -13,6 +14,7 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addRows;
 
 namespace {
 
@@ -67,9 +69,7 @@ class TestPrefilter : public QObject {
 private slots:
     void interpolatesCellCentres_data()
     {
-        QTest::addColumn<bool>("analyticFaces");
-        QTest::newRow("volume (extrapolated faces)") << false;
-        QTest::newRow("analytic (exact faces)") << true;
+        addRows<bool>("analyticFaces", {{"volume (extrapolated faces)", false}, {"analytic (exact faces)", true}});
     }
     void interpolatesCellCentres()
     {
@@ -109,9 +109,7 @@ private slots:
 
     void reproducesQuadratics_data()
     {
-        QTest::addColumn<bool>("analyticFaces");
-        QTest::newRow("volume") << false;
-        QTest::newRow("analytic") << true;
+        addRows<bool>("analyticFaces", {{"volume", false}, {"analytic", true}});
     }
     void reproducesQuadratics()
     {
@@ -172,9 +170,7 @@ private slots:
 
     void convergesAtLeastLikeH27_data()
     {
-        QTest::addColumn<bool>("analyticFaces");
-        QTest::newRow("volume") << false;
-        QTest::newRow("analytic") << true;
+        addRows<bool>("analyticFaces", {{"volume", false}, {"analytic", true}});
     }
     void convergesAtLeastLikeH27()
     {
@@ -214,10 +210,7 @@ private slots:
 
     void hugeAndTinyValues_data()
     {
-        QTest::addColumn<double>("scale");
-        QTest::newRow("1e30") << 1e30;
-        QTest::newRow("1e-30") << 1e-30;
-        QTest::newRow("denormal 1e-40") << 1e-40;
+        addRows<double>("scale", {{"1e30", 1e30}, {"1e-30", 1e-30}, {"denormal 1e-40", 1e-40}});
     }
     void hugeAndTinyValues()
     {

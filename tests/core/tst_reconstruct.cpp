@@ -4,6 +4,7 @@
 // samples, and the hard cases (1- and 2-voxel volumes, constants, 1e+-30).
 #include "core/build.h"
 #include "core/reconstruct.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -12,6 +13,8 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addNamedRows;
+using polyiso::test::addRows;
 
 namespace {
 
@@ -231,9 +234,7 @@ private slots:
 
     void labelsAreSmoothAndDoNotMove_data()
     {
-        QTest::addColumn<QString>("name");
-        for (const char* s : {"sphere", "ellipsoid", "torus", "rounded box"})
-            QTest::newRow(s) << QString(s);
+        addNamedRows("name", {"sphere", "ellipsoid", "torus", "rounded box"});
     }
     /// The done-when on the binary sphere (and the same on rotated and concave shapes):
     /// mean normal error <= 2 degrees, p95 <= 5, mean radius bias within +-0.15 voxel. The
@@ -261,10 +262,11 @@ private slots:
     /// one voxel thick, which a Gaussian of 1.5 voxels alone erases).
     void labelsKeepTheVoxelConstraints_data()
     {
-        QTest::addColumn<QString>("name");
-        QTest::newRow("sphere") << QString("sphere");
-        QTest::newRow("rounded box") << QString("rounded box");
-        QTest::newRow("thin plate") << QString("plate");
+        addRows<QString>("name", {
+            {"sphere", QString("sphere")},
+            {"rounded box", QString("rounded box")},
+            {"thin plate", QString("plate")}
+        });
     }
     void labelsKeepTheVoxelConstraints()
     {
@@ -381,9 +383,7 @@ private slots:
 
     void hardCases_data()
     {
-        QTest::addColumn<QString>("mode");
-        for (const char* m : {"auto", "interpolate", "approximate", "smooth:1", "labels"})
-            QTest::newRow(m) << QString(m);
+        addNamedRows("mode", {"auto", "interpolate", "approximate", "smooth:1", "labels"});
     }
     void hardCases()
     {

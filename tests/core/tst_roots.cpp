@@ -4,6 +4,7 @@
 #include "core/build.h"
 #include "core/roots.h"
 #include "core/tracer.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -12,6 +13,7 @@
 #include <vector>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
 
 namespace {
 
@@ -81,9 +83,7 @@ private slots:
 
     void knownRoots_data()
     {
-        QTest::addColumn<QVector<double>>("roots");
-        QTest::addColumn<double>("expected");
-        QTest::addColumn<double>("tol");
+        addColumns<QVector<double>, double, double>("roots", "expected", "tol");
         QTest::newRow("simple") << QVector<double>{0.37} << 0.37 << 1e-12;
         QTest::newRow("first of three") << QVector<double>{0.8, 0.2, 0.55} << 0.2 << 1e-12;
         QTest::newRow("roots 1e-6 apart") << QVector<double>{0.3 + 1e-6, 0.3} << 0.3 << 1e-9;
@@ -162,8 +162,7 @@ private slots:
 
     void sphereTangency_data()
     {
-        QTest::addColumn<double>("angle");
-        QTest::addColumn<int>("n");
+        addColumns<double, int>("angle", "n");
         QTest::newRow("x axis, N=32") << 0.0 << 32;
         QTest::newRow("oblique, N=32") << 0.7 << 32;
         QTest::newRow("oblique, N=37") << 2.1 << 37;

@@ -3,6 +3,7 @@
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/tracer.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -10,15 +11,14 @@
 
 using namespace polyiso;
 using polyiso::test::buildAnalytic;
+using polyiso::test::addColumns;
 
 class TestTracer : public QObject {
     Q_OBJECT
 private slots:
     void orthoSphereMatchesAnalytic_data()
     {
-        QTest::addColumn<int>("n");
-        QTest::addColumn<int>("w");
-        QTest::addColumn<int>("h");
+        addColumns<int, int, int>("n", "w", "h");
         QTest::newRow("N=16 96x96") << 16 << 96 << 96;
         QTest::newRow("N=41 128x80") << 41 << 128 << 80;
     }

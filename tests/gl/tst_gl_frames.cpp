@@ -3,6 +3,7 @@
 #include "glhelpers.h"
 
 #include "gl/colormaps.h"
+#include "../common/datatable.h"
 
 #include <QDir>
 #include <QFile>
@@ -84,15 +85,15 @@ private slots:
     // Tolerances, per field (see the table's comment for the reasons).
     void matchesReference_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("cells");
-        QTest::addColumn<int>("view"); // 0 orbit, 1 orthographic front, 2 camera inside the box
-        QTest::addColumn<int>("size");
-        QTest::addColumn<double>("band");      // max fraction of mismatched pixels (all in the silhouette band)
-        QTest::addColumn<double>("depthMax");  // max |t_gl - t_ref| / box diagonal over common hits
-        QTest::addColumn<double>("depthMean"); // mean of the same
-        QTest::addColumn<double>("colorMax");  // max channel difference (0..1) over common hits
-        QTest::addColumn<double>("colorMean");
+        addColumns<QString, int, int, int, double, double, double, double, double>( //
+            "field", "cells",
+            "view",      // 0 orbit, 1 orthographic front, 2 camera inside the box
+            "size",
+            "band",      // max fraction of mismatched pixels (all in the silhouette band)
+            "depthMax",  // max |t_gl - t_ref| / box diagonal over common hits
+            "depthMean", // mean of the same
+            "colorMax",  // max channel difference (0..1) over common hits
+            "colorMean");
         // The GL side runs in float, the reference in double: t and the normal carry float
         // rounding (~1e-7 relative), which a grazing hit turns into a larger t error, so the max
         // is looser than the mean. Measured on llvmpipe (Mesa 22.3): depth max <= 3.5e-5 diag,
@@ -196,9 +197,7 @@ private slots:
     // Two nested spheres seen head-on at the centre pixel: the composited colour is known.
     void transparencyComposite_data()
     {
-        QTest::addColumn<int>("cells");
-        QTest::addColumn<double>("innerR");
-        QTest::addColumn<double>("outerR");
+        addColumns<int, double, double>("cells", "innerR", "outerR");
         // 16 cells: 0.70 and 0.71 fall in the same cell along the centre ray.
         QTest::newRow("separate-cells") << 24 << 0.4 << 0.8;
         QTest::newRow("same-cell") << 16 << 0.70 << 0.71;
@@ -284,9 +283,8 @@ private slots:
     // Slices through linear fields show the colour map's value at each pixel.
     void slices_data()
     {
-        QTest::addColumn<int>("kind"); // 0: g = x, slice z = 0 (axis-aligned); 1: g = z, plane x + z = 0
-        QTest::addColumn<int>("map");
-        QTest::addColumn<double>("opacity");
+        addColumns<int, int, double>("kind", // 0: g = x, slice z = 0 (axis-aligned); 1: g = z, plane x + z = 0
+                                     "map", "opacity");
         QTest::newRow("axis-gray") << 0 << int(ColorMap::Grayscale) << 1.0;
         QTest::newRow("axis-viridis") << 0 << int(ColorMap::Viridis) << 1.0;
         QTest::newRow("axis-gray-translucent") << 0 << int(ColorMap::Grayscale) << 0.5;
@@ -371,9 +369,7 @@ private slots:
     // gl_FragDepth of the first opaque hit follows the host's projection.
     void fragDepth_data()
     {
-        QTest::addColumn<bool>("ortho");
-        QTest::newRow("orthographic") << true;
-        QTest::newRow("perspective") << false;
+        addRows<bool>("ortho", {{"orthographic", true}, {"perspective", false}});
     }
     void fragDepth()
     {

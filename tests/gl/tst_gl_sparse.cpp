@@ -7,6 +7,7 @@
 #include "core/bounds.h"
 #include "gl/colormaps.h"
 #include "sparse/sparsegrid.h"
+#include "../common/datatable.h"
 
 #include <QTest>
 
@@ -17,6 +18,7 @@
 using namespace polyiso;
 using namespace polyiso::gl;
 using namespace polyiso::test;
+using polyiso::test::addColumns;
 
 class TstGlSparse : public QObject {
     Q_OBJECT
@@ -44,11 +46,8 @@ private slots:
 
     void sparseEqualsDense_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("cells");
-        QTest::addColumn<double>("lo");
-        QTest::addColumn<double>("hi");
-        QTest::addColumn<double>("iso"); // drawn isovalue, inside [lo, hi]
+        addColumns<QString, int, double, double, double>("field", "cells", "lo", "hi",
+                                                         "iso"); // drawn isovalue, inside [lo, hi]
         QTest::newRow("sphere") << "sphere" << 40 << 0.3 << 0.45 << 0.42;
         QTest::newRow("thin-shell") << "thin-shell" << 48 << 0.0 << 1e-3 << 1e-4;
         QTest::newRow("marschner-lobb") << "marschner-lobb" << 48 << 0.45 << 0.55 << 0.5;
@@ -158,11 +157,7 @@ private slots:
     // against the double reference (tst_gl_frames: 1e-4 of the diagonal).
     void halfFloatAtlas_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("cells");
-        QTest::addColumn<double>("lo");
-        QTest::addColumn<double>("hi");
-        QTest::addColumn<double>("iso");
+        addColumns<QString, int, double, double, double>("field", "cells", "lo", "hi", "iso");
         QTest::newRow("sphere") << "sphere" << 40 << 0.3 << 0.45 << 0.42;
         QTest::newRow("tangle") << "tangle" << 36 << -1.0 << 1.0 << 0.0;
         QTest::newRow("marschner-lobb") << "marschner-lobb" << 40 << 0.45 << 0.55 << 0.5;

@@ -4,6 +4,7 @@
 #include "glhelpers.h"
 
 #include "gl/heatmap.h"
+#include "../common/datatable.h"
 
 #include <QTest>
 
@@ -12,6 +13,8 @@
 using namespace polyiso;
 using namespace polyiso::gl;
 using namespace polyiso::test;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 namespace {
 /// g = z on [-1,1]^3 (the spline reproduces a linear field exactly).
@@ -68,9 +71,7 @@ private slots:
     // cell 8 (margin: two pixel footprints of 1/4 cell), so the same cells are visited.
     void countersOnAHandCheckedRay_data()
     {
-        QTest::addColumn<bool>("startPass");
-        QTest::newRow("start pass off") << false;
-        QTest::newRow("start pass on") << true;
+        addRows<bool>("startPass", {{"start pass off", false}, {"start pass on", true}});
     }
     void countersOnAHandCheckedRay()
     {
@@ -150,9 +151,8 @@ private slots:
     // reference (0 missed, 0 extra away from silhouettes), the views of the hard cases.
     void startPassKeepsEveryHit_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("cells");
-        QTest::addColumn<int>("view"); // 0 orbit, 1 orthographic front, 2 camera inside the box, 3 far
+        addColumns<QString, int, int>("field", "cells",
+                                      "view"); // 0 orbit, 1 orthographic front, 2 camera inside the box, 3 far
         QTest::newRow("torus") << "torus" << 40 << 0;
         QTest::newRow("tangle-ortho") << "tangle" << 40 << 1;
         QTest::newRow("sphere-on-faces") << "sphere" << 96 << 1;

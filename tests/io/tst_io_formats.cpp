@@ -6,6 +6,7 @@
 
 #include "core/build.h"
 #include "io/open.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -14,6 +15,8 @@
 
 using namespace polyiso;
 using namespace polyiso::testio;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 Q_DECLARE_METATYPE(polyiso::ValueType)
 Q_DECLARE_METATYPE(glm::dmat3)
@@ -40,10 +43,7 @@ private slots:
     // ---------------------------------------------------------------- NRRD
     void nrrdEncodings_data()
     {
-        QTest::addColumn<QString>("encoding");
-        QTest::addColumn<bool>("big");
-        QTest::addColumn<bool>("detached");
-        QTest::addColumn<ValueType>("type");
+        addColumns<QString, bool, bool, ValueType>("encoding", "big", "detached", "type");
         for (const char* enc : {"raw", "gzip", "bzip2", "ascii"})
             for (bool big : {false, true})
                 for (bool det : {false, true})
@@ -116,8 +116,7 @@ private slots:
 
     void nrrdSpaceDirectionsFlipAndPermute_data()
     {
-        QTest::addColumn<glm::dmat3>("dirs");
-        QTest::addColumn<QString>("orientation");
+        addColumns<glm::dmat3, QString>("dirs", "orientation");
         QTest::newRow("identity") << diag(1.0, 2.0, 3.0) << "x=+i y=+j z=+k";
         QTest::newRow("flip-x") << diag(-2.0, 1.5, 3.0) << "x=-i y=+j z=+k";
         QTest::newRow("flip-xz") << diag(-2.0, 1.5, -0.5) << "x=-i y=+j z=-k";
@@ -190,10 +189,7 @@ private slots:
     // ---------------------------------------------------------------- NIfTI
     void niftiVariants_data()
     {
-        QTest::addColumn<int>("version");
-        QTest::addColumn<bool>("gz");
-        QTest::addColumn<bool>("big");
-        QTest::addColumn<ValueType>("type");
+        addColumns<int, bool, bool, ValueType>("version", "gz", "big", "type");
         for (int v : {1, 2})
             for (bool gz : {false, true})
                 for (bool big : {false, true})
@@ -267,10 +263,7 @@ private slots:
     // ---------------------------------------------------------------- MetaImage
     void metaImage_data()
     {
-        QTest::addColumn<bool>("local");
-        QTest::addColumn<bool>("compressed");
-        QTest::addColumn<bool>("msb");
-        QTest::addColumn<ValueType>("type");
+        addColumns<bool, bool, bool, ValueType>("local", "compressed", "msb", "type");
         for (bool local : {true, false})
             for (bool comp : {false, true})
                 for (bool msb : {false, true})
@@ -318,10 +311,7 @@ private slots:
     // ---------------------------------------------------------------- MRC / CCP4
     void mrc_data()
     {
-        QTest::addColumn<int>("mode");
-        QTest::addColumn<glm::ivec3>("mapcrs");
-        QTest::addColumn<bool>("big");
-        QTest::addColumn<int>("nsymbt");
+        addColumns<int, glm::ivec3, bool, int>("mode", "mapcrs", "big", "nsymbt");
         const glm::ivec3 orders[] = {{1, 2, 3}, {3, 1, 2}, {2, 3, 1}, {1, 3, 2}, {2, 1, 3}, {3, 2, 1}};
         for (int mode : {0, 1, 2, 6})
             for (const auto& o : orders)
@@ -378,9 +368,7 @@ private slots:
     // ---------------------------------------------------------------- Gaussian cube
     void cube_data()
     {
-        QTest::addColumn<bool>("angstrom");
-        QTest::addColumn<int>("orbital");
-        QTest::addColumn<int>("orbitals");
+        addColumns<bool, int, int>("angstrom", "orbital", "orbitals");
         QTest::newRow("density-bohr") << false << 0 << 0;
         QTest::newRow("density-angstrom") << true << 0 << 0;
         QTest::newRow("orbitals-first") << false << 0 << 3;
@@ -456,15 +444,16 @@ private slots:
 
     void rawLayoutSyntaxErrors_data()
     {
-        QTest::addColumn<QString>("text");
-        QTest::newRow("no type") << "5x4x3";
-        QTest::newRow("two dims") << "5x4:uint8";
-        QTest::newRow("zero dim") << "5x0x3:uint8";
-        QTest::newRow("huge dim") << "1000000x1000000x1000000:uint8";
-        QTest::newRow("bad type") << "5x4x3:uint9";
-        QTest::newRow("bad spacing") << "5x4x3:uint8:spacing=1,0,1";
-        QTest::newRow("negative offset") << "5x4x3:uint8:offset=-4";
-        QTest::newRow("unknown field") << "5x4x3:uint8:colour=red";
+        addRows<QString>("text", {
+            {"no type", "5x4x3"},
+            {"two dims", "5x4:uint8"},
+            {"zero dim", "5x0x3:uint8"},
+            {"huge dim", "1000000x1000000x1000000:uint8"},
+            {"bad type", "5x4x3:uint9"},
+            {"bad spacing", "5x4x3:uint8:spacing=1,0,1"},
+            {"negative offset", "5x4x3:uint8:offset=-4"},
+            {"unknown field", "5x4x3:uint8:colour=red"}
+        });
     }
     void rawLayoutSyntaxErrors()
     {

@@ -10,6 +10,7 @@
 #include "core/camera.h"
 #include "core/tracer.h"
 #include "io/open.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -18,6 +19,7 @@
 
 using namespace polyiso;
 using namespace polyiso::testio;
+using polyiso::test::addColumns;
 
 namespace {
 bool near(double a, double b) { return std::fabs(a - b) <= 0.002 * std::fabs(b); }
@@ -40,10 +42,7 @@ private slots:
 
     void multiPage_data()
     {
-        QTest::addColumn<int>("type");
-        QTest::addColumn<QString>("compression");
-        QTest::addColumn<bool>("tiled");
-        QTest::addColumn<QString>("metadata");
+        addColumns<int, QString, bool, QString>("type", "compression", "tiled", "metadata");
         const ValueType types[] = {ValueType::UInt8,  ValueType::Int8,  ValueType::UInt16,  ValueType::Int16,
                                    ValueType::UInt32, ValueType::Int32, ValueType::Float32, ValueType::Float64};
         for (ValueType t : types)

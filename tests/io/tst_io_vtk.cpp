@@ -12,6 +12,7 @@
 #include "core/camera.h"
 #include "core/tracer.h"
 #include "io/open.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -19,6 +20,7 @@
 
 using namespace polyiso;
 using namespace polyiso::testio;
+using polyiso::test::addColumns;
 
 namespace {
 
@@ -42,11 +44,7 @@ private slots:
 
     void vti_data()
     {
-        QTest::addColumn<QString>("format");
-        QTest::addColumn<bool>("zlib");
-        QTest::addColumn<bool>("big");
-        QTest::addColumn<bool>("header64");
-        QTest::addColumn<int>("type");
+        addColumns<QString, bool, bool, bool, int>("format", "zlib", "big", "header64", "type");
         for (const char* f : {"ascii", "binary", "appended", "appended-base64"})
             for (bool z : {false, true}) {
                 if (std::string(f) == "ascii" && z)
@@ -115,9 +113,7 @@ private slots:
 
     void legacy_data()
     {
-        QTest::addColumn<bool>("binary");
-        QTest::addColumn<int>("type");
-        QTest::addColumn<bool>("aspect");
+        addColumns<bool, int, bool>("binary", "type", "aspect");
         for (ValueType t : {ValueType::UInt8, ValueType::Int16, ValueType::UInt16, ValueType::Int32, ValueType::Float32, ValueType::Float64})
             for (bool b : {false, true})
                 QTest::newRow((std::string(valueTypeName(t)) + (b ? " binary" : " ascii")).c_str()) << b << int(t) << false;

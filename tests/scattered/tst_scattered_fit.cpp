@@ -5,6 +5,7 @@
 #include "core/analytic.h"
 #include "scattered/ply.h"
 #include "scattered/scattered.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -14,6 +15,8 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 namespace {
 
@@ -106,9 +109,8 @@ private slots:
     // RBFs interpolate their data: relative error 1e-8 at the data points.
     void rbfInterpolatesData_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("offTol"); // max error between the data, measured 0.011 / 0.066 / 0.035
+        addColumns<int, int, double>("method", "n",
+                                     "offTol"); // max error between the data, measured 0.011 / 0.066 / 0.035
         QTest::newRow("thin-plate 800") << int(ScatteredMethod::RbfThinPlate) << 800 << 0.02;
         QTest::newRow("wendland direct 3000") << int(ScatteredMethod::RbfWendland) << 3000 << 0.1;
         QTest::newRow("wendland CG 12000") << int(ScatteredMethod::RbfWendland) << 12000 << 0.06;
@@ -137,9 +139,7 @@ private slots:
     // Linear fields are reproduced exactly by every method (polynomial part, trend, basis).
     void linearReproduction_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::addColumn<int>("basis");
-        QTest::addColumn<int>("weight");
+        addColumns<int, int, int>("method", "basis", "weight");
         QTest::newRow("mls linear wendland") << int(ScatteredMethod::Mls) << 0 << 0;
         QTest::newRow("mls linear gaussian") << int(ScatteredMethod::Mls) << 0 << 1;
         QTest::newRow("mls quadratic wendland") << int(ScatteredMethod::Mls) << 1 << 0;
@@ -193,9 +193,7 @@ private slots:
     // the exact field at random points, and it shrinks as the points get denser.
     void hydrogenAccuracy_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::addColumn<double>("maxErr20k");
-        QTest::addColumn<double>("rmsErr20k");
+        addColumns<int, double, double>("method", "maxErr20k", "rmsErr20k");
         // Thresholds about 1.5x the measured errors (20k points: max 0.107 / 0.197 / 0.173,
         // rms 0.0046 / 0.0111 / 0.0061; fixed seeds, so the numbers are reproducible).
         QTest::newRow("wendland") << int(ScatteredMethod::RbfWendland) << 0.16 << 0.007;
@@ -239,10 +237,11 @@ private slots:
 
     void analyticGradients_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::newRow("thin-plate") << int(ScatteredMethod::RbfThinPlate);
-        QTest::newRow("wendland") << int(ScatteredMethod::RbfWendland);
-        QTest::newRow("partition of unity") << int(ScatteredMethod::PartitionOfUnity);
+        addRows<int>("method", {
+            {"thin-plate", int(ScatteredMethod::RbfThinPlate)},
+            {"wendland", int(ScatteredMethod::RbfWendland)},
+            {"partition of unity", int(ScatteredMethod::PartitionOfUnity)}
+        });
     }
     void analyticGradients()
     {
@@ -352,11 +351,12 @@ private slots:
     // signed distance close to the offset along the normal.
     void coplanarOrientedIsAPlane_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::newRow("auto (thin-plate)") << int(ScatteredMethod::Auto);
-        QTest::newRow("mls") << int(ScatteredMethod::Mls);
-        QTest::newRow("partition of unity") << int(ScatteredMethod::PartitionOfUnity);
-        QTest::newRow("wendland") << int(ScatteredMethod::RbfWendland);
+        addRows<int>("method", {
+            {"auto (thin-plate)", int(ScatteredMethod::Auto)},
+            {"mls", int(ScatteredMethod::Mls)},
+            {"partition of unity", int(ScatteredMethod::PartitionOfUnity)},
+            {"wendland", int(ScatteredMethod::RbfWendland)}
+        });
     }
     void coplanarOrientedIsAPlane()
     {

@@ -5,6 +5,7 @@
 // sharp and ignores outliers; Auto keeps the better of its candidates and reports it.
 #include "../common/boxnormals.h"
 #include "scattered/scattered.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -12,6 +13,8 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 namespace {
 
@@ -137,11 +140,12 @@ private slots:
     // z = 0, nothing spilling to the domain box), and every crossing lies within the band.
     void openScanStaysOpen_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::newRow("auto") << int(ScatteredMethod::Auto);
-        QTest::newRow("mls") << int(ScatteredMethod::Mls);
-        QTest::newRow("pu") << int(ScatteredMethod::PartitionOfUnity);
-        QTest::newRow("wendland") << int(ScatteredMethod::RbfWendland);
+        addRows<int>("method", {
+            {"auto", int(ScatteredMethod::Auto)},
+            {"mls", int(ScatteredMethod::Mls)},
+            {"pu", int(ScatteredMethod::PartitionOfUnity)},
+            {"wendland", int(ScatteredMethod::RbfWendland)}
+        });
     }
     void openScanStaysOpen()
     {
@@ -231,8 +235,7 @@ private slots:
     // share (the old PU: sheets and blobs across the domain).
     void partitionOfUnityInventsNoFarZeroSet_data()
     {
-        QTest::addColumn<QString>("file");
-        QTest::addColumn<double>("maxShare");
+        addColumns<QString, double>("file", "maxShare");
         QTest::newRow("kitten") << QStringLiteral("kitten.xyz") << 0.03;
         QTest::newRow("sphere") << QStringLiteral("sphere_20k_normal.xyz") << 0.01;
     }

@@ -3,6 +3,7 @@
 #include "scattered/ply.h"
 #include "scattered/pointset.h"
 #include "scattered/scattered.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -10,6 +11,8 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 namespace {
 
@@ -118,8 +121,7 @@ private slots:
 
     void textErrors_data()
     {
-        QTest::addColumn<QString>("text");
-        QTest::addColumn<QString>("message");
+        addColumns<QString, QString>("text", "message");
         QTest::newRow("empty") << "" << "no points";
         QTest::newRow("only comments") << "# nothing\n\n" << "no points";
         QTest::newRow("three columns") << "1 2 3\n" << "line 1: expected 4 numbers";
@@ -165,9 +167,7 @@ private slots:
 
     void csvErrors_data()
     {
-        QTest::addColumn<QString>("text");
-        QTest::addColumn<QString>("column");
-        QTest::addColumn<QString>("message");
+        addColumns<QString, QString, QString>("text", "column", "message");
         QTest::newRow("empty") << "" << "" << "empty CSV";
         QTest::newRow("no z") << "x,y,value\n1,2,3\n" << "" << "must name columns x, y and z";
         QTest::newRow("ambiguous") << "x,y,z,a,b\n1,2,3,4,5\n" << "" << "cannot tell which CSV column";
@@ -192,8 +192,7 @@ private slots:
 
     void plyRoundTrip_data()
     {
-        QTest::addColumn<int>("format");
-        QTest::addColumn<bool>("oriented");
+        addColumns<int, bool>("format", "oriented");
         for (int f = 0; f < 3; ++f)
             for (bool o : {false, true})
                 QTest::newRow(qPrintable(QStringLiteral("format %1 %2").arg(f).arg(o ? "oriented" : "values"))) << f << o;
@@ -218,9 +217,7 @@ private slots:
 
     void plyMixedTypesAndLists_data()
     {
-        QTest::addColumn<bool>("bigEndian");
-        QTest::newRow("little endian") << false;
-        QTest::newRow("big endian") << true;
+        addRows<bool>("bigEndian", {{"little endian", false}, {"big endian", true}});
     }
     void plyMixedTypesAndLists()
     {
@@ -251,8 +248,7 @@ private slots:
     // Bad inputs: every one must throw InputError naming the file and the problem.
     void plyBadCorpus_data()
     {
-        QTest::addColumn<QByteArray>("bytes");
-        QTest::addColumn<QString>("message");
+        addColumns<QByteArray, QString>("bytes", "message");
         const std::string good = writePly(sampleValues(), PlyHeader::Format::BinaryLittleEndian);
         const std::size_t hdr = good.find("end_header\n") + 11;
         const std::string head = "ply\nformat binary_little_endian 1.0\n";
@@ -375,8 +371,7 @@ private slots:
 
     void sharedDataFiles_data()
     {
-        QTest::addColumn<QString>("file");
-        QTest::addColumn<int>("count");
+        addColumns<QString, int>("file", "count");
         QTest::newRow("sphere") << "sphere_20k_normal.xyz" << 21000;
         QTest::newRow("cube") << "cube.pwn" << 50000;
         QTest::newRow("fin90") << "fin90_with_PCA_normals.xyz" << 757;

@@ -6,6 +6,7 @@
 #include "core/build.h"
 #include "core/tracer.h"
 #include "scattered/scattered.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -15,6 +16,7 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
 
 namespace {
 
@@ -53,11 +55,7 @@ private slots:
     // smooth: the rendered surface's radius, measured from hit depths, is close to 1.
     void noisySphereRadiusFromHitDepths_data()
     {
-        QTest::addColumn<int>("method");
-        QTest::addColumn<double>("meanTol");
-        QTest::addColumn<double>("maxDev");
-        QTest::addColumn<int>("k");
-        QTest::addColumn<double>("hitTol");
+        addColumns<int, double, double, int, double>("method", "meanTol", "maxDev", "k", "hitTol");
         // Measured: PU (auto: one quadric leaf, the noise-aware tolerance stops subdivision)
         // 1886 hits, mean 1.0010, max |r - 1| 0.0032. Implicit MLS with k = 100: 1967 hits,
         // mean 1.0037 (MLS of tangent planes inflates convex shapes a little), max 0.117 --

@@ -6,6 +6,7 @@
 #include "core/build.h"
 #include "sparse/gpulayout.h"
 #include "sparse/sparsegrid.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -15,6 +16,8 @@
 #include <limits>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
+using polyiso::test::addRows;
 
 namespace {
 // A sphere grid bricked so that it has stored, empty and edge bricks (N = 20 is not a multiple
@@ -51,15 +54,16 @@ private slots:
 
     void floatOutwardContainsTheDoubleRange_data()
     {
-        QTest::addColumn<double>("v");
-        QTest::newRow("0.1") << 0.1;
-        QTest::newRow("-0.1") << -0.1;
-        QTest::newRow("exact 0.5") << 0.5;
-        QTest::newRow("zero") << 0.0;
-        QTest::newRow("1/3") << 1.0 / 3.0;
-        QTest::newRow("denormal") << 1e-320;
-        QTest::newRow("past float max") << 1e39;
-        QTest::newRow("-1e39") << -1e39;
+        addRows<double>("v", {
+            {"0.1", 0.1},
+            {"-0.1", -0.1},
+            {"exact 0.5", 0.5},
+            {"zero", 0.0},
+            {"1/3", 1.0 / 3.0},
+            {"denormal", 1e-320},
+            {"past float max", 1e39},
+            {"-1e39", -1e39}
+        });
     }
     void floatOutwardContainsTheDoubleRange()
     {
@@ -79,16 +83,17 @@ private slots:
 
     void halfOutwardContainsTheValue_data()
     {
-        QTest::addColumn<double>("v");
-        QTest::newRow("0.1") << 0.1;
-        QTest::newRow("-0.1") << -0.1;
-        QTest::newRow("exact 1.5") << 1.5;
-        QTest::newRow("+0") << 0.0;
-        QTest::newRow("tiny positive") << 1e-9;  // below the smallest half denormal
-        QTest::newRow("tiny negative") << -1e-9;
-        QTest::newRow("half max") << 65504.0;
-        QTest::newRow("past half max") << 70000.0;
-        QTest::newRow("-70000") << -70000.0;
+        addRows<double>("v", {
+            {"0.1", 0.1},
+            {"-0.1", -0.1},
+            {"exact 1.5", 1.5},
+            {"+0", 0.0},
+            {"tiny positive", 1e-9}, // below the smallest half denormal
+            {"tiny negative", -1e-9},
+            {"half max", 65504.0},
+            {"past half max", 70000.0},
+            {"-70000", -70000.0}
+        });
     }
     void halfOutwardContainsTheValue()
     {
@@ -109,10 +114,7 @@ private slots:
 
     void atlasLayoutHoldsEverySlotWithinTheLimit_data()
     {
-        QTest::addColumn<qint64>("stored");
-        QTest::addColumn<int>("edge");
-        QTest::addColumn<int>("max3D");
-        QTest::addColumn<bool>("fits");
+        addColumns<qint64, int, int, bool>("stored", "edge", "max3D", "fits");
         QTest::newRow("none") << qint64(0) << 10 << 2048 << true;
         QTest::newRow("one") << qint64(1) << 10 << 2048 << true;
         QTest::newRow("cube 100") << qint64(100) << 10 << 2048 << true;
@@ -265,8 +267,7 @@ private slots:
 
     void atlasTexelsAndCellRanges_data()
     {
-        QTest::addColumn<int>("brick");
-        QTest::addColumn<bool>("half");
+        addColumns<int, bool>("brick", "half");
         QTest::newRow("B=4 float") << 4 << false;
         QTest::newRow("B=4 half") << 4 << true;
         QTest::newRow("B=6 float (one sub-brick level)") << 6 << false;

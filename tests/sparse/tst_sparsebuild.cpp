@@ -8,6 +8,7 @@
 #include "core/build.h"
 #include "core/reconstruct.h"
 #include "sparse/sparsebuild.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -16,6 +17,8 @@
 #include <random>
 
 using namespace polyiso;
+using polyiso::test::addColumns;
+using polyiso::test::addNamedRows;
 
 namespace {
 
@@ -143,9 +146,7 @@ class TestSparseBuild : public QObject {
 private slots:
     void tiledMatchesDense_data()
     {
-        QTest::addColumn<QString>("kind");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("iso");
+        addColumns<QString, int, double>("kind", "n", "iso");
         QTest::newRow("hydrogen, exact faces") << "hydrogen" << 48 << 0.05;
         QTest::newRow("tangle, exact faces") << "tangle" << 40 << 0.0;
         QTest::newRow("torus, odd size") << "torus" << 37 << 0.0;
@@ -208,9 +209,7 @@ private slots:
 
     void reconstructionsTiledMatchDense_data()
     {
-        QTest::addColumn<QString>("mode");
-        for (const char* m : {"interpolate", "approximate", "smooth:1.5", "labels", "auto"})
-            QTest::newRow(m) << QString(m);
+        addNamedRows("mode", {"interpolate", "approximate", "smooth:1.5", "labels", "auto"});
     }
     /// Every reconstruction gives the same coefficients by tiles as by the dense path (within
     /// 1e-9 of max|c|): it rewrites the samples once, before any build path.

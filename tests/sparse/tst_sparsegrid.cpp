@@ -7,6 +7,7 @@
 #include "core/build.h"
 #include "io/open.h"
 #include "sparse/sparsegrid.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -15,6 +16,7 @@
 
 using namespace polyiso;
 using polyiso::test::buildAnalytic;
+using polyiso::test::addColumns;
 
 namespace {
 // Bricks over every level of a pyramid with `b` level-0 bricks per axis, each level halving
@@ -64,11 +66,7 @@ private slots:
 
     void droppedBricksAreExactlyThoseWhoseBoundsExcludeTheRange_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<int>("brick");
-        QTest::addColumn<double>("lo");
-        QTest::addColumn<double>("hi");
+        addColumns<QString, int, int, double, double>("field", "n", "brick", "lo", "hi");
         QTest::newRow("thin-shell 8") << "thin-shell" << 48 << 8 << 0.0 << 0.01;
         QTest::newRow("hydrogen 8") << "hydrogen" << 40 << 8 << 0.02 << 0.1;
         QTest::newRow("marschner-lobb 5") << "marschner-lobb" << 37 << 5 << 0.45 << 0.55;
@@ -316,13 +314,11 @@ private slots:
 
     void memoryDenseVsSparse_data()
     {
-        QTest::addColumn<QString>("spec");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("lo");
-        QTest::addColumn<double>("hi");
-        QTest::addColumn<double>("maxTotal"); // GPU bytes as the Exact renderer holds them, sparse / dense
-        QTest::addColumn<double>("maxCoeff"); // coefficient textures alone, sparse / dense
-        QTest::addColumn<int>("brick");
+        addColumns<QString, int, double, double, double, double, int>( //
+            "spec", "n", "lo", "hi",
+            "maxTotal", // GPU bytes as the Exact renderer holds them, sparse / dense
+            "maxCoeff", // coefficient textures alone, sparse / dense
+            "brick");
         // MRI brain (colin27 ch2bet, uint8 0..133) at its native 181x217x181: the Otsu isovalue
         // 46 with +-5 around it (a typical range), and the 80..100 band (grey/white matter, a
         // large part of the brain); thin shell at N = 128 and 256. Totals are the issue's

@@ -8,6 +8,7 @@
 #include "core/tracer.h"
 #include "brokenshaders.h"
 #include "framecompare.h"
+#include "../common/datatable.h"
 
 #include <QtTest>
 
@@ -30,6 +31,7 @@ using polyiso::test::FrameTolerance;
 using polyiso::test::ImageDiff;
 using polyiso::test::saveFailureImages;
 using polyiso::test::toImage;
+using polyiso::test::addColumns;
 
 namespace {
 
@@ -140,11 +142,7 @@ private slots:
 
     void frameMatchesReference_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("iso");
-        QTest::addColumn<bool>("ortho");
-        QTest::addColumn<FrameTolerance>("tolerance");
+        addColumns<QString, int, double, bool, FrameTolerance>("field", "n", "iso", "ortho", "tolerance");
         QTest::newRow("sphere") << "sphere" << 24 << 0.36 << false << kVsReference;
         QTest::newRow("torus ortho") << "torus" << 32 << 0.0625 << true << kVsReference;
         QTest::newRow("tangle") << "tangle" << 32 << 0.0 << false << kVsReference;
@@ -723,11 +721,7 @@ private slots:
 
     void sparseFrameEqualsDense_data()
     {
-        QTest::addColumn<QString>("field");
-        QTest::addColumn<int>("n");
-        QTest::addColumn<double>("iso");
-        QTest::addColumn<bool>("withSurfaceAndSlice");
-        QTest::addColumn<FrameTolerance>("tolerance");
+        addColumns<QString, int, double, bool, FrameTolerance>("field", "n", "iso", "withSurfaceAndSlice", "tolerance");
         QTest::newRow("sphere") << "sphere" << 32 << 0.36 << false << kSparseVsDense;
         QTest::newRow("torus, transparent surface, slice") << "torus" << 40 << 0.0625 << true << kSparseVsDense;
         QTest::newRow("tangle") << "tangle" << 48 << 0.0 << false << kSparseVsDense;
