@@ -49,14 +49,15 @@ endforeach()
 if(TARGET polyiso_io AND TARGET polyiso_scattered)
   add_subdirectory(widget/sources)
 endif()
-# libFuzzer targets, one per reader (clang only): see scripts/run-fuzzers.sh.
-if(POLYISO_FUZZ AND TARGET polyiso_io)
-  add_subdirectory(fuzz)
-endif()
 if(TARGET polyiso_sources AND TARGET polyiso_gl)
   add_subdirectory(widget)
 endif()
 add_subdirectory(demo)
+# libFuzzer targets, one per reader and one for the demo's scene files (clang only): see
+# scripts/run-fuzzers.sh.
+if(POLYISO_FUZZ AND TARGET polyiso_io)
+  add_subdirectory(fuzz)
+endif()
 if(TARGET PolyIso::Widget)
   add_subdirectory(examples/embed)
   add_subdirectory(designer) # Qt Designer plugin

@@ -27,6 +27,15 @@ if(TARGET polyiso_scattered)
   endforeach()
 endif()
 
+# The demo's scene files (demo/app/scenejson), applied to PolyIsoWidgets: fuzz_scene.cpp.
+if(TARGET polyiso_demo_app)
+  add_executable(fuzz_scene fuzz_scene.cpp scenecheck.h)
+  target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_scene PRIVATE polyiso_demo_app)
+  add_dependencies(polyiso_fuzzers fuzz_scene)
+endif()
+
 find_package(BZip2 REQUIRED)
 if(NOT TARGET OpenVDB::openvdb)
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")

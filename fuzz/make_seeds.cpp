@@ -119,7 +119,7 @@ int main(int argc, char** argv)
         return 2;
     }
     const std::string root = argv[1];
-    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr", "/dicom", "/tiff", "/vti", "/vtk", "/points", "/csv", "/ply"})
+    for (const char* r : {"", "/nrrd", "/nifti", "/metaimage", "/mrc", "/cube", "/vdb", "/raw", "/expr", "/dicom", "/tiff", "/vti", "/vtk", "/points", "/csv", "/ply", "/scene"})
         ::mkdir((root + r).c_str(), 0755);
     const glm::ivec3 small(3, 2, 2);
     int n = 0;
@@ -194,6 +194,18 @@ int main(int argc, char** argv)
         for (int k = 0; k < 3; ++k) // OpenVDB writes a random file UUID: the seeds must be the same on every run
             fixVdbUuid(root + "/vdb/seed" + std::to_string(k) + ".vdb");
     }
+    // scene: the demo's scene JSON (scripts/run-fuzzers.sh adds resources/scenes/*.json).
+    writeText(root + "/scene/seed0.json",
+              "{\"format\": \"polyiso-scene\", \"version\": 1, \"source\": \"analytic:torus\", \"properties\": {"
+              "\"isovalue\": 0.1, \"surfaces\": [{\"value\": 0.2, \"color\": \"#80ff0000\", \"opacity\": 0.5}], "
+              "\"clipEnabled\": true, \"clipMin\": [0.1, 0.2, 0.3], \"clipMax\": [0.9, 0.8, 0.7], \"valueWindow\": [-1, 1], "
+              "\"renderMode\": \"PaperMarch\", \"maxSteps\": 300, \"lightDirection\": [0.3, -0.5, 1], "
+              "\"interactiveScale\": 0.25, \"targetFrameMs\": 33, \"refineDelayMs\": 120, \"progressive\": false}, "
+              "\"camera\": {\"projection\": \"Orthographic\", \"azimuth\": -120, \"elevation\": 60, \"distance\": 2.5, "
+              "\"fieldOfView\": 45, \"target\": [0.5, 0.25, 0]}}");
+    writeText(root + "/scene/seed1.json", "{\"properties\": {\"sliceEnabled\": true, \"sliceAxis\": \"X\", "
+                                          "\"slicePosition\": 0.3, \"sliceOpacity\": 0.5, \"colorMap\": \"Grayscale\", "
+                                          "\"backgroundColor\": \"#ff102030\", \"surfaceColor\": \"#ffaabbcc\", \"surfaceOpacity\": 0.4}}");
     // raw: 6 layout bytes (see fuzz_reader.cpp) then data.
     writeBytes(root + "/raw/seed0", {2, 1, 1, 2, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20});
     const char* exprs[] = {"x^4-5*x^2+y^4-5*y^2+z^4-5*z^2+11.8@-3,-3,-3,3,3,3", "sqrt(x*x+y*y)-0.5", "sin(x)*cos(y)+exp(-r)",

@@ -20,7 +20,7 @@ cd "$(dirname "$0")/.."
 total=${1:-120}
 shift || true
 readers=("$@")
-[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk points csv ply)
+[ ${#readers[@]} -gt 0 ] || readers=(nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk points csv ply scene)
 BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
 JOBS=${JOBS:-2}
 
@@ -47,6 +47,7 @@ out="$BUILD/fuzz"
 rm -rf "$out/seeds"
 mkdir -p "$out/seeds"
 ASAN_OPTIONS=detect_leaks=0 "$out/polyiso-fuzz-seeds" "$out/seeds" >/dev/null
+cp resources/scenes/*.json "$out/seeds/scene/"
 
 per=$(( total / ${#readers[@]} ))
 [ "$per" -ge 5 ] || per=5
@@ -86,8 +87,10 @@ fuzz_one() {
     for f in "$out/crashes/$r"/*; do
       [ -f "$f" ] || continue
       h=$(sha1sum "$f" | cut -c1-12)
-      cp "$f" "tests/io/fuzz-regressions/$r-$h"
-      echo "!! kept $f as tests/io/fuzz-regressions/$r-$h"
+      keep=tests/io/fuzz-regressions # replayed by tst_io_badinput; scene files by tst_scene
+      [ "$r" != scene ] || keep=tests/demo/fuzz-regressions
+      cp "$f" "$keep/$r-$h"
+      echo "!! kept $f as $keep/$r-$h"
       rm -f "$f"
       rc=1
     done

@@ -10,3 +10,9 @@ target_compile_definitions(tst_translations PRIVATE
   POLYISO_LUPDATE_SOURCES="${_lupdate_sources}"
   POLYISO_TS_FILES="${_ts_files}"
   POLYISO_LUPDATE="$<TARGET_FILE:Qt6::lupdate>")
+# Scene files: hand-made scenes and the inputs fuzz_scene kept (the checks of fuzz/scenecheck.h).
+polyiso_add_test(tst_scene SOURCES tst_scene.cpp "${PROJECT_SOURCE_DIR}/fuzz/scenecheck.h" LIBS polyiso_demo_app)
+target_include_directories(tst_scene PRIVATE "${PROJECT_SOURCE_DIR}/fuzz")
+target_compile_definitions(tst_scene PRIVATE
+  POLYISO_DEFAULT_SCENE="${PROJECT_SOURCE_DIR}/resources/scenes/default.json"
+  POLYISO_SCENE_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
