@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <string>
 
 namespace polyiso::test {
 
@@ -28,5 +29,20 @@ inline double outwardOnBoxFaces(const PointSet& s, const Box3& box, std::size_t&
             }
     return double(ok) / double(std::max<std::size_t>(onFaces, 1));
 }
+
+/// A box-shaped scan read from `file` (and validated) with its bounding box, and the check
+/// above against that box.
+struct BoxScan {
+    explicit BoxScan(const std::string& file) : points(readPointSet(file))
+    {
+        points.validate();
+        box = points.bounds();
+    }
+    /// outwardOnBoxFaces(s, box, onFaces).
+    double outward(const PointSet& s, std::size_t& onFaces) const { return outwardOnBoxFaces(s, box, onFaces); }
+
+    PointSet points;
+    Box3 box;
+};
 
 } // namespace polyiso::test

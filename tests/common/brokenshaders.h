@@ -5,6 +5,7 @@
 #include <QDir>
 #include <QFile>
 #include <QString>
+#include <QTemporaryDir>
 
 namespace polyiso::test {
 
@@ -23,6 +24,17 @@ inline bool writeBrokenShaderFolder(const QString& sourceShaders, const QString&
     if (!frag.open(QIODevice::Append))
         return false;
     return frag.write("\nvoid brokenOnPurpose() { undeclaredIdentifier = 1; }\n") > 0;
+}
+
+/// Writes the broken copy of `sourceShaders` into the temporary folder `dir` and points
+/// POLYISO_SHADER_DIR at it (the caller unsets it); false if `dir` is not valid or a file cannot
+/// be copied or written.
+inline bool useBrokenShaderFolder(const QString& sourceShaders, const QTemporaryDir& dir)
+{
+    if (!dir.isValid() || !writeBrokenShaderFolder(sourceShaders, dir.path()))
+        return false;
+    qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
+    return true;
 }
 
 } // namespace polyiso::test

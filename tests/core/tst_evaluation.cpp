@@ -2,6 +2,7 @@
 // forms agree with the B-spline form, and the local form keeps its digits where the global
 // (paper-style) form loses them.
 #include "../common/analyticgrid.h"
+#include "../common/randompoints.h"
 #include "core/analytic.h"
 #include "core/bounds.h"
 #include "core/build.h"
@@ -21,11 +22,8 @@ private slots:
     {
         const BuiltGrid b = buildAnalytic("marschner-lobb", 24);
         const CoefficientGrid& g = *b.grid;
-        std::mt19937 rng(1);
-        std::uniform_real_distribution<double> u(0.05, 0.95);
         double worst = 0.0;
-        for (int i = 0; i < 2000; ++i) {
-            const glm::dvec3 s(u(rng) * 24, u(rng) * 24, u(rng) * 24);
+        for (const glm::dvec3& s : polyiso::test::randomPoints(1, 2000, 0.05, 0.95, 24)) {
             const glm::dvec3 grad = g.gradGS(s);
             const double h = 1e-6;
             for (int a = 0; a < 3; ++a) {
@@ -51,11 +49,8 @@ private slots:
         const BuiltGrid b = buildAnalytic(field.toLatin1().constData(), 40);
         const CoefficientGrid& g = *b.grid;
         const BoundsPyramid& pyr = *b.pyramid;
-        std::mt19937 rng(2);
-        std::uniform_real_distribution<double> u(0.0, 1.0);
         int tightCells = 0;
-        for (int i = 0; i < 100000; ++i) {
-            const glm::dvec3 s(u(rng) * 40, u(rng) * 40, u(rng) * 40);
+        for (const glm::dvec3& s : polyiso::test::randomPoints(2, 100000, 0.0, 1.0, 40)) {
             glm::dvec3 local;
             const glm::ivec3 cell = g.cellOfGS(s, local);
             const double v = g.evalGS(s);

@@ -7,6 +7,7 @@
 #include "core/meshio.h"
 #include "sparse/sparsegrid.h"
 #include "sparse/sparsemesh.h"
+#include "../common/analyticgrid.h"
 #include "../common/datatable.h"
 
 #include <QDir>
@@ -21,14 +22,24 @@
 
 using namespace polyiso;
 using polyiso::test::addColumns;
+using polyiso::test::buildAnalytic;
 
 namespace {
 
-BuiltGrid build(const char* name, int n)
+struct MeshCase {
+    BuiltGrid grid;
+    MeshOptions options;
+};
+/// The current data row's analytic grid (field "name" at "n" cells) and the mesh options of
+/// its isovalue "iso".
+MeshCase currentCase()
 {
-    FieldInput in;
-    in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
-    return buildGrid(in, BuildOptions{n, 4});
+    QFETCH(QString, name);
+    QFETCH(int, n);
+    QFETCH(double, iso);
+    MeshCase c{buildAnalytic(name.toLatin1().constData(), n), MeshOptions{}};
+    c.options.isovalue = iso;
+    return c;
 }
 
 struct EdgeStats {
@@ -145,7 +156,7 @@ class TestMesher : public QObject {
 private slots:
     void sphereOnSurfaceClosedOutward()
     {
-        const BuiltGrid b = build("sphere", 48);
+        const BuiltGrid b = buildAnalytic("sphere", 48);
         MeshOptions opt;
         opt.isovalue = 0.36;
         const MeshResult r = extractMesh(*b.grid, opt);
@@ -177,7 +188,7 @@ private slots:
 
     void torusOnTrueSurface()
     {
-        const BuiltGrid b = build("torus", 64);
+        const BuiltGrid b = buildAnalytic("torus", 64);
         MeshOptions opt;
         opt.isovalue = 0.0625;
         const Mesh m = extractMesh(*b.grid, opt).mesh;
@@ -202,13 +213,9 @@ private slots:
     }
     void thinShellAndHydrogenClosed()
     {
-        QFETCH(QString, name);
-        QFETCH(int, n);
-        QFETCH(double, iso);
         QFETCH(int, parts);
-        const BuiltGrid b = build(name.toLatin1().constData(), n);
-        MeshOptions opt;
-        opt.isovalue = iso;
+        const auto [b, opt] = currentCase();
+        const double iso = opt.isovalue;
         const MeshResult r = extractMesh(*b.grid, opt);
         const EdgeStats e = edgeStats(r.mesh);
         QCOMPARE(e.boundary, 0);
@@ -227,7 +234,7 @@ private slots:
 
     void thinShellNeedsRefinementAndIsReported()
     {
-        const BuiltGrid b = build("thin-shell", 64);
+        const BuiltGrid b = buildAnalytic("thin-shell", 64);
         MeshOptions opt;
         opt.isovalue = 1e-4;
         opt.refine = 1;
@@ -246,7 +253,7 @@ private slots:
 
     void clipBoxCutsTheSurface()
     {
-        const BuiltGrid b = build("sphere", 32);
+        const BuiltGrid b = buildAnalytic("sphere", 32);
         MeshOptions opt;
         opt.isovalue = 0.36;
         opt.regionWS = Box3{{-1.0, -1.0, -1.0}, {0.1, 1.0, 1.0}};
@@ -266,7 +273,7 @@ private slots:
 
     void explicitInsideFlipsOrientation()
     {
-        const BuiltGrid b = build("sphere", 24);
+        const BuiltGrid b = buildAnalytic("sphere", 24);
         MeshOptions opt;
         opt.isovalue = 0.36;
         opt.inside = MeshInside::Above;
@@ -279,7 +286,7 @@ private slots:
 
     void sparseMatchesDense()
     {
-        const BuiltGrid b = build("torus", 40);
+        const BuiltGrid b = buildAnalytic("torus", 40);
         RangeOfInterest roi;
         roi.isovalues = {0.0625};
         const SparseGrid sg = SparseGrid::build(*b.grid, roi, SparseOptions{});
@@ -310,13 +317,8 @@ private slots:
     {
         // Skipping bricks by their coefficient hull and reading planes in place must give the
         // mesh that evaluating every lattice point gives, bit for bit.
-        QFETCH(QString, name);
-        QFETCH(int, n);
-        QFETCH(double, iso);
         QFETCH(bool, clip);
-        const BuiltGrid b = build(name.toLatin1().constData(), n);
-        MeshOptions opt;
-        opt.isovalue = iso;
+        auto [b, opt] = currentCase();
         if (clip)
             opt.regionWS = Box3{{-1.3, -2.0, -0.77}, {2.0, 0.41, 2.0}};
         const MeshResult skipped = extractMesh(*b.grid, opt);
@@ -329,7 +331,7 @@ private slots:
     {
         // The slabs are meshed in parallel; the output is the same for any number of threads.
         const QByteArray saved = qgetenv("POLYISO_THREADS");
-        const BuiltGrid torus = build("torus", 40), shell = build("thin-shell", 48);
+        const BuiltGrid torus = buildAnalytic("torus", 40), shell = buildAnalytic("thin-shell", 48);
         MeshOptions ot, os;
         ot.isovalue = 0.0625;
         os.isovalue = 0.0001;
@@ -353,7 +355,7 @@ private slots:
 
     void writersReadBack()
     {
-        const BuiltGrid b = build("sphere", 12);
+        const BuiltGrid b = buildAnalytic("sphere", 12);
         MeshOptions opt;
         opt.isovalue = 0.36;
         const Mesh m = extractMesh(*b.grid, opt).mesh;
@@ -431,7 +433,7 @@ private slots:
 
     void badRequestsLeaveNoFile()
     {
-        const BuiltGrid b = build("sphere", 12);
+        const BuiltGrid b = buildAnalytic("sphere", 12);
         QTemporaryDir dir;
         MeshOptions opt;
         opt.isovalue = 7.0; // the field is at most 3 on [-1,1]^3
@@ -479,7 +481,7 @@ private slots:
 
     void cancelStopsTheMesher()
     {
-        const BuiltGrid b = build("sphere", 24);
+        const BuiltGrid b = buildAnalytic("sphere", 24);
         MeshOptions opt;
         opt.isovalue = 0.36;
         CancelAfter cancel;

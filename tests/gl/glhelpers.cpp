@@ -2,6 +2,7 @@
 
 #include <QDir>
 #include <QImage>
+#include <QTest>
 
 #include <algorithm>
 #include <cmath>
@@ -31,6 +32,31 @@ bool renderFrame(gl::Renderer& renderer, const gl::FrameParams& p, RenderImage& 
         return false;
     }
     return renderer.readback(out);
+}
+
+gl::FrameParams orbitFrame(const BuiltGrid& g, int size, double iso)
+{
+    gl::FrameParams p;
+    p.width = p.height = size;
+    p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6);
+    p.isovalue = iso;
+    p.outputHitDepth = true;
+    return p;
+}
+
+void RendererTest::initTestCase()
+{
+    POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
+    if (!m_renderer.initialize(m_ctx.resolver()))
+        QFAIL(m_renderer.errorString().c_str());
+    qInfo("GL: %s", m_renderer.rendererString().c_str());
+    m_ok = true;
+}
+
+void RendererTest::cleanupTestCase()
+{
+    if (m_ok)
+        releaseRenderer(m_ctx, m_renderer);
 }
 
 BuiltGrid analyticGrid(const std::string& name, int cells)

@@ -9,6 +9,7 @@
 #include "framecompare.h"
 #include "gl/renderer.h"
 
+#include <QObject>
 #include <QString>
 
 #include <cstdint>
@@ -36,6 +37,31 @@ bool renderFrame(gl::Renderer& renderer, const gl::FrameParams& p, RenderImage& 
 
 /// Grid of `cells` along the longest axis for analytic field `name` (with its pyramid).
 BuiltGrid analyticGrid(const std::string& name, int cells);
+
+/// A `size` x `size` frame of `g` at isovalue `iso` from the orbit view (azimuth 30, elevation
+/// 20, distance 1.6), with hit depths.
+gl::FrameParams orbitFrame(const BuiltGrid& g, int size, double iso);
+
+/// The fixture of the GL tests that draw with one renderer: initTestCase makes the GL 4.5
+/// context current (or fails, or skips where POLYISO_ALLOW_NO_GL=1) and initialises the
+/// renderer; cleanupTestCase releases it with the context current. Test classes derive from it
+/// and add their own slots.
+class RendererTest : public QObject {
+    Q_OBJECT
+
+protected:
+    gl::OffscreenContext m_ctx;
+    gl::Renderer m_renderer;
+
+    bool render(const gl::FrameParams& p, RenderImage& out) { return renderFrame(m_renderer, p, out); }
+
+private slots:
+    void initTestCase();
+    void cleanupTestCase();
+
+private:
+    bool m_ok = false;
+};
 
 /// Result of comparing a GL frame with the reference.
 struct FrameDiff {

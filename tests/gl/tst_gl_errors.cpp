@@ -97,9 +97,7 @@ private slots:
         // initialisation fails as a shader failure, naming the compile error, and nothing is left
         // half made; the embedded shaders initialise again afterwards.
         QTemporaryDir dir;
-        QVERIFY(dir.isValid());
-        QVERIFY(polyiso::test::writeBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir.path()));
-        qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
+        QVERIFY(polyiso::test::useBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir));
         Renderer r;
         const bool ok = r.initialize(m_ctx.resolver());
         qunsetenv("POLYISO_SHADER_DIR");
@@ -119,11 +117,7 @@ private slots:
         QVERIFY2(r.initialize(m_ctx.resolver()), r.errorString().c_str());
         const BuiltGrid good = analyticGrid("sphere", 16);
         QVERIFY(r.setGrid(*good.grid, *good.pyramid));
-        FrameParams p;
-        p.width = p.height = 64;
-        p.camera = Camera::orbit(good.grid->grid().box, 30, 20, 1.6);
-        p.isovalue = 0.36;
-        p.outputHitDepth = true;
+        FrameParams p = orbitFrame(good, 64, 0.36);
         RenderImage before, after;
         QVERIFY(r.draw(p) && r.readback(before));
         QVERIFY(before.hitCount() > 100);

@@ -48,40 +48,10 @@ glm::dvec3 pixelColor(const RenderImage& im, int x, int y)
 double maxAbs(const glm::dvec3& v) { return std::max(std::abs(v.x), std::max(std::abs(v.y), std::abs(v.z))); }
 } // namespace
 
-class TstGlFrames : public QObject {
+class TstGlFrames : public RendererTest {
     Q_OBJECT
 
-private:
-    OffscreenContext m_ctx;
-    Renderer m_renderer;
-    bool m_ok = false;
-
-    bool render(const FrameParams& p, RenderImage& out) { return renderFrame(m_renderer, p, out); }
-    FrameParams frame(const BuiltGrid& g, int size, double iso) const
-    {
-        FrameParams p;
-        p.width = p.height = size;
-        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6);
-        p.isovalue = iso;
-        p.outputHitDepth = true;
-        return p;
-    }
-
 private slots:
-    void initTestCase()
-    {
-        POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
-        if (!m_renderer.initialize(m_ctx.resolver()))
-            QFAIL(m_renderer.errorString().c_str());
-        qInfo("GL: %s", m_renderer.rendererString().c_str());
-        m_ok = true;
-    }
-    void cleanupTestCase()
-    {
-        if (m_ok)
-            releaseRenderer(m_ctx, m_renderer);
-    }
-
     // Tolerances, per field (see the table's comment for the reasons).
     void matchesReference_data()
     {
@@ -126,7 +96,7 @@ private slots:
         auto src = makeAnalytic(field.toStdString());
         const double iso = src->defaultIsovalue();
         QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
-        FrameParams p = frame(g, size, iso);
+        FrameParams p = orbitFrame(g, size, iso);
         if (view == 1)
             p.camera = Camera::orthoFront(g.grid->grid().box);
         if (view == 2) {
@@ -168,7 +138,7 @@ private slots:
         const BuiltGrid g = analyticGrid("thin-shell", 64);
         QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
         const int size = 128;
-        FrameParams p = frame(g, size, 1e-4);
+        FrameParams p = orbitFrame(g, size, 1e-4);
         const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, 1e-4, p.shading);
         RenderImage exact, paper100, paper200;
         QVERIFY(render(p, exact));
@@ -260,7 +230,7 @@ private slots:
     {
         const BuiltGrid g = analyticGrid("torus", 32);
         QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
-        FrameParams p = frame(g, 96, 0.02);
+        FrameParams p = orbitFrame(g, 96, 0.02);
         const std::vector<TransparentSurface> list = {{0.0625, {0.2, 0.4, 0.9}, 0.3}, {0.04, {0.9, 0.3, 0.2}, 0.5},
                                                       {0.1, {0.3, 0.9, 0.3}, 0.2}};
         RenderImage a, b, c;

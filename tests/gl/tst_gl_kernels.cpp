@@ -195,6 +195,18 @@ class TestGlKernels : public QObject {
         for (std::size_t i = 0; i < m_cases.size(); ++i)
             QTest::newRow(m_cases[i].name) << int(i);
     }
+    /// The current row's case, its coefficients as doubles and the kernels' result for it.
+    struct Row {
+        const KernelCase& k;
+        std::array<double, 27> c;
+        const KernelResult& gpu;
+    };
+    Row currentRow() const
+    {
+        QFETCH(int, row);
+        const KernelCase& k = m_cases[std::size_t(row)];
+        return Row{k, toDouble(k.c), m_results[std::size_t(row)]};
+    }
 
     bool runKernels(std::string& error)
     {
@@ -292,11 +304,9 @@ private slots:
     void evaluation_data() { addRows(); }
     void evaluation()
     {
-        QFETCH(int, row);
-        const KernelCase& k = m_cases[std::size_t(row)];
-        const std::array<double, 27> c = toDouble(k.c);
+        const auto [k, c, gpu] = currentRow();
         const double want = evalCell27(c.data(), glm::dvec3(k.u));
-        const double got = double(m_results[std::size_t(row)].eval.x);
+        const double got = double(gpu.eval.x);
         QVERIFY2(std::abs(got - want) <= 1e-6 * maxAbs(k.c), qPrintable(QStringLiteral("gl %1, cpu %2").arg(got, 0, 'g', 9).arg(want, 0, 'g', 9)));
     }
 
@@ -304,12 +314,9 @@ private slots:
     void gradient_data() { addRows(); }
     void gradient()
     {
-        QFETCH(int, row);
-        const KernelCase& k = m_cases[std::size_t(row)];
-        const std::array<double, 27> c = toDouble(k.c);
+        const auto [k, c, gpu] = currentRow();
         const glm::dvec3 want = gradCell27<double>(c.data(), glm::dvec3(k.u));
-        const glm::dvec3 got = glm::dvec3(glm::vec3(m_results[std::size_t(row)].eval.y, m_results[std::size_t(row)].eval.z,
-                                                    m_results[std::size_t(row)].eval.w));
+        const glm::dvec3 got = glm::dvec3(glm::vec3(gpu.eval.y, gpu.eval.z, gpu.eval.w));
         const double err = glm::length(got - want);
         QVERIFY2(err <= 4e-6 * maxAbs(k.c), qPrintable(QStringLiteral("|grad gl - grad cpu| = %1").arg(err, 0, 'g', 3)));
     }
@@ -318,13 +325,11 @@ private slots:
     void cellBounds_data() { addRows(); }
     void cellBounds()
     {
-        QFETCH(int, row);
-        const KernelCase& k = m_cases[std::size_t(row)];
-        const std::array<double, 27> c = toDouble(k.c);
+        const auto [k, c, gpu] = currentRow();
         double bz[27];
         cellBernstein27(c.data(), bz);
         const double lo = *std::min_element(bz, bz + 27), hi = *std::max_element(bz, bz + 27);
-        const glm::vec4 got = m_results[std::size_t(row)].bounds;
+        const glm::vec4 got = gpu.bounds;
         const double tol = 4.0 * double(std::numeric_limits<float>::epsilon()) * maxAbs(k.c);
         QVERIFY2(std::abs(double(got.x) - lo) <= tol && std::abs(double(got.y) - hi) <= tol,
                  qPrintable(QStringLiteral("gl [%1, %2], cpu [%3, %4]").arg(got.x).arg(got.y).arg(lo).arg(hi)));
@@ -337,12 +342,9 @@ private slots:
     void rayPolynomial_data() { addRows(); }
     void rayPolynomial()
     {
-        QFETCH(int, row);
-        const KernelCase& k = m_cases[std::size_t(row)];
-        const std::array<double, 27> c = toDouble(k.c);
+        const auto [k, c, r] = currentRow();
         double want[7];
         rayCellBernstein(c.data(), glm::dvec3(k.uIn), glm::dvec3(k.uOut), want);
-        const KernelResult& r = m_results[std::size_t(row)];
         const float got[7] = {r.rayLo.x, r.rayLo.y, r.rayLo.z, r.rayLo.w, r.rayHi.x, r.rayHi.y, r.rayHi.z};
         for (int i = 0; i <= 6; ++i)
             QVERIFY2(std::abs(double(got[i]) - want[i]) <= 4e-6 * maxAbs(k.c),
@@ -357,10 +359,9 @@ private slots:
     void firstRoot_data() { addRows(); }
     void firstRoot()
     {
-        QFETCH(int, row);
-        const KernelCase& k = m_cases[std::size_t(row)];
+        const auto [k, c, gpu] = currentRow();
         const double want = cpuFirstRoot(k.b, double(k.lo));
-        const double got = double(m_results[std::size_t(row)].bounds.z);
+        const double got = double(gpu.bounds.z);
         const QString msg = QStringLiteral("gl %1, cpu %2").arg(got, 0, 'g', 9).arg(want, 0, 'g', 9);
         QVERIFY2((got < 0.0) == (want < 0.0), qPrintable(msg));
         if (want >= 0.0)

@@ -148,11 +148,7 @@ private slots:
         QVERIFY2(r.initialize(m_ctx.resolver()), r.errorString().c_str());
         const BuiltGrid g = analyticGrid("torus", 16);
         QVERIFY(r.setGrid(*g.grid, *g.pyramid));
-        FrameParams p;
-        p.width = p.height = 48;
-        p.camera = Camera::orbit(g.grid->grid().box, 30, 20, 1.6);
-        p.isovalue = 0.0625;
-        p.outputHitDepth = true;
+        FrameParams p = orbitFrame(g, 48, 0.0625);
         RenderImage good, img;
         QVERIFY(r.draw(p) && r.readback(good));
 

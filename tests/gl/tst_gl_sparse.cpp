@@ -18,36 +18,37 @@
 using namespace polyiso;
 using namespace polyiso::gl;
 using namespace polyiso::test;
-using polyiso::test::addColumns;
 
-class TstGlSparse : public QObject {
+class TstGlSparse : public RendererTest {
     Q_OBJECT
 
-private:
-    OffscreenContext m_ctx;
-    Renderer m_renderer;
-    bool m_ok = false;
-
-    bool render(const FrameParams& p, RenderImage& out) { return renderFrame(m_renderer, p, out); }
+    // The table of the sparse frame tests: analytic field `field` at `cells` cells along the
+    // longest axis, the bricks of the isovalues [lo, hi] kept, drawn at `iso` (inside [lo, hi]).
+    static void addCaseColumns() { addColumns<QString, int, double, double, double>("field", "cells", "lo", "hi", "iso"); }
+    struct Case {
+        BuiltGrid dense;
+        SparseGrid sparse;
+        double iso;
+    };
+    /// The current row's dense grid, its sparse grid and isovalue.
+    static Case currentCase()
+    {
+        QFETCH(QString, field);
+        QFETCH(int, cells);
+        QFETCH(double, lo);
+        QFETCH(double, hi);
+        QFETCH(double, iso);
+        BuiltGrid g = analyticGrid(field.toStdString(), cells);
+        RangeOfInterest roi;
+        roi.isoRange = {lo, hi};
+        SparseGrid s = SparseGrid::build(*g.grid, roi);
+        return Case{std::move(g), std::move(s), iso};
+    }
 
 private slots:
-    void initTestCase()
-    {
-        POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
-        if (!m_renderer.initialize(m_ctx.resolver()))
-            QFAIL(m_renderer.errorString().c_str());
-        m_ok = true;
-    }
-    void cleanupTestCase()
-    {
-        if (m_ok)
-            releaseRenderer(m_ctx, m_renderer);
-    }
-
     void sparseEqualsDense_data()
     {
-        addColumns<QString, int, double, double, double>("field", "cells", "lo", "hi",
-                                                         "iso"); // drawn isovalue, inside [lo, hi]
+        addCaseColumns();
         QTest::newRow("sphere") << "sphere" << 40 << 0.3 << 0.45 << 0.42;
         QTest::newRow("thin-shell") << "thin-shell" << 48 << 0.0 << 1e-3 << 1e-4;
         QTest::newRow("marschner-lobb") << "marschner-lobb" << 48 << 0.45 << 0.55 << 0.5;
@@ -55,23 +56,11 @@ private slots:
     }
     void sparseEqualsDense()
     {
-        QFETCH(QString, field);
-        QFETCH(int, cells);
-        QFETCH(double, lo);
-        QFETCH(double, hi);
-        QFETCH(double, iso);
-        const BuiltGrid g = analyticGrid(field.toStdString(), cells);
-        RangeOfInterest roi;
-        roi.isoRange = {lo, hi};
-        const SparseGrid s = SparseGrid::build(*g.grid, roi);
+        const auto [g, s, iso] = currentCase();
         QVERIFY(s.covers(iso));
         QVERIFY2(s.storedCount() < s.brickCount(), "the case must drop bricks");
 
-        FrameParams p;
-        p.width = p.height = 96;
-        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6);
-        p.isovalue = iso;
-        p.outputHitDepth = true;
+        FrameParams p = orbitFrame(g, 96, iso);
         QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
         RenderImage dense;
         QVERIFY(render(p, dense));
@@ -157,32 +146,20 @@ private slots:
     // against the double reference (tst_gl_frames: 1e-4 of the diagonal).
     void halfFloatAtlas_data()
     {
-        addColumns<QString, int, double, double, double>("field", "cells", "lo", "hi", "iso");
+        addCaseColumns();
         QTest::newRow("sphere") << "sphere" << 40 << 0.3 << 0.45 << 0.42;
         QTest::newRow("tangle") << "tangle" << 36 << -1.0 << 1.0 << 0.0;
         QTest::newRow("marschner-lobb") << "marschner-lobb" << 40 << 0.45 << 0.55 << 0.5;
     }
     void halfFloatAtlas()
     {
-        QFETCH(QString, field);
-        QFETCH(int, cells);
-        QFETCH(double, lo);
-        QFETCH(double, hi);
-        QFETCH(double, iso);
-        const BuiltGrid g = analyticGrid(field.toStdString(), cells);
-        RangeOfInterest roi;
-        roi.isoRange = {lo, hi};
-        const SparseGrid s = SparseGrid::build(*g.grid, roi);
+        const auto [g, s, iso] = currentCase();
         const double eps = s.halfFloatError();
         QVERIFY(std::isfinite(eps) && eps > 0.0);
         // Dropped bricks must exclude the whole band, so that g_h is near iso only where stored.
         QVERIFY(s.covers(iso - eps) && s.covers(iso + eps));
 
-        FrameParams p;
-        p.width = p.height = 96;
-        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6);
-        p.isovalue = iso;
-        p.outputHitDepth = true;
+        FrameParams p = orbitFrame(g, 96, iso);
         QVERIFY2(m_renderer.setSparseGrid(s), m_renderer.errorString().c_str());
         QVERIFY(!m_renderer.isSparseHalfFloat());
         const GpuMemory memF = m_renderer.gpuMemory();

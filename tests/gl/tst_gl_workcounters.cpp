@@ -13,8 +13,6 @@
 using namespace polyiso;
 using namespace polyiso::gl;
 using namespace polyiso::test;
-using polyiso::test::addColumns;
-using polyiso::test::addRows;
 
 namespace {
 /// g = z on [-1,1]^3 (the spline reproduces a linear field exactly).
@@ -26,14 +24,10 @@ public:
 };
 } // namespace
 
-class TstGlWorkCounters : public QObject {
+class TstGlWorkCounters : public RendererTest {
     Q_OBJECT
 
 private:
-    OffscreenContext m_ctx;
-    Renderer m_renderer;
-    bool m_ok = false;
-
     bool draw(const FrameParams& p, RenderImage& img, WorkCounters& wc)
     {
         if (!m_renderer.draw(p) || !m_renderer.readback(img) || !m_renderer.readbackCounters(wc)) {
@@ -44,19 +38,6 @@ private:
     }
 
 private slots:
-    void initTestCase()
-    {
-        POLYISO_REQUIRE_GL_CONTEXT(m_ctx);
-        if (!m_renderer.initialize(m_ctx.resolver()))
-            QFAIL(m_renderer.errorString().c_str());
-        m_ok = true;
-    }
-    void cleanupTestCase()
-    {
-        if (m_ok)
-            releaseRenderer(m_ctx, m_renderer);
-    }
-
     // g = z, 16 cells per axis (cell k spans z in [-1 + k/8, -1 + (k+1)/8]), 4-cell level-0
     // bricks, levels of 4, 8 and 16 cells. The orthographic front view looks along -z from
     // z = 1; the isovalue is the centre of cell 5. A cell's Bernstein range is exactly its z

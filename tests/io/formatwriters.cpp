@@ -16,6 +16,7 @@
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace polyiso::testio {
 
@@ -42,18 +43,13 @@ void putUid(gdcm::DataSet& ds, const gdcm::Tag& tag, const std::string& uid)
 
 gdcm::TransferSyntax::TSType tsOf(const std::string& name)
 {
-    if (name == "explicit")
-        return gdcm::TransferSyntax::ExplicitVRLittleEndian;
-    if (name == "implicit")
-        return gdcm::TransferSyntax::ImplicitVRLittleEndian;
-    if (name == "bigendian")
-        return gdcm::TransferSyntax::ExplicitVRBigEndian;
-    if (name == "jpegls")
-        return gdcm::TransferSyntax::JPEGLSLossless;
-    if (name == "rle")
-        return gdcm::TransferSyntax::RLELossless;
-    if (name == "j2k")
-        return gdcm::TransferSyntax::JPEG2000Lossless;
+    using TS = gdcm::TransferSyntax;
+    static const std::pair<const char*, TS::TSType> kSyntaxes[] = {
+        {"explicit", TS::ExplicitVRLittleEndian}, {"implicit", TS::ImplicitVRLittleEndian}, {"bigendian", TS::ExplicitVRBigEndian},
+        {"jpegls", TS::JPEGLSLossless},           {"rle", TS::RLELossless},                 {"j2k", TS::JPEG2000Lossless}};
+    for (const auto& [n, ts] : kSyntaxes)
+        if (name == n)
+            return ts;
     throw std::runtime_error("unknown transfer syntax " + name);
 }
 

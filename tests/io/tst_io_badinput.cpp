@@ -56,11 +56,9 @@ bool validUtf8(const std::string& s)
 
 } // namespace
 
-class TestIoBadInput : public QObject {
+class TestIoBadInput : public ScratchTest {
     Q_OBJECT
-    std::string m_dir;
     std::vector<Case> m_cases;
-    std::string path(const std::string& n) const { return m_dir + "/" + n; }
 
     void add(const std::string& file, const std::vector<unsigned char>& bytes, const std::string& phrase)
     {
@@ -87,11 +85,33 @@ class TestIoBadInput : public QObject {
         add(stem + "-magic" + ext, wrong, "");
     }
 
+    /// Writes the valid file `good` with write(path), adds its generic damage (addGeneric) and
+    /// returns its bytes.
+    template <class Write>
+    std::vector<unsigned char> addGood(const std::string& good, Write write, const std::string& stem, const std::string& ext,
+                                       std::size_t headerBytes, std::size_t magicOffset)
+    {
+        write(path(good));
+        const auto bytes = readBytes(path(good));
+        addGeneric(stem, ext, bytes, headerBytes, magicOffset);
+        return bytes;
+    }
+
+    /// `good` with the values `at` written at their byte offsets, as `file` (expected message
+    /// `phrase`).
+    template <class T>
+    void addPoked(const std::string& file, const std::vector<unsigned char>& good, std::initializer_list<std::pair<std::size_t, T>> at,
+                  const std::string& phrase)
+    {
+        auto b = good;
+        for (const auto& [offset, value] : at)
+            poke<T>(b, offset, value);
+        add(file, b, phrase);
+    }
+
 private slots:
     void initTestCase()
     {
-        m_dir = scratchDir("badinput");
-
         // ------------------------------------------------------------ NRRD
         NrrdSpec ns;
         ns.type = ValueType::Float32;
@@ -145,35 +165,16 @@ private slots:
         addText("nrrd-selfdata.nhdr", "NRRD0004\ntype: float\ndimension: 3\nsizes: 5 4 3\nencoding: raw\ndata file: nrrd-selfdata.nhdr\n", "");
 
         // ------------------------------------------------------------ NIfTI
-        NiftiSpec is;
-        writeNifti(path("good.nii"), is);
-        const auto nii = readBytes(path("good.nii"));
-        addGeneric("nifti", ".nii", nii, 348, 0);
+        const auto nii = addGood("good.nii", [](const std::string& p) { writeNifti(p, NiftiSpec{}); }, "nifti", ".nii", 348, 0);
         {
-            auto b = nii;
-            poke<std::int16_t>(b, 42, 32767), poke<std::int16_t>(b, 44, 32767), poke<std::int16_t>(b, 46, 32767);
-            add("nifti-huge.nii", b, "32767x32767x32767");
-            b = nii;
-            poke<std::int16_t>(b, 44, 0);
-            add("nifti-zero.nii", b, "");
-            b = nii;
-            poke<std::int16_t>(b, 42, -5);
-            add("nifti-negative.nii", b, "");
-            b = nii;
-            poke<std::int16_t>(b, 46, 300);
-            add("nifti-liesize.nii", b, "only");
-            b = nii;
-            poke<std::int16_t>(b, 70, 128), poke<std::int16_t>(b, 72, 24); // RGB24
-            add("nifti-rgb.nii", b, "datatype");
-            b = nii;
-            poke<std::int16_t>(b, 70, 9999);
-            add("nifti-badtype.nii", b, "");
-            b = nii;
-            poke<float>(b, 108, 1e9f);
-            add("nifti-voxoffset.nii", b, "");
-            b = nii;
-            poke<std::int16_t>(b, 40, 9);
-            add("nifti-dim0.nii", b, "");
+            addPoked<std::int16_t>("nifti-huge.nii", nii, {{42, 32767}, {44, 32767}, {46, 32767}}, "32767x32767x32767");
+            addPoked<std::int16_t>("nifti-zero.nii", nii, {{44, 0}}, "");
+            addPoked<std::int16_t>("nifti-negative.nii", nii, {{42, -5}}, "");
+            addPoked<std::int16_t>("nifti-liesize.nii", nii, {{46, 300}}, "only");
+            addPoked<std::int16_t>("nifti-rgb.nii", nii, {{70, 128}, {72, 24}}, "datatype"); // RGB24
+            addPoked<std::int16_t>("nifti-badtype.nii", nii, {{70, 9999}}, "");
+            addPoked<float>("nifti-voxoffset.nii", nii, {{108, 1e9f}}, "");
+            addPoked<std::int16_t>("nifti-dim0.nii", nii, {{40, 9}}, "");
             add("nifti-gzshort.nii.gz", truncated(gzipBytes(nii), 60), "");
             add("nifti-gztrailer.nii.gz", truncated(gzipBytes(nii), gzipBytes(nii).size() - 4), "damaged");
             auto gz = gzipBytes(nii);
@@ -183,19 +184,14 @@ private slots:
             add("nifti-gzcorrupt.nii.gz", gz, "");
             add("nifti-notgzip.nii.gz", std::vector<unsigned char>(100, 0x1f), "");
         }
-        NiftiSpec i2;
-        i2.version = 2;
-        writeNifti(path("good2.nii"), i2);
-        const auto nii2 = readBytes(path("good2.nii"));
-        addGeneric("nifti2", ".nii", nii2, 540, 4);
-        {
-            auto b = nii2;
-            poke<std::int64_t>(b, 24, std::int64_t(1) << 40);
-            add("nifti2-huge.nii", b, "");
-            b = nii2;
-            poke<std::int64_t>(b, 24, -1);
-            add("nifti2-negative.nii", b, "");
-        }
+        auto writeNifti2 = [](const std::string& p) {
+            NiftiSpec s;
+            s.version = 2;
+            writeNifti(p, s);
+        };
+        const auto nii2 = addGood("good2.nii", writeNifti2, "nifti2", ".nii", 540, 4);
+        addPoked<std::int64_t>("nifti2-huge.nii", nii2, {{24, std::int64_t(1) << 40}}, "");
+        addPoked<std::int64_t>("nifti2-negative.nii", nii2, {{24, -1}}, "");
 
         // ------------------------------------------------------------ MetaImage
         MetaSpec ms;
@@ -244,36 +240,17 @@ private slots:
         }
 
         // ------------------------------------------------------------ MRC
-        MrcSpec mr;
-        writeMrc(path("good.mrc"), mr);
-        const auto mrc = readBytes(path("good.mrc"));
-        addGeneric("mrc", ".mrc", mrc, 1024, 208);
+        const auto mrc = addGood("good.mrc", [](const std::string& p) { writeMrc(p, MrcSpec{}); }, "mrc", ".mrc", 1024, 208);
         {
+            addPoked<std::int32_t>("mrc-huge.mrc", mrc, {{0, 1000000}, {4, 1000000}, {8, 1000000}}, "1000000x1000000x1000000");
+            addPoked<std::int32_t>("mrc-zero.mrc", mrc, {{4, 0}}, "");
+            addPoked<std::int32_t>("mrc-liesize.mrc", mrc, {{8, 30}}, "only");
+            addPoked<std::int32_t>("mrc-complex.mrc", mrc, {{12, 3}}, "mode 3");
+            addPoked<std::int32_t>("mrc-badmode.mrc", mrc, {{12, -7}}, "mode");
+            addPoked<std::int32_t>("mrc-axes.mrc", mrc, {{64, 1}, {68, 1}}, "MAPC");
+            addPoked<std::int32_t>("mrc-nsymbt.mrc", mrc, {{92, 1 << 30}}, "only");
+            addPoked<std::int32_t>("mrc-negnsymbt.mrc", mrc, {{92, -100}}, "NSYMBT");
             auto b = mrc;
-            poke<std::int32_t>(b, 0, 1000000), poke<std::int32_t>(b, 4, 1000000), poke<std::int32_t>(b, 8, 1000000);
-            add("mrc-huge.mrc", b, "1000000x1000000x1000000");
-            b = mrc;
-            poke<std::int32_t>(b, 4, 0);
-            add("mrc-zero.mrc", b, "");
-            b = mrc;
-            poke<std::int32_t>(b, 8, 30);
-            add("mrc-liesize.mrc", b, "only");
-            b = mrc;
-            poke<std::int32_t>(b, 12, 3);
-            add("mrc-complex.mrc", b, "mode 3");
-            b = mrc;
-            poke<std::int32_t>(b, 12, -7);
-            add("mrc-badmode.mrc", b, "mode");
-            b = mrc;
-            poke<std::int32_t>(b, 64, 1), poke<std::int32_t>(b, 68, 1);
-            add("mrc-axes.mrc", b, "MAPC");
-            b = mrc;
-            poke<std::int32_t>(b, 92, 1 << 30);
-            add("mrc-nsymbt.mrc", b, "only");
-            b = mrc;
-            poke<std::int32_t>(b, 92, -100);
-            add("mrc-negnsymbt.mrc", b, "NSYMBT");
-            b = mrc;
             poke<std::int32_t>(b, 28, 0), poke<float>(b, 40, std::numeric_limits<float>::quiet_NaN());
             add("mrc-badcell.mrc", truncated(b, 1000), ""); // also too short
         }
@@ -454,7 +431,7 @@ private slots:
         const std::string err = openError(missing);
         QVERIFY2(err.find("missing\\xC3(.nrrd") != std::string::npos && err.find("No such file") != std::string::npos, err.c_str());
         QVERIFY(validUtf8(err));
-        QVERIFY(openError(m_dir).find("directory") != std::string::npos);
+        QVERIFY(openError(dir()).find("directory") != std::string::npos);
         QVERIFY(openError(path("dir.nrrd/")).find("dir.nrrd") != std::string::npos);
         QVERIFY(openError("").find("empty") != std::string::npos);
         for (const char* ext : {".nrrd", ".nhdr", ".nii", ".nii.gz", ".mhd", ".mha", ".vdb", ".mrc", ".cube", ".unknown"}) {

@@ -25,31 +25,18 @@ namespace {
 /// Names that sort neither by slice nor by position: "IM_<scrambled>" without extension.
 std::string scrambled(int k) { return "IM_" + std::to_string((k * 37 + 11) % 101); }
 
-bool near(double a, double b, double rel = 0.002) { return std::fabs(a - b) <= rel * std::fabs(b); }
-
-std::string joined(const std::vector<std::string>& v)
-{
-    std::string s;
-    for (const auto& x : v)
-        s += x + "\n";
-    return s;
-}
-
 } // namespace
 
-class TestIoDicom : public QObject {
+class TestIoDicom : public ScratchTest {
     Q_OBJECT
-    std::string m_root;
     std::string folder(const std::string& name)
     {
-        const std::string d = m_root + "/" + name;
+        const std::string d = path(name);
         QDir().mkpath(QString::fromStdString(d));
         return d;
     }
 
 private slots:
-    void initTestCase() { m_root = scratchDir("dicom"); }
-
     void axialSeriesOutOfOrder()
     {
         DicomSeriesSpec s;
@@ -204,12 +191,8 @@ private slots:
         const std::string dir = folder("sphere");
         writeDicomSeries(dir, s, scrambled);
         const FieldInput in = openInput(dir);
-        const BuiltGrid g = buildGrid(in, {});
-        const Box3 box = g.grid->grid().box;
-        const RenderImage img = renderReference(*g.grid, g.pyramid.get(), Camera::orthoFront(box), 96, 96, 9.0);
-        const double want = M_PI * 81.0 / ((box.hi.x - box.lo.x) * (box.hi.y - box.lo.y));
-        const double got = double(img.hitCount()) / (96.0 * 96.0);
-        QVERIFY2(std::fabs(got - want) < 0.03, qPrintable(QString("hit fraction %1, expected %2").arg(got).arg(want)));
+        const std::string err = checkSphereFrame(in, 9.0);
+        QVERIFY2(err.empty(), err.c_str());
     }
 
     void brokenSeriesGiveOneClearError()

@@ -32,14 +32,10 @@ std::function<double(int, int, int)> known(ValueType t)
 }
 } // namespace
 
-class TestIoFormats : public QObject {
+class TestIoFormats : public ScratchTest {
     Q_OBJECT
-    std::string m_dir;
-    std::string path(const std::string& name) const { return m_dir + "/" + name; }
 
 private slots:
-    void initTestCase() { m_dir = scratchDir("formats"); }
-
     // ---------------------------------------------------------------- NRRD
     void nrrdEncodings_data()
     {

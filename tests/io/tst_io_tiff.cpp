@@ -21,25 +21,10 @@ using namespace polyiso;
 using namespace polyiso::testio;
 using polyiso::test::addColumns;
 
-namespace {
-bool near(double a, double b) { return std::fabs(a - b) <= 0.002 * std::fabs(b); }
-std::string joined(const std::vector<std::string>& v)
-{
-    std::string s;
-    for (const auto& x : v)
-        s += x + "\n";
-    return s;
-}
-} // namespace
-
-class TestIoTiff : public QObject {
+class TestIoTiff : public ScratchTest {
     Q_OBJECT
-    std::string m_dir;
-    std::string path(const std::string& n) const { return m_dir + "/" + n; }
 
 private slots:
-    void initTestCase() { m_dir = scratchDir("tiff"); }
-
     void multiPage_data()
     {
         addColumns<int, QString, bool, QString>("type", "compression", "tiled", "metadata");
@@ -113,12 +98,8 @@ private slots:
         s.value = [&](int i, int j, int k) { return glm::length(glm::dvec3(0.5 * i, 0.5 * j, 1.0 * k) - c); };
         writeTiff(path("sphere.tif"), s);
         const FieldInput in = openInput(path("sphere.tif"));
-        const BuiltGrid g = buildGrid(in, {});
-        const Box3 box = g.grid->grid().box;
-        const RenderImage img = renderReference(*g.grid, g.pyramid.get(), Camera::orthoFront(box), 96, 96, 7.0);
-        const double want = M_PI * 49.0 / ((box.hi.x - box.lo.x) * (box.hi.y - box.lo.y));
-        const double got = double(img.hitCount()) / (96.0 * 96.0);
-        QVERIFY2(std::fabs(got - want) < 0.03, qPrintable(QString("hit fraction %1, expected %2").arg(got).arg(want)));
+        const std::string err = checkSphereFrame(in, 7.0);
+        QVERIFY2(err.empty(), err.c_str());
     }
 
     void brokenStacksGiveOneClearError()
@@ -126,10 +107,7 @@ private slots:
         TiffSpec s;
         writeTiff(path("good.tif"), s);
         const auto good = readBytes(path("good.tif"));
-        struct Bad {
-            std::string file, phrase;
-        };
-        std::vector<Bad> cases;
+        std::vector<BadFile> cases;
         auto cut = [&](const std::string& name, std::size_t n) {
             auto b = good;
             b.resize(n);
@@ -193,12 +171,7 @@ private slots:
             writeText(dir + "/x.txt", "no images");
             cases.push_back({"emptyfolder", "directory without DICOM files or TIFF images"});
         }
-        std::string failures;
-        for (const Bad& c : cases) {
-            const std::string err = openError(path(c.file));
-            if (err.find(c.file) == std::string::npos || err.find(c.phrase) == std::string::npos)
-                failures += c.file + ": " + (err.empty() ? "opened without error" : err) + "\n";
-        }
+        const std::string failures = unclearErrors(dir(), cases);
         QVERIFY2(failures.empty(), failures.c_str());
     }
 

@@ -77,17 +77,11 @@ std::pair<glm::ivec3, glm::ivec3> randomBox(std::mt19937& rng, const glm::ivec3&
 }
 } // namespace
 
-class TestIoVdb : public QObject {
+class TestIoVdb : public ScratchTest {
     Q_OBJECT
-    std::string m_dir;
-    std::string path(const std::string& n) const { return m_dir + "/" + n; }
 
 private slots:
-    void initTestCase()
-    {
-        openvdb::initialize();
-        m_dir = scratchDir("vdb");
-    }
+    void initTestCase() { openvdb::initialize(); }
 
     void denseFogWithTransform()
     {

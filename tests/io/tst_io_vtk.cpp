@@ -34,14 +34,10 @@ std::string replaceOnce(std::string s, const std::string& from, const std::strin
 
 } // namespace
 
-class TestIoVtk : public QObject {
+class TestIoVtk : public ScratchTest {
     Q_OBJECT
-    std::string m_dir;
-    std::string path(const std::string& n) const { return m_dir + "/" + n; }
 
 private slots:
-    void initTestCase() { m_dir = scratchDir("vtk"); }
-
     void vti_data()
     {
         addColumns<QString, bool, bool, bool, int>("format", "zlib", "big", "header64", "type");
@@ -149,20 +145,13 @@ private slots:
         const glm::dvec3 c(0.25 * 17.5, 0.25 * 15.5, 0.3 * 13.5);
         s.value = [&](int i, int j, int k) { return glm::length(glm::dvec3(0.25 * i, 0.25 * j, 0.3 * k) - c); };
         writeVti(path("sphere.vti"), s);
-        const BuiltGrid g = buildGrid(openInput(path("sphere.vti")), {});
-        const Box3 box = g.grid->grid().box;
-        const RenderImage img = renderReference(*g.grid, g.pyramid.get(), Camera::orthoFront(box), 96, 96, 3.0);
-        const double want = M_PI * 9.0 / ((box.hi.x - box.lo.x) * (box.hi.y - box.lo.y));
-        const double got = double(img.hitCount()) / (96.0 * 96.0);
-        QVERIFY2(std::fabs(got - want) < 0.03, qPrintable(QString("hit fraction %1, expected %2").arg(got).arg(want)));
+        const std::string err = checkSphereFrame(openInput(path("sphere.vti")), 3.0);
+        QVERIFY2(err.empty(), err.c_str());
     }
 
     void brokenFilesGiveOneClearError()
     {
-        struct Bad {
-            std::string file, phrase;
-        };
-        std::vector<Bad> cases;
+        std::vector<BadFile> cases;
         auto add = [&](const std::string& name, const std::string& text, const std::string& phrase) {
             writeText(path(name), text);
             cases.push_back({name, phrase});
@@ -224,12 +213,7 @@ private slots:
             add("vtk-asciishort.vtk", at.substr(0, at.rfind(' ', at.size() - 12)), "values where the extent needs 60");
             add("vtk-asciiword.vtk", replaceOnce(at, "LOOKUP_TABLE default\n", "LOOKUP_TABLE default\nabc "), "not a number");
         }
-        std::string failures;
-        for (const Bad& c : cases) {
-            const std::string err = openError(path(c.file));
-            if (err.find(c.file) == std::string::npos || err.find(c.phrase) == std::string::npos)
-                failures += c.file + ": " + (err.empty() ? "opened without error" : err) + "\n";
-        }
+        const std::string failures = unclearErrors(dir(), cases);
         QVERIFY2(failures.empty(), failures.c_str());
         QVERIFY(openError("vti:nosuch|" + path("good-appended.vti")).find("no point-data array \"nosuch\"; it has \"density\"") !=
                 std::string::npos);

@@ -7,6 +7,7 @@
 #include "core/tracer.h"
 #include "scattered/poisson.h"
 #include "scattered/scattered.h"
+#include "../common/inputerror.h"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -19,6 +20,7 @@
 #include <thread>
 
 using namespace polyiso;
+using polyiso::test::inputErrorOf;
 
 namespace {
 
@@ -99,12 +101,9 @@ private slots:
         QCOMPARE(parseScatteredMethod("poisson"), ScatteredMethod::Poisson);
         QCOMPARE(parseScatteredMethod("Poisson"), ScatteredMethod::Poisson);
         QCOMPARE(std::string(methodName(ScatteredMethod::Poisson)), std::string("poisson"));
-        try {
-            parseScatteredMethod("poison");
-            QFAIL("no error");
-        } catch (const InputError& e) {
-            QVERIFY2(std::string(e.what()).find("poisson") != std::string::npos, e.what());
-        }
+        const auto e = inputErrorOf([] { parseScatteredMethod("poison"); });
+        QVERIFY2(e, "no error");
+        QVERIFY2(e->find("poisson") != std::string::npos, e->c_str());
     }
 
     // 3000 exact points on a sphere of radius 0.6. CGAL's function itself is negative inside and
@@ -291,15 +290,12 @@ private slots:
         }
         ScatteredOptions opt;
         opt.method = ScatteredMethod::Poisson;
-        try {
-            openScattered(path, opt);
-            QFAIL("no error");
-        } catch (const InputError& e) {
-            const std::string msg = e.what();
-            qInfo("%s", msg.c_str());
-            QVERIFY2(msg.find("values.xyz") != std::string::npos, msg.c_str());
-            QVERIFY2(msg.find("oriented points") != std::string::npos, msg.c_str());
-        }
+        const auto e = inputErrorOf([&] { openScattered(path, opt); });
+        QVERIFY2(e, "no error");
+        const std::string& msg = *e;
+        qInfo("%s", msg.c_str());
+        QVERIFY2(msg.find("values.xyz") != std::string::npos, msg.c_str());
+        QVERIFY2(msg.find("oriented points") != std::string::npos, msg.c_str());
     }
 
     void inputsPoissonCannotTake_data()
@@ -328,15 +324,12 @@ private slots:
         }
         ScatteredOptions opt;
         opt.method = ScatteredMethod::Poisson;
-        try {
-            fitScattered(s, opt);
-            QFAIL("no error");
-        } catch (const InputError& e) {
-            const QString msg = QString::fromUtf8(e.what());
-            qInfo("%s", qPrintable(msg));
-            QVERIFY2(msg.startsWith(QStringLiteral("bad.pwn: ")), qPrintable(msg));
-            QVERIFY2(msg.contains(expect), qPrintable(msg));
-        }
+        const auto e = inputErrorOf([&] { fitScattered(s, opt); });
+        QVERIFY2(e, "no error");
+        const QString msg = QString::fromStdString(*e);
+        qInfo("%s", qPrintable(msg));
+        QVERIFY2(msg.startsWith(QStringLiteral("bad.pwn: ")), qPrintable(msg));
+        QVERIFY2(msg.contains(expect), qPrintable(msg));
     }
 
     void cancelStopsTheFit()

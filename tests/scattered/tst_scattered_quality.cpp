@@ -6,6 +6,7 @@
 #include "../common/boxnormals.h"
 #include "scattered/scattered.h"
 #include "../common/datatable.h"
+#include "../common/inputerror.h"
 
 #include <QtTest>
 
@@ -15,6 +16,7 @@
 using namespace polyiso;
 using polyiso::test::addColumns;
 using polyiso::test::addRows;
+using polyiso::test::inputErrorOf;
 
 namespace {
 
@@ -264,14 +266,12 @@ private slots:
     // of the bounding box to the box's true outward normal, and say what it flipped.
     void cubeFacesAreTurnedOutward()
     {
-        PointSet set = readPointSet(dataFile("cube.pwn"));
-        set.validate();
-        const Box3 bb = set.bounds();
-        auto outward = [&](const PointSet& s, std::size_t& onFaces) { return polyiso::test::outwardOnBoxFaces(s, bb, onFaces); };
+        const polyiso::test::BoxScan cube(dataFile("cube.pwn"));
+        PointSet set = cube.points;
         std::size_t onFaces = 0;
-        const double before = outward(set, onFaces);
+        const double before = cube.outward(set, onFaces);
         const GlobalOrientation g = repairGlobalOrientation(set);
-        const double after = outward(set, onFaces);
+        const double after = cube.outward(set, onFaces);
         qInfo("cube.pwn: %zu points on the box faces, outward %.1f%% -> %.2f%%; %s", onFaces, 100 * before, 100 * after,
               g.summary.c_str());
         QVERIFY(onFaces > 25000);
@@ -284,7 +284,7 @@ private slots:
         ScatteredOptions opt;
         opt.method = ScatteredMethod::Mls;
         const auto fit = fitScattered(again, opt);
-        QVERIFY(outward(again, onFaces) > 0.995);
+        QVERIFY(cube.outward(again, onFaces) > 0.995);
         QVERIFY2(QString::fromStdString(fit->description()).contains("normals re-oriented"), fit->description().c_str());
     }
 
@@ -414,33 +414,25 @@ private slots:
         }
         ScatteredOptions opt;
         opt.method = ScatteredMethod::Poisson;
-        try {
-            fitScattered(values, opt);
-            QFAIL("no InputError");
-        } catch (const InputError& e) {
-            QVERIFY2(QString::fromStdString(e.what()).contains("values.xyz: Poisson reconstruction needs oriented points"), e.what());
-        }
+        auto e = inputErrorOf([&] { fitScattered(values, opt); });
+        QVERIFY2(e, "no InputError");
+        QVERIFY2(QString::fromStdString(*e).contains("values.xyz: Poisson reconstruction needs oriented points"), e->c_str());
         // Oriented duplicates only.
         PointSet dup;
         dup.kind = PointSet::Kind::Oriented;
         dup.source = "dup.pwn";
         dup.positions.assign(30, glm::dvec3(0.25));
         dup.normals.assign(30, glm::dvec3(0, 0, 1));
-        try {
-            fitScattered(dup);
-            QFAIL("no InputError");
-        } catch (const InputError& e) {
-            QVERIFY2(QString::fromStdString(e.what()).contains("dup.pwn: only 1 distinct point"), e.what());
-        }
+        e = inputErrorOf([&] { fitScattered(dup); });
+        QVERIFY2(e, "no InputError");
+        QVERIFY2(QString::fromStdString(*e).contains("dup.pwn: only 1 distinct point"), e->c_str());
         // The band needs points with a spacing.
         const auto sphere = std::make_shared<MlsSource>(std::vector<glm::dvec3>(3, glm::dvec3(1.0)),
                                                          std::vector<glm::dvec3>(3, glm::dvec3(0, 0, 1)), MlsSource::Options{});
-        try {
-            applyDataBand(sphere, std::vector<glm::dvec3>(3, glm::dvec3(1.0)), std::vector<glm::dvec3>(3, glm::dvec3(0, 0, 1)));
-            QFAIL("no InputError");
-        } catch (const InputError& e) {
-            QVERIFY2(QString::fromStdString(e.what()).contains("no spacing"), e.what());
-        }
+        e = inputErrorOf(
+            [&] { applyDataBand(sphere, std::vector<glm::dvec3>(3, glm::dvec3(1.0)), std::vector<glm::dvec3>(3, glm::dvec3(0, 0, 1))); });
+        QVERIFY2(e, "no InputError");
+        QVERIFY2(QString::fromStdString(*e).contains("no spacing"), e->c_str());
     }
 };
 

@@ -108,16 +108,15 @@ private slots:
     // fit vanishes on the data and changes sign across the normals.
     void cubeSharpEdgesAndUnsignedNormals()
     {
-        PointSet pts = readPointSet(dataFile("cube.pwn"));
-        pts.validate();
-        const Box3 bb = pts.bounds();
-        auto outerFaceAgreement = [&](const PointSet& s, std::size_t& onFaces) { return polyiso::test::outwardOnBoxFaces(s, bb, onFaces); };
+        const polyiso::test::BoxScan cube(dataFile("cube.pwn"));
+        const PointSet& pts = cube.points;
+        const Box3& bb = cube.box;
         std::size_t onFaces = 0;
-        const double before = outerFaceAgreement(pts, onFaces);
+        const double before = cube.outward(pts, onFaces);
         QVERIFY(checkOrientation(pts).opposedFraction() > 0.01); // what makes Auto re-orient
         PointSet fixed = pts;
         orientNormals(fixed);
-        const double after = outerFaceAgreement(fixed, onFaces);
+        const double after = cube.outward(fixed, onFaces);
         qInfo("cube: %zu points on the outer faces; normals pointing out %.1f%% in the file, %.1f%% after re-orientation; "
               "opposed neighbour pairs %.2f%% -> %.2f%%",
               onFaces, 100 * before, 100 * after, 100 * checkOrientation(pts).opposedFraction(),

@@ -3,6 +3,7 @@
 // grid's bit for bit, constant bricks evaluate to their constant, re-bricking follows the
 // isovalue, the memory budget is enforced with a clear message, and memory on real data.
 #include "../common/analyticgrid.h"
+#include "../common/randompoints.h"
 #include "core/analytic.h"
 #include "core/build.h"
 #include "io/open.h"
@@ -288,11 +289,8 @@ private slots:
         // Half has an 11-bit significand: relative rounding <= 2^-11 of the largest |c| (<= ~1 here).
         QVERIFY(bound > 0.0 && bound <= std::ldexp(1.0, -11) * 1.1);
         // The field of half-rounded coefficients stays within the bound (evaluated by hand here).
-        std::mt19937 rng(3);
-        std::uniform_real_distribution<double> u(0.0, 1.0);
         double worst = 0.0;
-        for (int i = 0; i < 5000; ++i) {
-            const glm::dvec3 p(u(rng) * 32, u(rng) * 32, u(rng) * 32);
+        for (const glm::dvec3& p : polyiso::test::randomPoints(3, 5000, 0.0, 1.0, 32)) {
             glm::dvec3 local;
             const glm::ivec3 cell = b.grid->cellOfGS(p, local);
             double c[27];

@@ -9,6 +9,7 @@
 //  - the final frame equals that of a fresh widget given the final state.
 // POLYISO_SOAK_OPS sets the number of operations (default 2000), POLYISO_SOAK_SEED the seed.
 #include "polyiso/polyisowidget.h"
+#include "waitforbuild.h"
 
 #include <QtTest>
 
@@ -55,20 +56,10 @@ int envInt(const char* name, int fallback)
     return ok && v > 0 ? v : fallback;
 }
 
-bool waitForBuild(PolyIsoWidget& w, int timeoutMs = 120000)
-{
-    QElapsedTimer t;
-    t.start();
-    while (w.isBuilding() && t.elapsed() < timeoutMs)
-        QTest::qWait(5);
-    QCoreApplication::processEvents();
-    return !w.isBuilding();
-}
-
 /// Every build finished, queued signals delivered, deleteLater()s run.
 void settle(PolyIsoWidget& w)
 {
-    QVERIFY(waitForBuild(w));
+    QVERIFY(waitForBuild(w, 5));
     for (int i = 0; i < 3; ++i) {
         QCoreApplication::sendPostedEvents(nullptr, QEvent::DeferredDelete);
         QCoreApplication::processEvents();
@@ -285,7 +276,7 @@ private slots:
                 last.apply(*w);
                 ++destroyed;
             } else if (o < 79) {
-                QVERIFY2(waitForBuild(*w), "a build did not finish");
+                QVERIFY2(waitForBuild(*w, 5), "a build did not finish");
             } else if (o < 84) {
                 const QImage im = w->renderToImage(QSize(24 + int(16 * unit(rng)), 24));
                 QVERIFY2(!im.isNull() || !w->errorString().isEmpty(), "renderToImage failed without an errorString");

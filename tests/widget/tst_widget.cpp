@@ -9,6 +9,7 @@
 #include "brokenshaders.h"
 #include "framecompare.h"
 #include "../common/datatable.h"
+#include "waitforbuild.h"
 
 #include <QtTest>
 
@@ -36,16 +37,6 @@ using polyiso::test::addColumns;
 namespace {
 
 constexpr int kSize = 96;
-
-bool waitForBuild(PolyIsoWidget& w, int timeoutMs = 120000)
-{
-    QElapsedTimer t;
-    t.start();
-    while (w.isBuilding() && t.elapsed() < timeoutMs)
-        QTest::qWait(10);
-    QCoreApplication::processEvents();
-    return !w.isBuilding();
-}
 
 /// The core camera the widget uses for its PolyIsoCamera: core's orbit camera (the one the
 /// widget calls; its conventions are checked in tst_camera) from the public camera and domain.
@@ -592,9 +583,7 @@ private slots:
     void shaderFailureIsReported()
     {
         QTemporaryDir dir;
-        QVERIFY(dir.isValid());
-        QVERIFY(polyiso::test::writeBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir.path()));
-        qputenv("POLYISO_SHADER_DIR", dir.path().toLocal8Bit());
+        QVERIFY(polyiso::test::useBrokenShaderFolder(QStringLiteral(POLYISO_SOURCE_DIR "/shaders"), dir));
         PolyIsoWidget w;
         w.resize(64, 64);
         QSignalSpy error(&w, &PolyIsoWidget::errorStringChanged);
