@@ -520,6 +520,26 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>OpenGL could not be set up: %1</source>
         <translation>OpenGL konnte nicht eingerichtet werden: %1</translation>
     </message>
+    <message>
+        <source>OpenGL is not available: the window system (Qt platform &quot;%1&quot;) could not create an OpenGL context. PolyIso needs OpenGL 4.5 core: check the graphics driver, or use Mesa&apos;s software renderer (llvmpipe).</source>
+        <translation>OpenGL ist nicht verfügbar: Das Fenstersystem (Qt-Plattform „%1“) konnte keinen OpenGL-Kontext anlegen. PolyIso braucht OpenGL 4.5 Core: Prüfen Sie den Grafiktreiber oder verwenden Sie Mesas Software-Renderer (llvmpipe).</translation>
+    </message>
+    <message>
+        <source>OpenGL 4.5 core is not available: the driver gives OpenGL %1.%2 (%3). Update the graphics driver, or use Mesa&apos;s software renderer (llvmpipe).</source>
+        <translation>OpenGL 4.5 Core ist nicht verfügbar: Der Treiber bietet OpenGL %1.%2 (%3). Aktualisieren Sie den Grafiktreiber oder verwenden Sie Mesas Software-Renderer (llvmpipe).</translation>
+    </message>
+    <message>
+        <source>core profile</source>
+        <translation>Core-Profil</translation>
+    </message>
+    <message>
+        <source>compatibility profile</source>
+        <translation>Kompatibilitätsprofil</translation>
+    </message>
+    <message>
+        <source>no profile</source>
+        <translation>kein Profil</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -1067,6 +1087,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>bad --iso-range &apos;%1&apos; (expected LO:HI with LO &lt;= HI)</source>
         <translation>ungültiges --iso-range &apos;%1&apos; (erwartet LO:HI mit LO &lt;= HI)</translation>
+    </message>
+    <message>
+        <source>PolyIso</source>
+        <translation>PolyIso</translation>
     </message>
 </context>
 </TS>

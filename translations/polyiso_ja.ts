@@ -520,6 +520,26 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>OpenGL could not be set up: %1</source>
         <translation>OpenGL を初期化できませんでした: %1</translation>
     </message>
+    <message>
+        <source>OpenGL is not available: the window system (Qt platform &quot;%1&quot;) could not create an OpenGL context. PolyIso needs OpenGL 4.5 core: check the graphics driver, or use Mesa&apos;s software renderer (llvmpipe).</source>
+        <translation>OpenGL を使用できません: ウィンドウシステム (Qt プラットフォーム「%1」) が OpenGL コンテキストを作成できませんでした。PolyIso には OpenGL 4.5 コアが必要です。グラフィックスドライバーを確認するか、Mesa のソフトウェアレンダラー (llvmpipe) を使用してください。</translation>
+    </message>
+    <message>
+        <source>OpenGL 4.5 core is not available: the driver gives OpenGL %1.%2 (%3). Update the graphics driver, or use Mesa&apos;s software renderer (llvmpipe).</source>
+        <translation>OpenGL 4.5 コアを使用できません: ドライバーが提供するのは OpenGL %1.%2 (%3) です。グラフィックスドライバーを更新するか、Mesa のソフトウェアレンダラー (llvmpipe) を使用してください。</translation>
+    </message>
+    <message>
+        <source>core profile</source>
+        <translation>コアプロファイル</translation>
+    </message>
+    <message>
+        <source>compatibility profile</source>
+        <translation>互換プロファイル</translation>
+    </message>
+    <message>
+        <source>no profile</source>
+        <translation>プロファイルなし</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -1067,6 +1087,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>bad --iso-range &apos;%1&apos; (expected LO:HI with LO &lt;= HI)</source>
         <translation>--iso-range &apos;%1&apos; が不正です (LO &lt;= HI の LO:HI が必要です)</translation>
+    </message>
+    <message>
+        <source>PolyIso</source>
+        <translation>PolyIso</translation>
     </message>
 </context>
 </TS>

@@ -5,8 +5,10 @@
 #include "sources/inmemory.h"
 
 #include <QElapsedTimer>
+#include <QGuiApplication>
 #include <QKeyEvent>
 #include <QMouseEvent>
+#include <QOffscreenSurface>
 #include <QOpenGLContext>
 #include <QPainter>
 #include <QSurfaceFormat>
@@ -32,6 +34,33 @@ QVector3D clamp01(const QVector3D& v)
 } // namespace
 
 int PolyIsoWidget::maxSurfaces() { return gl::kMaxTransparentSurfaces - 1; }
+
+QString PolyIsoWidget::openGLProblem()
+{
+    QSurfaceFormat fmt;
+    fmt.setVersion(4, 5);
+    fmt.setProfile(QSurfaceFormat::CoreProfile);
+    QOpenGLContext ctx;
+    ctx.setFormat(fmt);
+    QOffscreenSurface surface;
+    surface.setFormat(fmt);
+    surface.create();
+    if (!ctx.create() || !surface.isValid() || !ctx.makeCurrent(&surface))
+        return tr("OpenGL is not available: the window system (Qt platform \"%1\") could not create an OpenGL context. "
+                  "PolyIso needs OpenGL 4.5 core: check the graphics driver, or use Mesa's software renderer (llvmpipe).")
+            .arg(QGuiApplication::platformName());
+    const QSurfaceFormat got = ctx.format();
+    ctx.doneCurrent();
+    if (got.version() < qMakePair(4, 5) || got.profile() != QSurfaceFormat::CoreProfile)
+        return tr("OpenGL 4.5 core is not available: the driver gives OpenGL %1.%2 (%3). Update the graphics driver, or "
+                  "use Mesa's software renderer (llvmpipe).")
+            .arg(got.majorVersion())
+            .arg(got.minorVersion())
+            .arg(got.profile() == QSurfaceFormat::CoreProfile            ? tr("core profile")
+                 : got.profile() == QSurfaceFormat::CompatibilityProfile ? tr("compatibility profile")
+                                                                         : tr("no profile"));
+    return {};
+}
 
 PolyIsoWidget::PolyIsoWidget(QWidget* parent) : QOpenGLWidget(parent), d(std::make_unique<PolyIsoWidgetPrivate>(this))
 {
@@ -649,6 +678,7 @@ void PolyIsoWidget::initializeGL()
 }
 
 void PolyIsoWidget::resizeGL(int, int) {}
+
 
 void PolyIsoWidget::paintGL()
 {

@@ -8,6 +8,7 @@
 #include <QIcon>
 #include <QLibraryInfo>
 #include <QLocale>
+#include <QMessageBox>
 #include <QSettings>
 #include <QTimer>
 #include <QTranslator>
@@ -61,6 +62,14 @@ int main(int argc, char** argv)
                          qPrintable(QApplication::translate("main", "bad --iso-range '%1' (expected LO:HI with LO <= HI)").arg(p.value(isoRange))));
             return 2;
         }
+    }
+
+    // Without a usable OpenGL the window could not draw (and Qt 6.4 crashes showing it): say why.
+    if (const QString why = PolyIsoWidget::openGLProblem(); !why.isEmpty()) {
+        std::fprintf(stderr, "polyiso-demo: %s\n", qPrintable(why));
+        if (!p.isSet(shot) && !p.isSet(grabWindow))
+            QMessageBox::critical(nullptr, QApplication::translate("main", "PolyIso"), why);
+        return 1;
     }
 
     MainWindow window;

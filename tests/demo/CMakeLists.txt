@@ -16,3 +16,7 @@ target_include_directories(tst_scene PRIVATE "${PROJECT_SOURCE_DIR}/fuzz")
 target_compile_definitions(tst_scene PRIVATE
   POLYISO_DEFAULT_SCENE="${PROJECT_SOURCE_DIR}/resources/scenes/default.json"
   POLYISO_SCENE_REGRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz-regressions")
+# A window system that refuses OpenGL contexts: PolyIsoWidget::openGLProblem and the demo say why.
+polyiso_add_test(tst_nogl SOURCES tst_nogl.cpp LIBS PolyIso::Widget TIMEOUT 300)
+add_dependencies(tst_nogl polyiso-demo)
+target_compile_definitions(tst_nogl PRIVATE POLYISO_DEMO_EXE="$<TARGET_FILE:polyiso-demo>")

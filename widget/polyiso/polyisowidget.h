@@ -235,6 +235,12 @@ public:
 
     /// Largest number of extra isosurfaces drawn (more are ignored, with an errorString note).
     static int maxSurfaces();
+    /// Why this application cannot show a PolyIsoWidget, or an empty string when it can: the
+    /// window system gives no OpenGL context (no driver, a platform without OpenGL), or no
+    /// OpenGL 4.5 core one. Call it with a QGuiApplication, before the first PolyIsoWidget is
+    /// shown: Qt 6.4 itself crashes when a window holding a QOpenGLWidget gets no context, so
+    /// that failure can only be reported before the window exists (polyiso-demo does this).
+    static QString openGLProblem();
 
     /// Creates an empty widget (no data until setSource(), setFunction() or setVolume()). It
     /// requests an OpenGL 4.5 core context with a 24-bit depth buffer; change format() only before
