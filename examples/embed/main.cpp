@@ -9,6 +9,10 @@
 int main(int argc, char** argv)
 {
     QApplication app(argc, argv);
+    if (const QString why = PolyIsoWidget::openGLProblem(); !why.isEmpty()) { // no usable OpenGL: say so, do not show
+        qCritical("%s", qPrintable(why));
+        return 1;
+    }
     QWidget window;
     auto* view = new PolyIsoWidget;
     auto* slider = new QSlider(Qt::Horizontal);
