@@ -1,24 +1,20 @@
 #!/usr/bin/env bash
 # The sanitizer stages of CI (.ci/run calls this after `./polyiso.sh test`):
-#   1. one clang build with ASan + UBSan and libFuzzer's coverage instrumentation
-#      ($SAN_BUILD_DIR, default build-san): the whole test suite and every fuzzer, sharing the
-#      library objects;
-#   2. the test suite again in that build, under Xvfb (the GL, X and Mesa libraries' own leaks
-#      are suppressed by library name in scripts/sanitizers/lsan-gl.supp; nothing of ours);
-#   3. the fuzzing gate: every reader's fuzzer for FUZZ_EACH seconds (default 60), two at a time,
-#      from that build (scripts/run-fuzzers.sh);
-#   4. a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the widget,
-#      grid-builder and sparse test targets, and those tests under TSan.
-# NOT YET CALLED BY .ci/run: the fuzz stage is what .ci/run runs (through run-fuzzers.sh, in
-# build-fuzz); asan-build was run here only for the fuzzers, tst_io_badinput, tst_io_vdb and
-# tst_soak, asan-test only for those tests, and tsan not at all (a 2-core machine shared by six
-# builds had no time for them). Known before wiring it in: tst_soak under ASan once reported
-# 112 bytes leaked from "<unknown module>" (a GL driver dlclose()d before LeakSanitizer ran, so
-# the library-name suppressions cannot match it); preloading the driver
-# (LD_PRELOAD=.../dri/swrast_dri.so) keeps it mapped.
+#   1. asan-build: one clang build with ASan + UBSan and libFuzzer's coverage instrumentation
+#      ($SAN_BUILD_DIR, default build-san): the test suite and every fuzzer, sharing the
+#      library objects (-O1, line tables);
+#   2. asan-test: the test suite again in that build, under Xvfb, but for the tests in
+#      ASAN_SKIP (numerics at bench sizes: 30-150 s each under ASan, 15 of the 25 minutes the
+#      whole suite takes; `ASAN_SKIP= scripts/ci-sanitizers.sh asan-test` runs them too). The GL,
+#      X and Mesa libraries' own leaks are suppressed by library name in
+#      scripts/sanitizers/lsan-gl.supp; nothing of ours;
+#   3. fuzz: the fuzzing gate from that build (scripts/run-fuzzers.sh): every reader and the
+#      scene JSON, seed 1, a fixed number of inputs each (60-70 s here, 150 s cap), two at a time;
+#   4. tsan: a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the widget,
+#      grid-builder, soak and sparse test targets, and those tests under TSan.
 # Each stage prints its wall time. Usage: scripts/ci-sanitizers.sh [STAGE...] (default: all of
-# asan-build asan-test fuzz tsan). Environment: JOBS (default: number of cores), FUZZ_EACH,
-# FUZZ_READERS (default: every reader in the gate below), SOAK_OPS (the soak test's count).
+# asan-build asan-test fuzz tsan). Environment: JOBS (default: number of cores), ASAN_SKIP (a
+# ctest -E regex), FUZZ_EACH (the cap), FUZZ_GATE (the gate's NAME:RUNS list), SOAK_OPS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -27,8 +23,11 @@ SAN=${SAN_BUILD_DIR:-build-san}
 TSAN=${TSAN_BUILD_DIR:-build-tsan}
 stages=("$@")
 [ ${#stages[@]} -gt 0 ] || stages=(asan-build asan-test fuzz tsan)
-# fuzz_dicom and fuzz_vdb: see fuzz/known-issues/README.md.
-read -r -a readers <<< "${FUZZ_READERS:-nrrd nifti metaimage mrc cube raw expr tiff vti vtk points csv ply}"
+# The fuzzing gate: inputs per target, about 60-70 s each on this 2-core machine.
+read -r -a gate <<< "${FUZZ_GATE:-nrrd:29000 nifti:116000 metaimage:158000 mrc:175000 cube:148000 raw:163000 \
+expr:147000 tiff:152000 vti:130000 vtk:134000 vdb:22000 dicom:89000 points:2200000 csv:1600000 ply:1650000 scene:21000}"
+# Left out of the ASan test run (asan-test above).
+ASAN_SKIP=${ASAN_SKIP-^(tst_reconstruct|tst_scattered_(poisson|fit|surface|quality)|tst_sparse_(cli|vdb)|tst_bench_.*)\$}
 
 # The optimisation flags of the shared sanitizer build: -O1 with line tables keeps the build
 # short on two cores and the reports readable. run-fuzzers.sh configures the same folder with
@@ -46,11 +45,23 @@ export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-$(mktemp -d /tmp/polyiso-xdg.XXXXXX)}
 chmod 700 "$XDG_RUNTIME_DIR"
 
 # xvfb_ctest DIR [ctest args]: the README's way of running the suite (Xvfb, xcb), in DIR.
+# CTEST_PRELOAD: libraries preloaded into ctest and the tests (not into Xvfb).
 xvfb_ctest() {
   local dir=$1
   shift
   (cd "$dir" && QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1280x1024x24" \
-    ctest --output-on-failure -j 2 --timeout 1800 "$@")
+    env ${CTEST_PRELOAD:+LD_PRELOAD=$CTEST_PRELOAD} ctest --output-on-failure -j 2 --timeout 1800 "$@")
+}
+
+# Mesa's GLX loads its DRI driver (llvmpipe here) with dlopen and unloads it when the display
+# closes, before LeakSanitizer looks: the driver's own allocations then show as leaks from
+# "<unknown module>", which no library-name suppression can match. Preloaded, it stays mapped
+# and lsan-gl.supp names it.
+dri_driver() {
+  local f
+  for f in /usr/lib/*/dri/swrast_dri.so /usr/lib/dri/swrast_dri.so; do
+    [ -e "$f" ] && { echo "$f"; return; }
+  done
 }
 
 stage() {
@@ -71,17 +82,17 @@ stage_asan-test() {
   ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   LSAN_OPTIONS=suppressions=$root/scripts/sanitizers/lsan-gl.supp:print_suppressions=0 \
-  POLYISO_SOAK_OPS=${SOAK_OPS:-} \
-    xvfb_ctest "$SAN"
+  POLYISO_SOAK_OPS=${SOAK_OPS:-} CTEST_PRELOAD=$(dri_driver) \
+    xvfb_ctest "$SAN" ${ASAN_SKIP:+-E "$ASAN_SKIP"}
 }
 
 stage_fuzz() {
-  FUZZ_EACH=${FUZZ_EACH:-60} FUZZ_PARALLEL=${FUZZ_PARALLEL:-2} scripts/run-fuzzers.sh 0 "${readers[@]}"
+  FUZZ_EACH=${FUZZ_EACH:-150} FUZZ_SEED=${FUZZ_SEED:-1} FUZZ_PARALLEL=${FUZZ_PARALLEL:-2} scripts/run-fuzzers.sh 0 "${gate[@]}"
 }
 
 # The widget (background grid builder, cancellation, re-bricking) and sparse tests: their
 # targets only, in a ThreadSanitizer build.
-TSAN_TESTS=(tst_widget tst_widget_export tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
+TSAN_TESTS=(tst_widget tst_widget_export tst_soak tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
 stage_tsan() {
   cmake -S . -B "$TSAN" -G Ninja \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \

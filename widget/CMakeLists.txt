@@ -12,8 +12,16 @@ add_library(PolyIsoWidget SHARED
   polyisowidget.cpp polyisowidget_p.cpp polyisowidget_p.h polyisocamera.cpp
   buildcontroller.cpp buildcontroller.h orbitinteractor.cpp orbitinteractor.h
   gridbuilder.cpp gridbuilder.h
-  meshexporter.cpp meshexporter.h)
+  meshexporter.cpp meshexporter.h
+  debugview.cpp)
 add_library(PolyIso::Widget ALIAS PolyIsoWidget)
+# A sanitizer build's library calls its sanitizer's runtime: whoever links it (the installed
+# package's users, tests/package's example) links that runtime too.
+if(POLYISO_SANITIZE)
+  target_link_options(PolyIsoWidget INTERFACE -fsanitize=address,undefined)
+elseif(POLYISO_TSAN)
+  target_link_options(PolyIsoWidget INTERFACE -fsanitize=thread)
+endif()
 set_target_properties(PolyIsoWidget PROPERTIES
   OUTPUT_NAME polyiso-widget
   AUTOMOC ON
