@@ -540,6 +540,30 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>no profile</source>
         <translation>kein Profil</translation>
     </message>
+    <message>
+        <source>polynomials built</source>
+        <translation>aufgestellte Polynome</translation>
+    </message>
+    <message>
+        <source>root iterations</source>
+        <translation>Nullstellen-Iterationen</translation>
+    </message>
+    <message>
+        <source>pyramid tests</source>
+        <translation>Pyramidentests</translation>
+    </message>
+    <message>
+        <source>cells visited</source>
+        <translation>besuchte Zellen</translation>
+    </message>
+    <message>
+        <source>%1: no counters in paper march mode (the debug view counts the work of the Exact ray caster; the frame is drawn as usual)</source>
+        <translation>%1: im Paper-Marching-Modus gibt es keine Zähler (die Debug-Ansicht zählt die Arbeit des exakten Raycasters; das Bild wird wie gewohnt gezeichnet)</translation>
+    </message>
+    <message>
+        <source>%1: mean %2, max %3 per pixel</source>
+        <translation>%1: Mittel %2, Maximum %3 je Pixel</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -748,6 +772,38 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>%1 on the GPU (paper&apos;s layout: %2)</source>
         <translation>%1 auf der GPU (Layout aus dem Paper: %2)</translation>
+    </message>
+    <message>
+        <source>Off (shaded frame)</source>
+        <translation>Aus (schattiertes Bild)</translation>
+    </message>
+    <message>
+        <source>Cells visited</source>
+        <translation>Besuchte Zellen</translation>
+    </message>
+    <message>
+        <source>Polynomials built</source>
+        <translation>Aufgestellte Polynome</translation>
+    </message>
+    <message>
+        <source>Root iterations</source>
+        <translation>Nullstellen-Iterationen</translation>
+    </message>
+    <message>
+        <source>Pyramid tests</source>
+        <translation>Pyramidentests</translation>
+    </message>
+    <message>
+        <source>Shows a heat map of the Exact ray caster&apos;s work per pixel instead of the shaded frame (black = none, yellow = the frame&apos;s largest count)</source>
+        <translation>Zeigt statt des schattierten Bildes eine Heatmap der Arbeit des exakten Raycasters je Pixel (schwarz = keine, gelb = der größte Wert des Bildes)</translation>
+    </message>
+    <message>
+        <source>Debug view:</source>
+        <translation>Debug-Ansicht:</translation>
+    </message>
+    <message>
+        <source>Work of the last debug-view frame</source>
+        <translation>Arbeit des letzten Bildes der Debug-Ansicht</translation>
     </message>
 </context>
 <context>

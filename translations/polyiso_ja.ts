@@ -540,6 +540,30 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>no profile</source>
         <translation>プロファイルなし</translation>
     </message>
+    <message>
+        <source>polynomials built</source>
+        <translation>構築した多項式</translation>
+    </message>
+    <message>
+        <source>root iterations</source>
+        <translation>根の反復</translation>
+    </message>
+    <message>
+        <source>pyramid tests</source>
+        <translation>ピラミッド判定</translation>
+    </message>
+    <message>
+        <source>cells visited</source>
+        <translation>訪れたセル</translation>
+    </message>
+    <message>
+        <source>%1: no counters in paper march mode (the debug view counts the work of the Exact ray caster; the frame is drawn as usual)</source>
+        <translation>%1: 論文のマーチングモードにはカウンタがありません (デバッグ表示は厳密レイキャスタの処理量を数えます。画像は通常どおり描画されます)</translation>
+    </message>
+    <message>
+        <source>%1: mean %2, max %3 per pixel</source>
+        <translation>%1: ピクセルあたり平均 %2、最大 %3</translation>
+    </message>
 </context>
 <context>
     <name>QObject</name>
@@ -748,6 +772,38 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>%1 on the GPU (paper&apos;s layout: %2)</source>
         <translation>GPU 上で %1 (論文のレイアウト: %2)</translation>
+    </message>
+    <message>
+        <source>Off (shaded frame)</source>
+        <translation>オフ (陰影付きの画像)</translation>
+    </message>
+    <message>
+        <source>Cells visited</source>
+        <translation>訪れたセル</translation>
+    </message>
+    <message>
+        <source>Polynomials built</source>
+        <translation>構築した多項式</translation>
+    </message>
+    <message>
+        <source>Root iterations</source>
+        <translation>根の反復</translation>
+    </message>
+    <message>
+        <source>Pyramid tests</source>
+        <translation>ピラミッド判定</translation>
+    </message>
+    <message>
+        <source>Shows a heat map of the Exact ray caster&apos;s work per pixel instead of the shaded frame (black = none, yellow = the frame&apos;s largest count)</source>
+        <translation>陰影付きの画像の代わりに、厳密レイキャスタのピクセルごとの処理量をヒートマップで表示します (黒 = なし、黄 = 画像内の最大値)</translation>
+    </message>
+    <message>
+        <source>Debug view:</source>
+        <translation>デバッグ表示:</translation>
+    </message>
+    <message>
+        <source>Work of the last debug-view frame</source>
+        <translation>最後のデバッグ表示画像の処理量</translation>
     </message>
 </context>
 <context>

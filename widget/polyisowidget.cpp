@@ -636,7 +636,7 @@ QImage PolyIsoWidget::renderToImage(const QSize& size)
     gl::FrameParams p = d->frameParams(size.width(), size.height());
     p.outputHitDepth = true;
     RenderImage img;
-    const bool ok = d->renderer->draw(p) && d->renderer->readback(img);
+    const bool ok = d->countersDrawn(p.mode) ? d->heatmapFrame(p, img, nullptr) : d->renderer->draw(p) && d->renderer->readback(img);
     const QString err = ok ? QString() : QString::fromStdString(d->renderer->errorString());
     doneCurrent();
     if (!ok) {
@@ -704,19 +704,25 @@ void PolyIsoWidget::paintGL()
     const bool lowRes = scale < 1.0;
     const int lw = lowRes ? std::max(1, int(std::lround(w * scale))) : w;
     const int lh = lowRes ? std::max(1, int(std::lround(h * scale))) : h;
-    bool ok;
-    if (lowRes) {
-        ok = d->presenter.bindLowRes(lw, lh) && d->renderer->draw(d->frameParams(lw, lh));
-        if (ok)
+    QString failure;
+    if (d->prepareDebugView()) {
+        failure = d->paintDebugFrame(target, w, h, lw, lh); // the heat map instead of the shaded frame
+    } else if (lowRes) {
+        if (!d->presenter.bindLowRes(lw, lh))
+            failure = QString::fromStdString(d->presenter.errorString());
+        else if (d->renderer->draw(d->frameParams(lw, lh)))
             d->presenter.present(target, w, h);
+        else
+            failure = QString::fromStdString(d->renderer->errorString());
     } else {
         d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
-        ok = d->renderer->draw(d->frameParams(w, h));
+        if (!d->renderer->draw(d->frameParams(w, h)))
+            failure = QString::fromStdString(d->renderer->errorString());
     }
     d->presenter.finish();
-    if (!ok) {
+    if (!failure.isEmpty()) {
         d->presenter.clear(target, w, h, glm::vec3(toGlm(d->backgroundColor)));
-        d->setError(tr("Rendering failed: %1").arg(QString::fromStdString(d->renderer->errorString())));
+        d->setError(tr("Rendering failed: %1").arg(failure));
         return;
     }
     d->frameTimeMs = double(timer.nsecsElapsed()) * 1e-6;

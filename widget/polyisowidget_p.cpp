@@ -90,8 +90,7 @@ gl::FrameParams PolyIsoWidgetPrivate::frameParams(int w, int h) const
     p.width = w;
     p.height = h;
     p.camera = coreCamera();
-    // A sparse grid on screen draws Exact until the dense grid PaperMarch needs arrives.
-    p.mode = renderMode == PolyIsoWidget::RenderMode::Exact || shown().sparse ? gl::RenderMode::Exact : gl::RenderMode::PaperMarch;
+    p.mode = drawnMode();
     p.maxSteps = maxSteps;
     p.shading.surfaceColor = toGlm(surfaceColor);
     p.shading.backgroundColor = toGlm(backgroundColor);

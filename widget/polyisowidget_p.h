@@ -80,6 +80,8 @@ public:
     bool progressive = true;
     double interactiveScale = 0.1;
     double targetFrameMs = 50.0;
+    PolyIsoWidget::DebugView debugView = PolyIsoWidget::DebugView::None;
+    QString debugSummary; ///< of the last debug-view frame (debugview.cpp)
     PolyIsoCamera* camera;
     QString error;
 
@@ -120,6 +122,13 @@ public:
     void sceneChanged();
     /// The core camera of the PolyIsoCamera over the domain on screen.
     Camera coreCamera() const;
+    /// The ray caster frames use: a sparse grid on screen draws Exact until the dense grid
+    /// PaperMarch needs arrives.
+    polyiso::gl::RenderMode drawnMode() const
+    {
+        return renderMode == PolyIsoWidget::RenderMode::Exact || shown().sparse ? polyiso::gl::RenderMode::Exact
+                                                                                 : polyiso::gl::RenderMode::PaperMarch;
+    }
     polyiso::gl::FrameParams frameParams(int w, int h) const;
     /// Resolution factor of the next frame of w x h pixels: budgeted while interacting, then
     /// the refinement ladder, else 1.
@@ -131,6 +140,19 @@ public:
     /// widget had no context).
     bool uploadShown();
     void updateGpuBytes();
+    /// Debug view (debugview.cpp). True when frames of `mode` show a counter heat map: a debug
+    /// view is chosen and the frame is Exact (PaperMarch has no counters).
+    bool countersDrawn(polyiso::gl::RenderMode mode) const;
+    /// Before a paint: true when the frame is a heat map; otherwise sets the summary (empty, or
+    /// the note that the render mode has no counters).
+    bool prepareDebugView();
+    /// The heat map of `p` drawn with the counting variant, as an RGBA8 image (context current);
+    /// `summary` (if given) gets the counter's one-line summary. False: see renderer->errorString().
+    bool heatmapFrame(polyiso::gl::FrameParams p, polyiso::RenderImage& out, QString* summary);
+    /// paintGL's debug-view frame: the heat map of an lw x lh counting frame shown over `target`
+    /// (w x h); updates debugSummary. Returns the error, empty on success.
+    QString paintDebugFrame(GLuint target, int w, int h, int lw, int lh);
+    void setDebugSummary(const QString& summary);
     /// Releases the GL objects with the context current (aboutToBeDestroyed, destructor).
     void cleanupGL();
 };

@@ -87,6 +87,26 @@ RenderPanel::RenderPanel(PolyIsoWidget* view, QWidget* parent) : QGroupBox(tr("R
             m_view->setBackgroundColor(c);
     });
     renderForm->addRow(tr("Background:"), m_background);
+    m_debugView = new QComboBox;
+    // In the order of PolyIsoWidget::DebugView.
+    m_debugView->addItem(tr("Off (shaded frame)"));
+    m_debugView->addItem(tr("Cells visited"));
+    m_debugView->addItem(tr("Polynomials built"));
+    m_debugView->addItem(tr("Root iterations"));
+    m_debugView->addItem(tr("Pyramid tests"));
+    m_debugView->setToolTip(tr("Shows a heat map of the Exact ray caster's work per pixel instead of the shaded frame "
+                               "(black = none, yellow = the frame's largest count)"));
+    connect(m_debugView, &QComboBox::currentIndexChanged, this, [this](int i) { m_view->setDebugView(PolyIsoWidget::DebugView(i)); });
+    renderForm->addRow(tr("Debug view:"), m_debugView);
+    m_debugSummary = new QLabel;
+    m_debugSummary->setWordWrap(true);
+    m_debugSummary->setToolTip(tr("Work of the last debug-view frame"));
+    renderForm->addRow(QString(), m_debugSummary);
+    connect(m_view, &PolyIsoWidget::debugViewChanged, this, [this](PolyIsoWidget::DebugView v) {
+        const QSignalBlocker b(m_debugView);
+        m_debugView->setCurrentIndex(int(v));
+    });
+    connect(m_view, &PolyIsoWidget::debugSummaryChanged, m_debugSummary, &QLabel::setText);
 
     connect(m_view, &PolyIsoWidget::valueRangeChanged, this, [this](const QPointF& r) {
         const QSignalBlocker b1(m_isoRangeLo), b2(m_isoRangeHi);

@@ -1,5 +1,6 @@
 // The main window's rendering panel: render mode and its step count, the grid resolution with
-// its GPU cost, the sparse grid's iso range and memory budget, the light and the background.
+// its GPU cost, the sparse grid's iso range and memory budget, the light, the background and
+// the debug view (a heat map of the Exact ray caster's per-pixel work) with its summary.
 #pragma once
 
 #include <QGroupBox>
@@ -27,6 +28,8 @@ public:
     QDoubleSpinBox* isoRangeLoSpin() const { return m_isoRangeLo; }
     QDoubleSpinBox* isoRangeHiSpin() const { return m_isoRangeHi; }
     QSpinBox* budgetSpin() const { return m_budgetMiB; }
+    QComboBox* debugViewCombo() const { return m_debugView; }
+    QLabel* debugSummaryLabel() const { return m_debugSummary; }
 
 private:
     void updateLight();
@@ -45,4 +48,6 @@ private:
     QDoubleSpinBox* m_lightAz;
     QDoubleSpinBox* m_lightEl;
     QPushButton* m_background;
+    QComboBox* m_debugView;
+    QLabel* m_debugSummary;
 };

@@ -4,6 +4,7 @@
 // starts from a fresh window and opens its own scene.
 #include "mainwindow.h"
 #include "histogramslider.h"
+#include "renderpanel.h"
 
 #include <polyiso/polyisowidget.h>
 
@@ -307,6 +308,28 @@ private slots:
         QTest::mouseClick(m_win->sliceCheck(), Qt::LeftButton, {}, QPoint(8, m_win->sliceCheck()->height() / 2));
         QVERIFY(v->sliceEnabled());
         QVERIFY(v->grabFramebuffer() != withSurface);
+    }
+
+    void debugViewComboShowsTheHeatMap()
+    {
+        PolyIsoWidget* v = m_win->view();
+        QVERIFY(openScene(QStringLiteral("analytic:torus"), 24));
+        auto* panel = m_win->findChild<RenderPanel*>();
+        QVERIFY(panel);
+        QComboBox* combo = panel->debugViewCombo();
+        QCOMPARE(combo->count(), 5);
+        QCOMPARE(combo->currentIndex(), 0);
+        const QImage shaded = v->grabFramebuffer();
+        combo->setCurrentIndex(int(PolyIsoWidget::DebugView::RootIterations));
+        QCOMPARE(v->debugView(), PolyIsoWidget::DebugView::RootIterations);
+        const QImage heat = v->grabFramebuffer();
+        QVERIFY(heat != shaded);
+        QVERIFY2(v->debugSummary().startsWith(QLatin1String("root iterations: mean")), qPrintable(v->debugSummary()));
+        QCOMPARE(panel->debugSummaryLabel()->text(), v->debugSummary());
+        v->setDebugView(PolyIsoWidget::DebugView::None); // the property drives the combo too
+        QCOMPARE(combo->currentIndex(), 0);
+        QVERIFY(panel->debugSummaryLabel()->text().isEmpty());
+        QCOMPARE(v->grabFramebuffer(), shaded);
     }
 
     void changeResolutionAndCancel()

@@ -110,6 +110,7 @@ private slots:
         QCOMPARE(w->pointMethod(), PolyIsoWidget::PointMethod::Mls);
         QCOMPARE(w->pointBand(), 4.0);
         QCOMPARE(w->pointNeighbours(), 20);
+        QCOMPARE(w->debugView(), PolyIsoWidget::DebugView::PyramidTests);
 
         auto* sheet = qt_extension<QDesignerPropertySheetExtension*>(m_core->extensionManager(), w);
         QVERIFY(sheet);
@@ -129,7 +130,7 @@ private slots:
                          qPrintable(name + QStringLiteral(" is missing from polyiso_form.ui")));
             }
         }
-        QCOMPARE(editable.size(), 26);
+        QCOMPARE(editable.size(), 27);
         QVERIFY(w->sparse());
         QCOMPARE(w->isoRange(), QPointF(0.1, 0.3));
 

@@ -115,6 +115,7 @@ private slots:
         QCOMPARE(w->interactiveScale(), 0.1);    // 0.01 in the file, clamped to [0.1, 1]
         QCOMPARE(w->refineDelayMs(), 400);
         QCOMPARE(w->targetFrameMs(), 33.0);
+        QCOMPARE(w->debugView(), PolyIsoWidget::DebugView::PyramidTests);
         QCOMPARE(w->minimumSize(), QSize(64, 64));
         // No data in a .ui file: nothing is built until the application sets a source.
         QVERIFY(!w->isBuilding());

@@ -7,6 +7,7 @@
 #include "core/build.h"
 #include "core/tracer.h"
 #include "brokenshaders.h"
+#include "expectedcamera.h"
 #include "framecompare.h"
 #include "../common/datatable.h"
 #include "waitforbuild.h"
@@ -37,19 +38,6 @@ using polyiso::test::addColumns;
 namespace {
 
 constexpr int kSize = 96;
-
-/// The core camera the widget uses for its PolyIsoCamera: core's orbit camera (the one the
-/// widget calls; its conventions are checked in tst_camera) from the public camera and domain.
-Camera expectedCamera(const PolyIsoWidget& w)
-{
-    const PolyIsoCamera* c = w.camera();
-    const Box3 box{glm::dvec3(w.domainMin().x(), w.domainMin().y(), w.domainMin().z()),
-                   glm::dvec3(w.domainMax().x(), w.domainMax().y(), w.domainMax().z())};
-    const auto projection = c->projection() == PolyIsoCamera::Projection::Orthographic ? Camera::Projection::Orthographic
-                                                                                        : Camera::Projection::Perspective;
-    return Camera::orbitAround(glm::dvec3(c->target().x(), c->target().y(), c->target().z()), c->azimuth(), c->elevation(),
-                               c->distance() * box.diagonal(), c->fieldOfView(), projection);
-}
 
 // Frame tolerances (framecompare), per data row. Against the CPU reference: the widget's frame
 // comes from the float GL ray caster (llvmpipe in CI), the reference from the double tracer, so

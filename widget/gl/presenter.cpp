@@ -22,6 +22,9 @@ void Presenter::release()
     m_color.reset();
     m_depth.reset();
     m_w = m_h = 0;
+    m_imageFbo.reset();
+    m_image.reset();
+    m_iw = m_ih = 0;
     m_ready = false;
 }
 
@@ -69,6 +72,35 @@ void Presenter::present(GLuint fbo, int w, int h)
     m_f.BlitNamedFramebuffer(m_fbo.id(), fbo, 0, 0, m_w, m_h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR);
     m_f.BindFramebuffer(GL_FRAMEBUFFER, fbo);
     m_f.Viewport(0, 0, w, h);
+}
+
+bool Presenter::showImage(GLuint fbo, int w, int h, const std::uint8_t* rgba, int iw, int ih)
+{
+    if (!m_ready || iw < 1 || ih < 1 || !rgba) {
+        m_error = "showImage: no GL or an empty image";
+        return false;
+    }
+    if (iw != m_iw || ih != m_ih || !m_imageFbo) {
+        m_imageFbo = GlObject<ObjectKind::Framebuffer>::create(m_f);
+        m_image = GlObject<ObjectKind::Texture>::create(m_f, GL_TEXTURE_2D);
+        m_f.TextureStorage2D(m_image.id(), 1, GL_RGBA8, iw, ih);
+        m_f.NamedFramebufferTexture(m_imageFbo.id(), GL_COLOR_ATTACHMENT0, m_image.id(), 0);
+        if (m_f.CheckNamedFramebufferStatus(m_imageFbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+            m_error = "the image framebuffer is incomplete";
+            m_imageFbo.reset();
+            m_iw = m_ih = 0;
+            return false;
+        }
+        m_iw = iw;
+        m_ih = ih;
+    }
+    m_f.PixelStorei(GL_UNPACK_ALIGNMENT, 4); // RGBA8 rows are always 4-byte aligned
+    m_f.TextureSubImage2D(m_image.id(), 0, 0, 0, iw, ih, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+    // Texture row 0 holds the image's top row: flip while blitting (GL's row 0 is the bottom).
+    m_f.BlitNamedFramebuffer(m_imageFbo.id(), fbo, 0, 0, iw, ih, 0, h, w, 0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    m_f.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    m_f.Viewport(0, 0, w, h);
+    return true;
 }
 
 void Presenter::finish()

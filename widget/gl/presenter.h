@@ -1,7 +1,7 @@
 // Presenter: the few framebuffer operations the widget needs around Renderer::draw —
 // clearing to the background before a grid exists, an offscreen low-resolution target for
-// progressive rendering and its linear upscale into the widget's framebuffer, and a finish for
-// honest frame timing. Same rules as the Renderer: every call needs the context current.
+// progressive rendering and its linear upscale into the widget's framebuffer, showing a CPU
+// image (the debug view's heat map), and a finish for honest frame timing. Same rules as the Renderer: every call needs the context current.
 #pragma once
 
 #include "gl/glfunctions.h"
@@ -9,6 +9,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include <string>
 
 namespace polyiso::gl {
@@ -28,6 +29,10 @@ public:
     bool bindLowRes(int w, int h);
     /// Linear upscale of the low-resolution target into `fbo` (w x h), then binds `fbo`.
     void present(GLuint fbo, int w, int h);
+    /// Shows an RGBA8 image of iw x ih pixels (row 0 = top, as counterHeatmap() writes it) over
+    /// all of `fbo` (w x h), scaled with nearest filtering so counts are never blended; then
+    /// binds `fbo`. False + errorString() on a wrong size or GL failure.
+    bool showImage(GLuint fbo, int w, int h, const std::uint8_t* rgba, int iw, int ih);
     /// Waits until the GL has finished all commands (frame timing).
     void finish();
     const std::string& errorString() const { return m_error; }
@@ -40,6 +45,9 @@ private:
     GlObject<ObjectKind::Texture> m_color;
     GlObject<ObjectKind::Texture> m_depth;
     int m_w = 0, m_h = 0;
+    GlObject<ObjectKind::Framebuffer> m_imageFbo; ///< showImage()'s source
+    GlObject<ObjectKind::Texture> m_image;
+    int m_iw = 0, m_ih = 0;
     std::string m_error;
 };
 

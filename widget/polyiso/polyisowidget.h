@@ -191,6 +191,15 @@ class POLYISO_EXPORT PolyIsoWidget : public QOpenGLWidget {
     /// the sparse grid on screen covers. Meanwhile the properties already hold the new values and
     /// the picture keeps the last covered isovalues and slice; it follows when the grid arrives.
     Q_PROPERTY(bool rebricking READ isRebricking NOTIFY rebrickingChanged)
+    /// Debug view: instead of the shaded frame, a heat map of one per-pixel work counter of the
+    /// Exact ray caster (viridis of the count over the frame's largest count, 0 = black), drawn with the
+    /// counting variant of the shaders; renderToImage() gives the same heat map. PaperMarch has
+    /// no counters: its frames are drawn as usual and debugSummary says so. Default None.
+    Q_PROPERTY(DebugView debugView READ debugView WRITE setDebugView NOTIFY debugViewChanged)
+    /// Read-only: one line on the counter of the last debug-view frame, e.g. "cells visited: mean
+    /// 12.3, max 80 per pixel" (mean over all pixels of the frame); a note when the render mode
+    /// has no counters; empty while debugView is None.
+    Q_PROPERTY(QString debugSummary READ debugSummary NOTIFY debugSummaryChanged)
     /// Read-only: world-space lower corner of the field's domain box ((-1,-1,-1) without data).
     Q_PROPERTY(QVector3D domainMin READ domainMin NOTIFY domainChanged)
     /// Read-only: world-space upper corner of the field's domain box ((1,1,1) without data).
@@ -232,6 +241,15 @@ public:
         Poisson           ///< CGAL's Poisson reconstruction (oriented points)
     };
     Q_ENUM(PointMethod)
+    /// What the debugView property shows instead of the shaded frame (Exact mode's counters).
+    enum class DebugView {
+        None,             ///< the shaded frame (no counting)
+        CellsVisited,     ///< grid cells of non-skipped bricks each ray's DDA entered
+        PolynomialsBuilt, ///< degree-6 ray polynomials built (cells whose range holds the isovalue)
+        RootIterations,   ///< root isolation work: subdivision nodes and Newton steps
+        PyramidTests      ///< brick range lookups in the bounds pyramid
+    };
+    Q_ENUM(DebugView)
 
     /// Largest number of extra isosurfaces drawn (more are ignored, with an errorString note).
     static int maxSurfaces();
@@ -327,6 +345,11 @@ public:
     int refineDelayMs() const;
     /// The orbit camera (owned by the widget, never null).
     PolyIsoCamera* camera() const;
+    /// Which work counter is shown as a heat map instead of the shaded frame. Default None.
+    DebugView debugView() const;
+    /// The counter of the last debug-view frame in one line (mean and max per pixel), a note
+    /// when the render mode has no counters, or empty while debugView() is None.
+    QString debugSummary() const;
 
     /// The source of the grid on screen (set when a build succeeds; a failed setSource()
     /// leaves it unchanged).
@@ -433,6 +456,7 @@ public slots:
     void setInteractiveScale(double scale);
     void setTargetFrameMs(double ms);
     void setRefineDelayMs(int ms);
+    void setDebugView(DebugView view);
     /// @}
     /// Frames the domain: default orbit angles, target = domain centre.
     void resetView();
@@ -482,6 +506,7 @@ signals:
     void interactiveScaleChanged(double scale);
     void targetFrameMsChanged(double ms);
     void refineDelayMsChanged(int ms);
+    void debugViewChanged(PolyIsoWidget::DebugView view);
     void sourceChanged(const QString& source);
     void buildingChanged(bool building);
     /// @}
@@ -515,6 +540,7 @@ signals:
     void sparseValueRangeChanged(const QPointF& range);
     void rebrickingChanged(bool rebricking);
     void domainChanged();
+    void debugSummaryChanged(const QString& summary);
     /// pointFitMethod or pointFitResidual changed (a point set was fitted, or another source shown).
     void pointFitChanged();
     /// @}
