@@ -10,8 +10,8 @@
 #      scripts/sanitizers/lsan-gl.supp; nothing of ours;
 #   3. fuzz: the fuzzing gate from that build (scripts/run-fuzzers.sh): every reader and the
 #      scene JSON, seed 1, a fixed number of inputs each (60-70 s here, 150 s cap), two at a time;
-#   4. tsan: a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the widget,
-#      grid-builder, soak and sparse test targets, and those tests under TSan.
+#   4. tsan: a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the grid
+#      builder, mesher and sparse test targets, and those tests under TSan (see TSAN_TESTS).
 # Each stage prints its wall time. Usage: scripts/ci-sanitizers.sh [STAGE...] (default: all of
 # asan-build asan-test fuzz tsan). Environment: JOBS (default: number of cores), ASAN_SKIP (a
 # ctest -E regex), FUZZ_EACH (the cap), FUZZ_GATE (the gate's NAME:RUNS list), SOAK_OPS.
@@ -90,9 +90,13 @@ stage_fuzz() {
   FUZZ_EACH=${FUZZ_EACH:-150} FUZZ_SEED=${FUZZ_SEED:-1} FUZZ_PARALLEL=${FUZZ_PARALLEL:-2} scripts/run-fuzzers.sh 0 "${gate[@]}"
 }
 
-# The widget (background grid builder, cancellation, re-bricking) and sparse tests: their
-# targets only, in a ThreadSanitizer build.
-TSAN_TESTS=(tst_widget tst_widget_export tst_soak tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
+# ThreadSanitizer over our own threads: the grid builder's worker (cancellation, progress,
+# sparse builds and re-bricks) on std::threads (tst_builder_threads), and the parallel loops of
+# core and sparse (prefilter, tiled sparse builds, re-bricking, the mesher). The widget tests are
+# not here: Debian's Qt is not built with TSan, and its queued connections hand jobs between
+# threads through futexes TSan cannot see, so every signal with an argument reads as a race (28
+# reports in tst_widget_export alone, all on Qt's side of the hand-off).
+TSAN_TESTS=(tst_builder_threads tst_mesher tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
 stage_tsan() {
   cmake -S . -B "$TSAN" -G Ninja \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -101,8 +105,11 @@ stage_tsan() {
   cmake --build "$TSAN" -j "$JOBS" --target "${TSAN_TESTS[@]}"
   local re
   re="^($(IFS='|'; echo "${TSAN_TESTS[*]}"))\$"
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$root/scripts/sanitizers/tsan.supp" \
-    xvfb_ctest "$TSAN" -R "$re"
+  export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$root/scripts/sanitizers/tsan.supp"
+  xvfb_ctest "$TSAN" -R "$re" -E '^tst_builder_threads$'
+  # A race shows only when the threads interleave so that TSan holds both sides: a cancel flag
+  # made a plain bool was caught in 7 of 10 runs of this test (16 rounds each), so it runs 4 times.
+  xvfb_ctest "$TSAN" -R '^tst_builder_threads$' --repeat until-fail:4
 }
 
 t_all=$SECONDS

@@ -13,3 +13,11 @@ if(TARGET polyiso-render)
   target_compile_definitions(tst_sparse_cli PRIVATE POLYISO_RENDER_EXE="$<TARGET_FILE:polyiso-render>")
   add_dependencies(tst_sparse_cli polyiso-render)
 endif()
+# The widget's grid builder (widget/gridbuilder.cpp, compiled in: the library hides it) on plain
+# std::threads: cancellation, sparse builds and re-bricks where ThreadSanitizer sees every hand-off.
+if(TARGET polyiso_sources)
+  polyiso_add_test(tst_builder_threads
+    SOURCES tst_builder_threads.cpp "${PROJECT_SOURCE_DIR}/widget/gridbuilder.cpp" "${PROJECT_SOURCE_DIR}/widget/gridbuilder.h"
+    LIBS polyiso_sources polyiso_sparse Qt6::Core TIMEOUT 300)
+  target_include_directories(tst_builder_threads PRIVATE "${PROJECT_SOURCE_DIR}/widget")
+endif()
