@@ -478,6 +478,11 @@ private slots:
         auto many = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.0f), 0.02f, 3.0f);
         many->setName("many");
         QVERIFY(many->tree().leafCount() > 1000);
+        // 8 leaves: a raw mask array (8 bytes), and 64 bytes of sizes that OpenVDB pads to 128
+        // before Blosc compresses them (its header then says 128).
+        auto padded = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.0f), 0.5f, 2.0f);
+        padded->setName("padded");
+        QCOMPARE(int(padded->tree().leafCount()), 8);
         const std::string tag = "__delayedload";
         // The metadata's value: its length, then the leaf count and the mask array's length
         // (0 = raw), read from a file written by OpenVDB.
@@ -496,7 +501,7 @@ private slots:
             std::memcpy(&v.maskBytes, bytes.data() + v.at + 8, 4);
             return v;
         };
-        for (const auto& grid : {openvdb::GridBase::Ptr(few), openvdb::GridBase::Ptr(many)}) {
+        for (const auto& grid : {openvdb::GridBase::Ptr(few), openvdb::GridBase::Ptr(many), openvdb::GridBase::Ptr(padded)}) {
             const std::string name = grid->getName(), file = path("delayed-" + name + ".vdb");
             writeGrids(file, {grid});
             const std::vector<unsigned char> raw = readBytes(file);
@@ -504,10 +509,18 @@ private slots:
             const Value v = find(bytes);
             QVERIFY2(v.at > 0, name.c_str());
             QCOMPARE(std::size_t(v.count), std::size_t(openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().leafCount()));
-            if (name == "many")
+            if (name == "many") {
                 QVERIFY2(v.maskBytes > 0, "many leaves: a Blosc-compressed mask array");
-            else
+            } else {
                 QCOMPARE(v.maskBytes, 0u); // raw
+            }
+            if (name == "padded") {
+                std::uint32_t sizesBytes = 0, sizesUncompressed = 0;
+                std::memcpy(&sizesBytes, bytes.data() + v.at + 12 + v.count, 4);
+                std::memcpy(&sizesUncompressed, bytes.data() + v.at + 16 + v.count + 4, 4);
+                QVERIFY2(sizesBytes > 0 && sizesBytes != 0xffffffffu, "a Blosc-compressed size array");
+                QCOMPARE(sizesUncompressed, 128u); // 8 sizes of 8 bytes, padded
+            }
             QVERIFY(!samplesOf(openInput(file, {})).values.empty());
 
             // A leaf count beyond what the file can hold, and (raw) one leaf more than the bytes carry.
