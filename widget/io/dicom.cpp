@@ -24,6 +24,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 namespace polyiso::io {
 
@@ -182,6 +183,8 @@ public:
             const bool explicitVr = ts != "1.2.840.10008.1.2";
             const bool big = ts == "1.2.840.10008.1.2.2";
             dataset(pos, m_b.size(), explicitVr, big, 0, false);
+            if (ts == "1.2.840.10008.1.2.5")
+                rleFrames();
         } catch (const std::string& why) {
             return why;
         }
@@ -191,6 +194,61 @@ public:
 private:
     static constexpr std::size_t kUndefined = 0xFFFFFFFFu;
     std::vector<unsigned char> m_b;
+    std::vector<std::pair<std::size_t, std::size_t>> m_fragments; ///< encapsulated Pixel Data: (start, length)
+    unsigned m_rows = 0, m_columns = 0, m_samples = 1, m_bitsAllocated = 0;
+
+    /// RLE Lossless frames (PS3.5 G): GDCM's RLE decoder divides by the header's segment count
+    /// and asserts on segments that do not decode to exactly one byte plane ending where the
+    /// next begins, so each frame fragment is decoded here first (PackBits, without writing
+    /// anything): a 64-byte header of one segment per sample byte, each segment within the
+    /// fragment, starting where the previous ended (or 1-2 pad bytes later) and giving exactly
+    /// rows x columns bytes.
+    void rleFrames() const
+    {
+        const unsigned bytes = m_bitsAllocated / 8;
+        if (m_rows == 0 || m_columns == 0 || (bytes != 1 && bytes != 2 && bytes != 4))
+            throw std::string("RLE pixel data with ") + std::to_string(m_rows) + "x" + std::to_string(m_columns) + " pixels of " +
+                std::to_string(m_bitsAllocated) + " bits";
+        const std::size_t plane = std::size_t(m_rows) * m_columns;
+        const unsigned segments = m_samples * bytes;
+        for (std::size_t f = 1; f < m_fragments.size(); ++f) { // fragment 0 is the offset table
+            const auto [start, len] = m_fragments[f];
+            const std::string where = " in RLE frame " + std::to_string(f) + at(start);
+            if (len < 64)
+                throw std::string("an RLE header shorter than 64 bytes") + where;
+            if (u32(start, false) != segments)
+                throw std::string("an RLE header of ") + std::to_string(u32(start, false)) + " segments (" + std::to_string(segments) +
+                    " expected)" + where;
+            std::size_t pos = 64;
+            for (unsigned i = 0; i < segments; ++i) {
+                const std::size_t offset = u32(start + 4 + 4 * i, false);
+                if (offset < pos || offset > pos + 2 || offset >= len)
+                    throw std::string("RLE segment ") + std::to_string(i + 1) + " starts at " + std::to_string(offset) +
+                        " (expected " + std::to_string(pos) + ")" + where;
+                pos = offset;
+                std::size_t out = 0;
+                while (out < plane) {
+                    if (pos >= len)
+                        throw std::string("RLE segment ") + std::to_string(i + 1) + " ends early" + where;
+                    const int b = int(static_cast<signed char>(m_b[start + pos++]));
+                    std::size_t take = 0;
+                    if (b >= 0) {
+                        take = std::size_t(b) + 1;
+                        out += take;
+                    } else if (b >= -127) {
+                        take = 1;
+                        out += std::size_t(1 - b);
+                    }
+                    if (take > len - pos)
+                        throw std::string("RLE segment ") + std::to_string(i + 1) + " ends early" + where;
+                    pos += take;
+                }
+                if (out != plane)
+                    throw std::string("RLE segment ") + std::to_string(i + 1) + " decodes to " + std::to_string(out) + " bytes, not " +
+                        std::to_string(plane) + where;
+            }
+        }
+    }
 
     std::uint16_t u16(std::size_t p, bool big) const
     {
@@ -303,7 +361,10 @@ private:
                     const unsigned spp = len == 2 ? u16(start, big) : 0;
                     if (spp != 1 && spp != 3 && spp != 4)
                         throw std::string("Samples per Pixel (0028,0002) is ") + std::to_string(spp) + " (1, 3 or 4 expected)";
+                    m_samples = spp;
                 }
+                if (g == 0x0028 && depth == 0 && len == 2 && (e == 0x0010 || e == 0x0011 || e == 0x0100))
+                    (e == 0x0010 ? m_rows : e == 0x0011 ? m_columns : m_bitsAllocated) = u16(start, big);
                 pos = start + len;
             }
         }
@@ -334,6 +395,8 @@ private:
                 need(pos + 8, len, end);
                 if (!fragments)
                     dataset(pos + 8, pos + 8 + len, explicitVr, big, depth + 1, false);
+                else if (depth == 0)
+                    m_fragments.emplace_back(pos + 8, len);
                 pos += 8 + len;
             }
         }
