@@ -45,10 +45,14 @@ const char* extension()
     return ".raw";
 }
 
+/// A private path of the same length on every machine and run: the readers' messages name the
+/// file, and a path one character longer (a 5-digit pid instead of 4, another TMPDIR) changes
+/// the coverage of the code that builds them, so a seeded gate would try other inputs in CI.
 std::string tempPath()
 {
-    const char* dir = std::getenv("TMPDIR");
-    return std::string(dir && *dir ? dir : "/tmp") + "/polyiso-fuzz-" + std::to_string(getpid()) + extension();
+    char pid[16];
+    std::snprintf(pid, sizeof pid, "%010ld", long(getpid()));
+    return std::string("/tmp/polyiso-fuzz-") + pid + extension();
 }
 
 void check(const polyiso::FieldInput& in)

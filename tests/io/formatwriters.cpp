@@ -8,6 +8,7 @@
 #include <gdcmImageChangeTransferSyntax.h>
 #include <gdcmImageWriter.h>
 #include <gdcmMediaStorage.h>
+#include <gdcmReader.h>
 #include <gdcmTrace.h>
 #include <gdcmWriter.h>
 
@@ -151,6 +152,30 @@ void writeDicomNonImage(const std::string& path)
     putUid(ds, gdcm::Tag(0x0020, 0x000e), "1.2.826.0.1.3680043.9.7433.77");
     put<0x0008, 0x0060>(ds, "SR");
     w.GetFile().GetHeader().SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+    w.SetFileName(path.c_str());
+    if (!w.Write())
+        throw std::runtime_error("GDCM cannot write " + path);
+}
+
+void editDicomElement(const std::string& path, std::uint16_t group, std::uint16_t element, const std::string& vr,
+                      const std::string& value)
+{
+    gdcm::Reader r;
+    r.SetFileName(path.c_str());
+    if (!r.Read())
+        throw std::runtime_error("GDCM cannot read " + path);
+    gdcm::DataSet& ds = r.GetFile().GetDataSet();
+    const gdcm::Tag tag(group, element);
+    if (vr.empty()) {
+        ds.Remove(tag);
+    } else {
+        gdcm::DataElement de(tag);
+        de.SetVR(gdcm::VR::GetVRType(vr.c_str()));
+        de.SetByteValue(value.data(), std::uint32_t(value.size()));
+        ds.Replace(de);
+    }
+    gdcm::Writer w;
+    w.SetFile(r.GetFile());
     w.SetFileName(path.c_str());
     if (!w.Write())
         throw std::runtime_error("GDCM cannot write " + path);

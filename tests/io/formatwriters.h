@@ -8,6 +8,7 @@
 
 #include <glm/glm.hpp>
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -47,6 +48,12 @@ std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSer
 
 /// A DICOM Part 10 file without pixel data (a Basic Text SR).
 void writeDicomNonImage(const std::string& path);
+
+/// Rewrites the DICOM file at `path` with element (group,element) replaced by `value` under VR
+/// `vr` (two letters, written as given even where the dictionary says otherwise), or removed
+/// when `vr` is empty: the lying headers that GDCM's own readers assert on.
+void editDicomElement(const std::string& path, std::uint16_t group, std::uint16_t element, const std::string& vr,
+                      const std::string& value);
 
 struct TiffSpec {
     glm::ivec3 dims{6, 5, 4};           ///< width, height, pages

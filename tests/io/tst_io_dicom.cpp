@@ -274,6 +274,49 @@ private slots:
         QVERIFY2(openError(d + "/fake.dcm").find("fake.dcm: is not a DICOM file") != std::string::npos, openError(d + "/fake.dcm").c_str());
     }
 
+    /// Header values that GDCM's image reader asserts on (gdcm::Attribute's VR check, the
+    /// Recognition Code's prefix): a value under another VR is read for what it holds, an unknown
+    /// Recognition Code is ignored, and a pixel module the reader cannot decode gives an error that
+    /// names the file and the element. Each case edits slice 1 of a 3-slice series.
+    void pixelModuleValues()
+    {
+        DicomSeriesSpec s;
+        s.dims = {6, 5, 3};
+        s.type = ValueType::UInt16;
+        auto us = [](std::uint16_t v) { return std::string(reinterpret_cast<const char*>(&v), 2); };
+        struct Case {
+            std::string name;
+            std::uint16_t group, element;
+            std::string vr, value, phrase; ///< phrase "" = opens with the series' values
+        };
+        const std::vector<Case> cases = {
+            {"storedvr", 0x0028, 0x0101, "SS", us(16), ""},
+            {"recognition", 0x0008, 0x0010, "SH", "XYZ ", ""},
+            {"nosamples", 0x0028, 0x0002, "", "", ""},
+            {"allocated12", 0x0028, 0x0100, "US", us(12), "Bits Allocated (0028,0100) is 12"},
+            {"allocatedlong", 0x0028, 0x0100, "UL", std::string("\x10\0\0\0", 4), "Bits Allocated (0028,0100) is missing or malformed"},
+            {"highbit", 0x0028, 0x0102, "US", us(11), "High Bit must be Bits Stored - 1"},
+            {"palette", 0x0028, 0x0004, "CS", "PALETTE COLOR ", "Photometric Interpretation (0028,0004) is 'PALETTE COLOR'"},
+            {"representation", 0x0028, 0x0103, "US", us(2), "Pixel Representation (0028,0103)"},
+        };
+        for (const Case& c : cases) {
+            const std::string d = folder("pm-" + c.name);
+            const auto files = writeDicomSeries(d, s, scrambled);
+            editDicomElement(files[1], c.group, c.element, c.vr, c.value);
+            if (c.phrase.empty()) {
+                const FieldInput in = openInput(d, {});
+                QVERIFY2(in.volume, c.name.c_str());
+                const std::string err = checkVoxels(*in.volume, s.dims, diag(0.7, 0.8, 2.5), s.origin,
+                                                    [&](int i, int j, int k) { return dicomStored(s, i, j, k); });
+                QVERIFY2(err.empty(), (c.name + ": " + err).c_str());
+            } else {
+                const std::string err = openError(d);
+                QVERIFY2(err.find("pm-" + c.name) != std::string::npos && err.find(c.phrase) != std::string::npos,
+                         (c.name + ": " + err).c_str());
+            }
+        }
+    }
+
     void memoryLimitBeforeDecoding()
     {
         DicomSeriesSpec s;

@@ -10,7 +10,8 @@
 
 #include <gdcmDataSet.h>
 #include <gdcmImage.h>
-#include <gdcmImageReader.h>
+#include <gdcmFile.h>
+#include <gdcmSequenceOfFragments.h>
 #include <gdcmReader.h>
 #include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
@@ -120,11 +121,11 @@ bool numbers(const std::string& s, int n, double* out)
     return pos > s.size(); // no further values
 }
 
-/// An unsigned short (US) element, -1 if absent or malformed.
-int ushortValue(const gdcm::DataSet& ds, const gdcm::Tag& tag)
+/// An unsigned short (US) element: `absent` if it is absent or empty, -1 if it is malformed.
+int ushortValue(const gdcm::DataSet& ds, const gdcm::Tag& tag, int absent = -1)
 {
-    if (!ds.FindDataElement(tag))
-        return -1;
+    if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
+        return absent;
     const gdcm::ByteValue* bv = ds.GetDataElement(tag).GetByteValue();
     if (!bv || bv->GetLength() != 2 || !bv->GetPointer())
         return -1;
@@ -437,7 +438,7 @@ bool readHeader(const std::string& file, SliceHeader& h, std::string& why)
     h.description = text(ds, gdcm::Tag(0x0008, 0x103e));
     h.rows = ushortValue(ds, gdcm::Tag(0x0028, 0x0010));
     h.cols = ushortValue(ds, gdcm::Tag(0x0028, 0x0011));
-    h.samples = ushortValue(ds, gdcm::Tag(0x0028, 0x0002));
+    h.samples = ushortValue(ds, gdcm::Tag(0x0028, 0x0002), 1);
     h.bitsAllocated = ushortValue(ds, gdcm::Tag(0x0028, 0x0100));
     const std::string frames = text(ds, gdcm::Tag(0x0028, 0x0008));
     double f = 1;
@@ -480,6 +481,70 @@ std::optional<ValueType> fromGdcm(const gdcm::PixelFormat& pf)
     case gdcm::PixelFormat::FLOAT64: return ValueType::Float64;
     default: return std::nullopt;
     }
+}
+
+/// The slice's image for GDCM's codecs, built here from the pixel module's values instead of by
+/// gdcm::ImageReader: its PixmapReader reads those values through gdcm::Attribute, which asserts
+/// (aborts, in Debian's build) on a value of another VR or length, on an unknown Recognition Code
+/// and more. Each value is checked here and the image gets only values that passed. Returns ""
+/// or what is wrong.
+std::string imageOf(const gdcm::File& file, gdcm::Image& im)
+{
+    const gdcm::DataSet& ds = file.GetDataSet();
+    const int rows = ushortValue(ds, gdcm::Tag(0x0028, 0x0010)), cols = ushortValue(ds, gdcm::Tag(0x0028, 0x0011));
+    // Absent optional values take the defaults GDCM and old ACR-NEMA files assume.
+    const int samples = ushortValue(ds, gdcm::Tag(0x0028, 0x0002), 1);
+    const int allocated = ushortValue(ds, gdcm::Tag(0x0028, 0x0100));
+    const int stored = ushortValue(ds, gdcm::Tag(0x0028, 0x0101), allocated);
+    const int highBit = ushortValue(ds, gdcm::Tag(0x0028, 0x0102), stored - 1);
+    const int representation = ushortValue(ds, gdcm::Tag(0x0028, 0x0103), 0);
+    if (rows <= 0 || cols <= 0)
+        return "Rows/Columns (0028,0010/0011) are missing, zero or not an unsigned short";
+    if (samples != 1)
+        return "Samples per Pixel (0028,0002) is missing or not 1 (only single-channel images are scalar fields)";
+    if (allocated != 8 && allocated != 16 && allocated != 32)
+        return "Bits Allocated (0028,0100) is " + (allocated < 0 ? std::string("missing or malformed") : std::to_string(allocated)) +
+               " (8, 16 or 32 are read)";
+    if (stored < 1 || stored > allocated || highBit != stored - 1)
+        return "Bits Stored/High Bit (0028,0101/0102) are " + std::to_string(stored) + "/" + std::to_string(highBit) + " for " +
+               std::to_string(allocated) + " bits allocated (High Bit must be Bits Stored - 1)";
+    if (representation != 0 && representation != 1)
+        return "Pixel Representation (0028,0103) is missing or not 0 or 1";
+    const std::string photometric = text(ds, gdcm::Tag(0x0028, 0x0004));
+    gdcm::PhotometricInterpretation::PIType pi = gdcm::PhotometricInterpretation::MONOCHROME2;
+    if (photometric == "MONOCHROME1")
+        pi = gdcm::PhotometricInterpretation::MONOCHROME1;
+    else if (!photometric.empty() && photometric != "MONOCHROME2")
+        return "Photometric Interpretation (0028,0004) is '" + photometric.substr(0, 32) + "' (MONOCHROME1 or MONOCHROME2 are read)";
+
+    const gdcm::TransferSyntax ts = file.GetHeader().GetDataSetTransferSyntax();
+    if (!ts.IsValid() || ts == gdcm::TransferSyntax::TS_END)
+        return "its transfer syntax is unknown";
+    if (!ds.FindDataElement(kPixelData))
+        return "it has no Pixel Data (7FE0,0010)";
+    const gdcm::DataElement& pixels = ds.GetDataElement(kPixelData);
+    const std::size_t bytes = std::size_t(rows) * std::size_t(cols) * std::size_t(allocated / 8);
+    if (ts.IsEncapsulated()) {
+        const gdcm::SequenceOfFragments* f = pixels.GetSequenceOfFragments();
+        if (!f || f->GetNumberOfFragments() < 1)
+            return "its transfer syntax is compressed (" + std::string(gdcm::TransferSyntax::GetTSString(ts)) +
+                   ") but the pixel data holds no compressed fragments";
+    } else {
+        const gdcm::ByteValue* bv = pixels.GetByteValue();
+        if (!bv || !bv->GetPointer() || bv->GetLength() < bytes)
+            return "the pixel data holds " + std::to_string(bv ? std::size_t(bv->GetLength()) : 0) + " bytes where " +
+                   std::to_string(bytes) + " are expected";
+    }
+    im.SetNumberOfDimensions(2);
+    im.SetDimension(0, unsigned(cols));
+    im.SetDimension(1, unsigned(rows));
+    im.SetPixelFormat(gdcm::PixelFormat(1, std::uint16_t(allocated), std::uint16_t(stored), std::uint16_t(highBit),
+                                        std::uint16_t(representation)));
+    im.SetPhotometricInterpretation(pi);
+    im.SetTransferSyntax(ts);
+    im.SetNeedByteSwap(ts == gdcm::TransferSyntax::ImplicitVRBigEndianPrivateGE);
+    im.SetDataElement(pixels);
+    return {};
 }
 
 std::string fmt(double v)
@@ -593,7 +658,9 @@ FileVolume readDicom(const std::string& path, const OpenOptions& opt)
         if (s.frames != 1)
             fail(path, baseName(s.file) + " is a multi-frame DICOM image (" + std::to_string(s.frames) +
                            " frames); only series of single-frame slices can be opened");
-        if (s.samples > 1)
+        if (s.samples < 0)
+            fail(path, baseName(s.file) + " has a malformed Samples per Pixel (0028,0002): not one unsigned short");
+        if (s.samples != 1)
             fail(path, baseName(s.file) + " has " + std::to_string(s.samples) +
                            " samples per pixel (colour); only grey-scale images can be opened");
         if (s.rows != first.rows || s.cols != first.cols)
@@ -656,14 +723,17 @@ FileVolume readDicom(const std::string& path, const OpenOptions& opt)
     std::vector<char> buf;
     for (std::size_t k = 0; k < n; ++k) {
         const SliceHeader& s = slices[k];
-        gdcm::ImageReader r;
+        gdcm::Reader r;
         r.SetFileName(s.file.c_str());
         gdcmLog.str("");
         if (!r.Read())
             fail(path, baseName(s.file) + ": GDCM cannot read its image (damaged or not an image)");
         if (gdcmLog.str().find("Incomplete Pixel Data") != std::string::npos)
             fail(path, baseName(s.file) + ": the pixel data is incomplete (the file is truncated)");
-        const gdcm::Image& im = r.GetImage();
+        gdcm::Image im;
+        const std::string why = imageOf(r.GetFile(), im);
+        if (!why.empty())
+            fail(path, baseName(s.file) + ": " + why);
         const unsigned int* d = im.GetDimensions();
         if (im.GetNumberOfDimensions() < 2 || int(d[0]) != s.cols || int(d[1]) != s.rows ||
             (im.GetNumberOfDimensions() > 2 && d[2] != 1))
