@@ -47,7 +47,8 @@ gdcm::TransferSyntax::TSType tsOf(const std::string& name)
     using TS = gdcm::TransferSyntax;
     static const std::pair<const char*, TS::TSType> kSyntaxes[] = {
         {"explicit", TS::ExplicitVRLittleEndian}, {"implicit", TS::ImplicitVRLittleEndian}, {"bigendian", TS::ExplicitVRBigEndian},
-        {"jpegls", TS::JPEGLSLossless},           {"rle", TS::RLELossless},                 {"j2k", TS::JPEG2000Lossless}};
+        {"jpegls", TS::JPEGLSLossless},           {"rle", TS::RLELossless},                 {"j2k", TS::JPEG2000Lossless},
+        {"jpeg", TS::JPEGLosslessProcess14_1},    {"jpegbaseline", TS::JPEGBaselineProcess1}, {"deflate", TS::DeflatedExplicitVRLittleEndian}};
     for (const auto& [n, ts] : kSyntaxes)
         if (name == n)
             return ts;
@@ -112,7 +113,7 @@ std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSer
         gdcm::ImageWriter w;
         const gdcm::TransferSyntax::TSType ts = tsOf(s.transferSyntax);
         gdcm::ImageChangeTransferSyntax change;
-        if (ts != gdcm::TransferSyntax::ExplicitVRLittleEndian) {
+        if (ts != gdcm::TransferSyntax::ExplicitVRLittleEndian && ts != gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) {
             change.SetTransferSyntax(ts);
             change.SetInput(*im);
             if (!change.Change())
@@ -137,6 +138,19 @@ std::vector<std::string> writeDicomSeries(const std::string& dir, const DicomSer
         w.SetFileName(path.c_str());
         if (!w.Write())
             throw std::runtime_error("GDCM cannot write " + path);
+        if (ts == gdcm::TransferSyntax::DeflatedExplicitVRLittleEndian) { // the data set is deflated as a whole
+            gdcm::Reader r;
+            r.SetFileName(path.c_str());
+            if (!r.Read())
+                throw std::runtime_error("GDCM cannot read back " + path);
+            r.GetFile().GetHeader().SetDataSetTransferSyntax(ts);
+            r.GetFile().GetHeader().Remove(gdcm::Tag(0x0002, 0x0000)); // GDCM recomputes the group length
+            gdcm::Writer dw;
+            dw.SetFile(r.GetFile());
+            dw.SetFileName(path.c_str());
+            if (!dw.Write())
+                throw std::runtime_error("GDCM cannot write " + path + " deflated");
+        }
         paths.push_back(path);
     }
     return paths;

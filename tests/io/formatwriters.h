@@ -32,7 +32,8 @@ struct DicomSeriesSpec {
     std::string seriesUid = "1.2.826.0.1.3680043.9.7433.1.1";
     std::string modality = "MR";
     std::string description = "test series";
-    /// "explicit", "implicit", "bigendian", "jpegls", "rle", "j2k"
+    /// "explicit", "implicit", "bigendian", "jpegls", "rle", "j2k", "jpeg" (lossless, process 14),
+    /// "jpegbaseline" (lossy, 8 bits), "deflate" (the data set deflated)
     std::string transferSyntax = "explicit";
     VoxelFn value;                       ///< stored value; empty = 3i + 7j + 11k
     std::vector<int> skip;               ///< slice numbers not written (missing slices)

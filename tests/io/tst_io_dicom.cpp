@@ -1,9 +1,12 @@
 // DICOM series written through GDCM: axial, coronal (flipped axis) and oblique MR
 // series with files named out of order and slice thickness different from the slice step,
 // CT with rescale slope/intercept, uncompressed (explicit, implicit, big endian) and compressed
-// (JPEG-LS, RLE, JPEG 2000) transfer syntaxes, several series in one folder, dicom:UID|PATH;
+// (JPEG-LS, RLE, JPEG 2000, JPEG lossless, a deflated data set) transfer syntaxes, several
+// series in one folder, dicom:UID|PATH;
 // dimensions, spacing (within 0.2%) and every voxel against what was written, --info, a frame
-// traced by the CPU reference tracer, and one clear error for every broken series.
+// traced by the CPU reference tracer, and one clear error for every broken series, including
+// the header values and codec streams that Debian's GDCM (built with assertions) aborts or
+// overflows a buffer on.
 #include "formatwriters.h"
 #include "iotest.h"
 #include "testwriters.h"
@@ -24,6 +27,20 @@ namespace {
 
 /// Names that sort neither by slice nor by position: "IM_<scrambled>" without extension.
 std::string scrambled(int k) { return "IM_" + std::to_string((k * 37 + 11) % 101); }
+
+/// Overwrites bytes of `file` at the first occurrence of `marker` plus `offset` (fails the test
+/// through the empty result if the marker is absent).
+bool patchAfter(const std::string& file, const std::string& marker, std::size_t offset, const std::string& bytes)
+{
+    auto b = readBytes(file);
+    const std::string all(b.begin(), b.end());
+    const std::size_t at = all.find(marker);
+    if (at == std::string::npos || at + offset + bytes.size() > b.size())
+        return false;
+    std::copy(bytes.begin(), bytes.end(), b.begin() + std::ptrdiff_t(at + offset));
+    writeBytes(file, b);
+    return true;
+}
 
 } // namespace
 
@@ -113,8 +130,9 @@ private slots:
     {
         QTest::addColumn<QString>("ts");
         QTest::addColumn<int>("type");
-        for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle", "j2k"})
+        for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle", "j2k", "jpeg", "deflate"})
             QTest::newRow(ts) << QString(ts) << int(ValueType::UInt16);
+        QTest::newRow("jpeg uint8") << QString("jpeg") << int(ValueType::UInt8);
         QTest::newRow("rle uint8") << QString("rle") << int(ValueType::UInt8);
         QTest::newRow("jpegls int16") << QString("jpegls") << int(ValueType::Int16);
     }
@@ -131,7 +149,13 @@ private slots:
         s.transferSyntax = ts.toStdString();
         s.value = [&](int i, int j, int k) { return type == int(ValueType::UInt8) ? (i * 5 + j * 3 + k * 17) % 256 : 40.0 * i + 97.0 * j + 1000.0 * k + (type == int(ValueType::Int16) ? -900.0 : 0.0); };
         const std::string dir = folder("ct-" + s.transferSyntax + std::to_string(type));
-        writeDicomSeries(dir, s, scrambled);
+        const auto files = writeDicomSeries(dir, s, scrambled);
+        if (ts == "deflate") { // the data set after the meta group really is deflated
+            const auto b = readBytes(files[0]);
+            const std::string bytes(b.begin(), b.end());
+            QVERIFY(bytes.find("1.2.840.10008.1.2.1.99") != std::string::npos);
+            QVERIFY(bytes.find(s.description) == std::string::npos);
+        }
         VolumeInfo info;
         const FieldInput in = openInput(dir, {}, &info);
         QCOMPARE(info.modality, std::string("CT"));
@@ -315,6 +339,60 @@ private slots:
                          (c.name + ": " + err).c_str());
             }
         }
+    }
+
+    /// Compressed streams that disagree with their header, and structures that GDCM reads other
+    /// than the bytes say: the JPEG 2000 ones overflowed the decode buffer, a JPEG precision of
+    /// 20 dereferenced null, two equal tags made GDCM and the walk read different rows and
+    /// columns. Each is a clear error naming the file now; slice 1 of 3 is edited.
+    void streamsThatDisagreeWithTheirHeader()
+    {
+        struct Case {
+            std::string name, ts, marker;
+            std::size_t offset;
+            std::string bytes, phrase;
+        };
+        const std::string soc("\xFF\x4F\xFF\x51", 4), sof3("\xFF\xC3", 2), sof55("\xFF\xF7", 2);
+        const std::vector<Case> cases = {
+            {"j2kwide", "j2k", soc, 8, std::string("\0\0\0\x19", 4), "stream is 25x20 pixels, its header says 24x20"},
+            {"j2kcomponents", "j2k", soc, 40, std::string("\0\x03", 2), "3 components"},
+            {"j2kprecision", "j2k", soc, 42, std::string("\x07", 1), "8-bit samples in 16 bits allocated"},
+            {"j2kjp2", "j2k", soc, 0, std::string("\0\0\0\x0C", 4), "not a raw codestream"},
+            {"jpegprecision", "jpeg", sof3, 4, std::string("\x14", 1), "20-bit samples in 16 bits allocated"},
+            {"jpegtall", "jpeg", sof3, 5, std::string("\0\x15", 2), "stream is 24x21 pixels"},
+            {"jpegextraneous", "jpeg", sof3, 13, std::string("\0", 1), "bytes between its segments"},
+            {"jpeglswide", "jpegls", sof55, 7, std::string("\0\x20", 2), "stream is 32x20 pixels"},
+            {"jpeglsprecision", "jpegls", sof55, 4, std::string("\x08", 1), "8-bit samples in 16 bits allocated"},
+            // Columns (0028,0011) retagged as a second Rows (0028,0010).
+            {"duplicate", "explicit", std::string("\x28\0\x11\0US", 6), 2, std::string("\x10", 1), "(0028,0010) appears twice"},
+            // Modality's length made 13 in implicit VR, which GDCM reads as 10.
+            {"length13", "implicit", std::string("\x08\0\x60\0\x02\0\0\0", 8), 4, std::string("\x0D", 1), "odd length of 13 bytes"},
+        };
+        for (const Case& c : cases) {
+            DicomSeriesSpec s;
+            s.dims = {24, 20, 3};
+            s.type = ValueType::UInt16;
+            s.transferSyntax = c.ts;
+            const std::string d = folder("st-" + c.name);
+            const auto files = writeDicomSeries(d, s, scrambled);
+            QVERIFY2(patchAfter(files[1], c.marker, c.offset, c.bytes), c.name.c_str());
+            const std::string err = openError(d);
+            QVERIFY2(err.find("st-" + c.name) != std::string::npos && err.find(c.phrase) != std::string::npos,
+                     (c.name + ": " + err).c_str());
+        }
+        // A private UL of 6 bytes in group 0009 (GDCM reads 4), and a deflated data set cut short.
+        DicomSeriesSpec s;
+        std::string d = folder("st-siemens");
+        auto files = writeDicomSeries(d, s, scrambled);
+        editDicomElement(files[1], 0x0009, 0x1001, "UL", std::string(6, '\1'));
+        QVERIFY2(openError(d).find("is a UL of 6 bytes") != std::string::npos, openError(d).c_str());
+        s.transferSyntax = "deflate";
+        d = folder("st-deflatecut");
+        files = writeDicomSeries(d, s, scrambled);
+        auto b = readBytes(files[1]);
+        b.resize(b.size() - 30);
+        writeBytes(files[1], b);
+        QVERIFY2(openError(d).find("deflated data set cannot be inflated") != std::string::npos, openError(d).c_str());
     }
 
     void memoryLimitBeforeDecoding()

@@ -21,7 +21,7 @@ add_library(polyiso_io STATIC
   open.h open.cpp
   readers.h common.cpp
   nrrd.cpp nifti.cpp metaimage.cpp mrc.cpp cube.cpp vdb.cpp vdbscan.cpp vdbscan.h expr.cpp
-  folder.cpp dicom.cpp tiff.cpp vti.cpp)
+  folder.cpp dicom.cpp dicomcheck.cpp dicomcheck.h tiff.cpp vti.cpp)
 target_include_directories(polyiso_io PUBLIC "${PROJECT_SOURCE_DIR}/widget")
 target_include_directories(polyiso_io SYSTEM PRIVATE "${TEEM_INCLUDE_DIR}" "${NIFTI_INCLUDE_DIR}")
 target_link_libraries(polyiso_io

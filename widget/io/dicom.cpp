@@ -6,6 +6,7 @@
 // own Rescale Slope/Intercept. World coordinates are DICOM patient coordinates (LPS, mm); an
 // oblique Image Orientation goes through mapAxes like NIfTI/NRRD direction matrices.
 // GDCM keeps global state (its trace switches, dictionaries), so all GDCM calls are serialised.
+#include "io/dicomcheck.h"
 #include "io/readers.h"
 
 #include <gdcmDataSet.h>
@@ -134,279 +135,6 @@ int ushortValue(const gdcm::DataSet& ds, const gdcm::Tag& tag, int absent = -1)
     return int(v);
 }
 
-/// A structural walk over a DICOM Part 10 file before GDCM sees it: every element, item and
-/// fragment must lie inside the file (and inside its enclosing sequence or item), nesting is
-/// bounded. Debian's GDCM is built with assertions, and some truncated or lying files make it
-/// abort instead of failing; this check turns those into a clear error. Returns "" or the problem.
-class StructureCheck {
-public:
-    explicit StructureCheck(std::vector<unsigned char> bytes) : m_b(std::move(bytes)) {}
-
-    std::string run()
-    {
-        try {
-            std::size_t pos = 132;
-            std::string ts;
-            // File meta group (0002): always explicit VR little endian, elements in ascending
-            // order, ending exactly where its group length (0002,0000) says (GDCM's meta reader
-            // trusts both and asserts otherwise).
-            std::size_t metaEnd = m_b.size();
-            bool haveGroupLength = false;
-            int prevElem = -1;
-            while (pos + 4 <= metaEnd && u16(pos, false) == 0x0002) {
-                const std::uint16_t elem = u16(pos + 2, false);
-                if (int(elem) <= prevElem)
-                    throw std::string("the file meta elements are not in ascending order") + at(pos);
-                prevElem = int(elem);
-                std::size_t start = 0, len = 0;
-                pos = header(pos, true, false, start, len);
-                if (len == kUndefined)
-                    throw std::string("a file meta element has an undefined length");
-                need(start, len, metaEnd);
-                if (elem == 0x0000) {
-                    if (len != 4)
-                        throw std::string("the file meta group length is not 4 bytes long");
-                    const std::size_t glen = u32(start, false);
-                    need(start + 4, glen, m_b.size());
-                    metaEnd = start + 4 + glen;
-                    haveGroupLength = true;
-                }
-                if (elem == 0x0010)
-                    ts = trimmed(std::string(reinterpret_cast<const char*>(&m_b[start]), len));
-                pos = start + len;
-            }
-            if (haveGroupLength && pos != metaEnd)
-                throw std::string("the file meta group does not end where its group length says") + at(pos);
-            if (ts.empty())
-                throw std::string("the file meta information has no Transfer Syntax UID");
-            if (ts == "1.2.840.10008.1.2.1.99")
-                return {}; // deflated: the data set is compressed, GDCM inflates and checks it
-            const bool explicitVr = ts != "1.2.840.10008.1.2";
-            const bool big = ts == "1.2.840.10008.1.2.2";
-            dataset(pos, m_b.size(), explicitVr, big, 0, false);
-            if (ts == "1.2.840.10008.1.2.5")
-                rleFrames();
-        } catch (const std::string& why) {
-            return why;
-        }
-        return {};
-    }
-
-private:
-    static constexpr std::size_t kUndefined = 0xFFFFFFFFu;
-    std::vector<unsigned char> m_b;
-    std::vector<std::pair<std::size_t, std::size_t>> m_fragments; ///< encapsulated Pixel Data: (start, length)
-    unsigned m_rows = 0, m_columns = 0, m_samples = 1, m_bitsAllocated = 0;
-
-    /// RLE Lossless frames (PS3.5 G): GDCM's RLE decoder divides by the header's segment count
-    /// and asserts on segments that do not decode to exactly one byte plane ending where the
-    /// next begins, so each frame fragment is decoded here first (PackBits, without writing
-    /// anything): a 64-byte header of one segment per sample byte, each segment within the
-    /// fragment, starting where the previous ended (or 1-2 pad bytes later) and giving exactly
-    /// rows x columns bytes.
-    void rleFrames() const
-    {
-        const unsigned bytes = m_bitsAllocated / 8;
-        if (m_rows == 0 || m_columns == 0 || (bytes != 1 && bytes != 2 && bytes != 4))
-            throw std::string("RLE pixel data with ") + std::to_string(m_rows) + "x" + std::to_string(m_columns) + " pixels of " +
-                std::to_string(m_bitsAllocated) + " bits";
-        const std::size_t plane = std::size_t(m_rows) * m_columns;
-        const unsigned segments = m_samples * bytes;
-        for (std::size_t f = 1; f < m_fragments.size(); ++f) { // fragment 0 is the offset table
-            const auto [start, len] = m_fragments[f];
-            const std::string where = " in RLE frame " + std::to_string(f) + at(start);
-            if (len < 64)
-                throw std::string("an RLE header shorter than 64 bytes") + where;
-            if (u32(start, false) != segments)
-                throw std::string("an RLE header of ") + std::to_string(u32(start, false)) + " segments (" + std::to_string(segments) +
-                    " expected)" + where;
-            std::size_t pos = 64;
-            for (unsigned i = 0; i < segments; ++i) {
-                const std::size_t offset = u32(start + 4 + 4 * i, false);
-                if (offset < pos || offset > pos + 2 || offset >= len)
-                    throw std::string("RLE segment ") + std::to_string(i + 1) + " starts at " + std::to_string(offset) +
-                        " (expected " + std::to_string(pos) + ")" + where;
-                pos = offset;
-                std::size_t out = 0;
-                while (out < plane) {
-                    if (pos >= len)
-                        throw std::string("RLE segment ") + std::to_string(i + 1) + " ends early" + where;
-                    const int b = int(static_cast<signed char>(m_b[start + pos++]));
-                    std::size_t take = 0;
-                    if (b >= 0) {
-                        take = std::size_t(b) + 1;
-                        out += take;
-                    } else if (b >= -127) {
-                        take = 1;
-                        out += std::size_t(1 - b);
-                    }
-                    if (take > len - pos)
-                        throw std::string("RLE segment ") + std::to_string(i + 1) + " ends early" + where;
-                    pos += take;
-                }
-                if (out != plane)
-                    throw std::string("RLE segment ") + std::to_string(i + 1) + " decodes to " + std::to_string(out) + " bytes, not " +
-                        std::to_string(plane) + where;
-            }
-        }
-    }
-
-    std::uint16_t u16(std::size_t p, bool big) const
-    {
-        return big ? std::uint16_t(m_b[p] << 8 | m_b[p + 1]) : std::uint16_t(m_b[p] | m_b[p + 1] << 8);
-    }
-    std::uint32_t u32(std::size_t p, bool big) const
-    {
-        return big ? std::uint32_t(u16(p, true)) << 16 | u16(p + 2, true) : std::uint32_t(u16(p + 2, false)) << 16 | u16(p, false);
-    }
-    static std::string at(std::size_t p) { return " at byte " + std::to_string(p); }
-    static std::string hex4(std::uint16_t v)
-    {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "%04X", unsigned(v));
-        return buf;
-    }
-    static void need(std::size_t start, std::size_t len, std::size_t end)
-    {
-        if (start > end || len > end - start)
-            throw std::string("an element of ") + std::to_string(len) + " bytes" + at(start) +
-                " runs past the end of the file or of its sequence (truncated or damaged)";
-    }
-    /// Parses an element header at p; returns the value's start in `start` and length in `len`.
-    std::size_t header(std::size_t p, bool explicitVr, bool big, std::size_t& start, std::size_t& len) const
-    {
-        need(p, 8, m_b.size());
-        const std::uint16_t g = u16(p, big);
-        if (g == 0xFFFE || !explicitVr) {
-            len = u32(p + 4, big);
-            start = p + 8;
-            return start;
-        }
-        const char vr[2] = {char(m_b[p + 4]), char(m_b[p + 5])};
-        // An unknown VR makes GDCM guess (and assert in its implicit-VR fallback): refuse it here.
-        static const char* vrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FL", "FD", "IS", "LO", "LT", "OB", "OD", "OF", "OL", "OV",
-                                    "OW", "PN", "SH", "SL", "SQ", "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
-        bool known = false;
-        for (const char* k : vrs)
-            known = known || (vr[0] == k[0] && vr[1] == k[1]);
-        if (!known)
-            throw std::string("element (") + hex4(g) + "," + hex4(u16(p + 2, big)) + ")" + at(p) + " has an invalid VR";
-        static const char* longVrs[] = {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "UC", "UR", "UT", "UN", "SV", "UV"};
-        bool longForm = false;
-        for (const char* l : longVrs)
-            longForm = longForm || (vr[0] == l[0] && vr[1] == l[1]);
-        if (longForm) {
-            need(p, 12, m_b.size());
-            len = u32(p + 8, big);
-            start = p + 12;
-        } else {
-            len = u16(p + 6, big);
-            start = p + 8;
-        }
-        return start;
-    }
-    /// Elements from `pos` to `end` (or to an item delimiter if `delimited`); returns the end.
-    std::size_t dataset(std::size_t pos, std::size_t end, bool explicitVr, bool big, int depth, bool delimited)
-    {
-        if (depth > 16)
-            throw std::string("sequences are nested more than 16 deep");
-        while (pos < end) {
-            need(pos, 8, end);
-            const std::uint16_t g = u16(pos, big), e = u16(pos + 2, big);
-            if (g == 0xFFFE && e == 0xE00D) {
-                if (!delimited)
-                    throw std::string("an item delimiter") + at(pos) + " outside an item";
-                if (u32(pos + 4, big) != 0)
-                    throw std::string("an item delimiter has a non-zero length") + at(pos);
-                return pos + 8;
-            }
-            if (g == 0xFFFE)
-                throw std::string("an item tag") + at(pos) + " outside a sequence";
-            std::size_t start = 0, len = 0;
-            header(pos, explicitVr, big, start, len);
-            const bool undefined = len == kUndefined;
-            const bool pixelData = g == 0x7FE0 && e == 0x0010;
-            const char vr0 = explicitVr ? char(m_b[pos + 4]) : 0, vr1 = explicitVr ? char(m_b[pos + 5]) : 0;
-            const bool sq = vr0 == 'S' && vr1 == 'Q', un = vr0 == 'U' && vr1 == 'N';
-            const bool ob = vr0 == 'O' && (vr1 == 'B' || vr1 == 'W');
-            // GDCM asserts on an explicit-VR element of undefined length other than a sequence,
-            // an undefined-length UN (read as an implicit-VR sequence, CP-246) or encapsulated
-            // Pixel Data (OB/OW), and on Pixel Data given as a sequence.
-            if (pixelData && (sq || (undefined && explicitVr && !ob)))
-                throw std::string("the Pixel Data element") + at(pos) + " has the VR or length of a sequence";
-            if (undefined && explicitVr && !sq && !un && !pixelData)
-                throw std::string("element (") + hex4(g) + "," + hex4(e) + ") has an undefined length but is not a sequence" + at(pos);
-            // In implicit VR a value that starts with an item tag is read as a sequence.
-            const bool implicitSeq = !explicitVr && !undefined && len >= 8 && start + 4 <= end &&
-                                     u16(start, big) == 0xFFFE && u16(start + 2, big) == 0xE000;
-            if (implicitSeq && pixelData)
-                throw std::string("the Pixel Data element") + at(pos) + " holds sequence items in an implicit-VR file";
-            const bool seq = sq || implicitSeq || (undefined && !pixelData);
-            const bool nestedExplicit = explicitVr && !un; // CP-246: the items of an undefined-length UN are implicit VR
-            if (undefined && pixelData) {
-                pos = items(start, end, explicitVr, big, depth, true, true);
-            } else if (seq) {
-                if (undefined) {
-                    pos = items(start, end, nestedExplicit, big, depth, true, false);
-                } else {
-                    need(start, len, end);
-                    items(start, start + len, explicitVr, big, depth, false, false);
-                    pos = start + len;
-                }
-            } else {
-                if (undefined)
-                    throw std::string("element (") + hex4(g) + "," + hex4(e) + ") has an undefined length" + at(pos);
-                need(start, len, end);
-                // GDCM asserts on other sample counts instead of failing.
-                if (g == 0x0028 && e == 0x0002 && depth == 0) {
-                    const unsigned spp = len == 2 ? u16(start, big) : 0;
-                    if (spp != 1 && spp != 3 && spp != 4)
-                        throw std::string("Samples per Pixel (0028,0002) is ") + std::to_string(spp) + " (1, 3 or 4 expected)";
-                    m_samples = spp;
-                }
-                if (g == 0x0028 && depth == 0 && len == 2 && (e == 0x0010 || e == 0x0011 || e == 0x0100))
-                    (e == 0x0010 ? m_rows : e == 0x0011 ? m_columns : m_bitsAllocated) = u16(start, big);
-                pos = start + len;
-            }
-        }
-        if (delimited)
-            throw std::string("an item has no delimiter before the end of the file");
-        return pos;
-    }
-    /// Items of a sequence (or fragments of encapsulated pixel data).
-    std::size_t items(std::size_t pos, std::size_t end, bool explicitVr, bool big, int depth, bool delimited, bool fragments)
-    {
-        while (pos < end) {
-            need(pos, 8, end);
-            const std::uint16_t g = u16(pos, big), e = u16(pos + 2, big);
-            const std::size_t len = u32(pos + 4, big);
-            if (g == 0xFFFE && e == 0xE0DD) {
-                // GDCM reads a delimiter's length as a fragment length (and allocates it).
-                if (len != 0)
-                    throw std::string("a sequence delimiter has a length of ") + std::to_string(len) + " bytes" + at(pos) + " (it must be 0)";
-                return pos + 8;
-            }
-            if (g != 0xFFFE || e != 0xE000)
-                throw std::string("a sequence holds something other than items") + at(pos);
-            if (len == kUndefined) {
-                if (fragments)
-                    throw std::string("a pixel data fragment has an undefined length") + at(pos);
-                pos = dataset(pos + 8, end, explicitVr, big, depth + 1, true);
-            } else {
-                need(pos + 8, len, end);
-                if (!fragments)
-                    dataset(pos + 8, pos + 8 + len, explicitVr, big, depth + 1, false);
-                else if (depth == 0)
-                    m_fragments.emplace_back(pos + 8, len);
-                pos += 8 + len;
-            }
-        }
-        if (delimited)
-            throw std::string("a sequence has no delimiter before the end of the file");
-        return pos;
-    }
-};
-
 /// Reads the header of one DICOM file; false if GDCM cannot parse it.
 bool readHeader(const std::string& file, SliceHeader& h, std::string& why)
 {
@@ -421,7 +149,7 @@ bool readHeader(const std::string& file, SliceHeader& h, std::string& why)
         why = "it is larger than 4 GiB";
         return false;
     }
-    why = StructureCheck(readFileRange(file, 0, size)).run();
+    why = dicomStructureProblem(readFileRange(file, 0, size));
     if (!why.empty())
         return false;
     gdcm::Reader r;
@@ -505,9 +233,11 @@ std::string imageOf(const gdcm::File& file, gdcm::Image& im)
     if (allocated != 8 && allocated != 16 && allocated != 32)
         return "Bits Allocated (0028,0100) is " + (allocated < 0 ? std::string("missing or malformed") : std::to_string(allocated)) +
                " (8, 16 or 32 are read)";
-    if (stored < 1 || stored > allocated || highBit != stored - 1)
+    // GDCM's codecs assert on 8 or 32 bits allocated with fewer stored, and shift by undefined
+    // amounts when High Bit is not Bits Stored - 1.
+    if (stored < 1 || stored > allocated || highBit != stored - 1 || (allocated != 16 && stored != allocated))
         return "Bits Stored/High Bit (0028,0101/0102) are " + std::to_string(stored) + "/" + std::to_string(highBit) + " for " +
-               std::to_string(allocated) + " bits allocated (High Bit must be Bits Stored - 1)";
+               std::to_string(allocated) + " bits allocated (High Bit must be Bits Stored - 1, and only 16 bits may store fewer)";
     if (representation != 0 && representation != 1)
         return "Pixel Representation (0028,0103) is missing or not 0 or 1";
     const std::string photometric = text(ds, gdcm::Tag(0x0028, 0x0004));
@@ -517,23 +247,44 @@ std::string imageOf(const gdcm::File& file, gdcm::Image& im)
     else if (!photometric.empty() && photometric != "MONOCHROME2")
         return "Photometric Interpretation (0028,0004) is '" + photometric.substr(0, 32) + "' (MONOCHROME1 or MONOCHROME2 are read)";
 
+    const std::size_t bytes = std::size_t(rows) * std::size_t(cols) * std::size_t(allocated / 8);
+    if (bytes > (std::size_t(1) << 31)) // GDCM sizes buffers in 32-bit unsigned arithmetic
+        return "its image of " + std::to_string(cols) + "x" + std::to_string(rows) + " pixels is larger than 2 GiB";
     const gdcm::TransferSyntax ts = file.GetHeader().GetDataSetTransferSyntax();
-    if (!ts.IsValid() || ts == gdcm::TransferSyntax::TS_END)
-        return "its transfer syntax is unknown";
+    if (!ts.IsValid() || ts == gdcm::TransferSyntax::TS_END || ts == gdcm::TransferSyntax::ImplicitVRBigEndianPrivateGE)
+        return "its transfer syntax is unknown or not supported";
     if (!ds.FindDataElement(kPixelData))
         return "it has no Pixel Data (7FE0,0010)";
     const gdcm::DataElement& pixels = ds.GetDataElement(kPixelData);
-    const std::size_t bytes = std::size_t(rows) * std::size_t(cols) * std::size_t(allocated / 8);
     if (ts.IsEncapsulated()) {
         const gdcm::SequenceOfFragments* f = pixels.GetSequenceOfFragments();
-        if (!f || f->GetNumberOfFragments() < 1)
+        if (!f)
             return "its transfer syntax is compressed (" + std::string(gdcm::TransferSyntax::GetTSString(ts)) +
-                   ") but the pixel data holds no compressed fragments";
+                   ") but its pixel data is not encapsulated";
+        DicomPixels px;
+        px.transferSyntax = gdcm::TransferSyntax::GetTSString(ts);
+        px.rows = rows;
+        px.cols = cols;
+        px.bitsAllocated = allocated;
+        px.bitsStored = stored;
+        for (unsigned i = 0; i < f->GetNumberOfFragments(); ++i) {
+            const gdcm::ByteValue* bv = f->GetFragment(i).GetByteValue();
+            px.fragments.emplace_back(bv && bv->GetPointer() ? reinterpret_cast<const unsigned char*>(bv->GetPointer()) : nullptr,
+                                      bv && bv->GetPointer() ? std::size_t(bv->GetLength()) : 0);
+        }
+        const std::string why = dicomCodecProblem(px);
+        if (!why.empty())
+            return why;
     } else {
         const gdcm::ByteValue* bv = pixels.GetByteValue();
         if (!bv || !bv->GetPointer() || bv->GetLength() < bytes)
-            return "the pixel data holds " + std::to_string(bv ? std::size_t(bv->GetLength()) : 0) + " bytes where " +
-                   std::to_string(bytes) + " are expected";
+            return "the pixel data holds " + std::to_string(bv && bv->GetPointer() ? std::size_t(bv->GetLength()) : 0) +
+                   " bytes where " + std::to_string(bytes) + " are expected";
+        // Big endian: GDCM swaps OW words as it reads and leaves OB bytes alone.
+        if (ts == gdcm::TransferSyntax::ExplicitVRBigEndian &&
+            !(allocated == 16 && pixels.GetVR() == gdcm::VR::OW) && !(allocated == 8 && pixels.GetVR() == gdcm::VR::OB))
+            return "its big-endian pixel data of " + std::to_string(allocated) + " bits is stored as " +
+                   gdcm::VR::GetVRString(pixels.GetVR()) + " (16 bits as OW or 8 bits as OB are read)";
     }
     im.SetNumberOfDimensions(2);
     im.SetDimension(0, unsigned(cols));
@@ -542,7 +293,6 @@ std::string imageOf(const gdcm::File& file, gdcm::Image& im)
                                         std::uint16_t(representation)));
     im.SetPhotometricInterpretation(pi);
     im.SetTransferSyntax(ts);
-    im.SetNeedByteSwap(ts == gdcm::TransferSyntax::ImplicitVRBigEndianPrivateGE);
     im.SetDataElement(pixels);
     return {};
 }
@@ -754,7 +504,13 @@ FileVolume readDicom(const std::string& path, const OpenOptions& opt)
             fail(path, baseName(s.file) + ": the pixel data holds " + std::to_string(im.GetBufferLength()) + " bytes where " +
                            std::to_string(bytes) + " are expected");
         buf.assign(bytes, 0);
-        if (!im.GetBuffer(buf.data()))
+        bool decoded = false;
+        try {
+            decoded = im.GetBuffer(buf.data());
+        } catch (const std::exception& e) { // CharLS throws on streams it cannot size
+            decoded = false;
+        }
+        if (!decoded)
             fail(path, baseName(s.file) + ": the pixel data cannot be decoded (transfer syntax " +
                            std::string(gdcm::TransferSyntax::GetTSString(im.GetTransferSyntax())) + ")");
         float* dst = v.values.data() + k * plane;
