@@ -215,9 +215,11 @@ int main(int argc, char** argv)
         writeSeedFile(root + "/expr/seed" + std::to_string(n++), e);
     // dicom: two slices of a series as <4-byte length of the first><first><second>.
     n = 0;
-    for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle"}) {
+    for (const char* ts : {"explicit", "implicit", "bigendian", "jpegls", "rle", "jpeg", "jpegbaseline", "j2k", "deflate"}) {
         DicomSeriesSpec s;
-        s.dims = {4, 3, 2};
+        s.dims = std::string(ts) == "j2k" ? glm::ivec3(24, 20, 2) : glm::ivec3(4, 3, 2); // OpenJPEG needs a few pixels
+        if (std::string(ts) == "jpegbaseline")
+            s.type = ValueType::UInt8;
         s.transferSyntax = ts;
         s.slope = n % 2 ? 2.0 : 1.0;
         s.modality = n % 2 ? "CT" : "MR";
