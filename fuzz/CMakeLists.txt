@@ -4,6 +4,22 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "POLYISO_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
+# libFuzzer's coverage feedback (-fsanitize=fuzzer-no-link) only where the fuzzers' inputs are
+# parsed: the readers (polyiso_io), the point-set parsers and the demo's scene JSON. The rest of
+# the build the fuzzers share with the sanitizer test run (core, sparse, GL, widget, tests) stays
+# uninstrumented: the coverage callbacks on every compare made that run several times slower
+# (tst_demo's label-map reconstructions: 58 s with them, 23 s without, under ASan).
+set(POLYISO_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
+target_compile_options(polyiso_io PRIVATE ${POLYISO_FUZZ_COVERAGE})
+if(TARGET polyiso_scattered)
+  set_source_files_properties("${PROJECT_SOURCE_DIR}/widget/scattered/pointset.cpp" "${PROJECT_SOURCE_DIR}/widget/scattered/ply.cpp"
+    TARGET_DIRECTORY polyiso_scattered PROPERTIES COMPILE_OPTIONS "${POLYISO_FUZZ_COVERAGE}")
+endif()
+if(TARGET polyiso_demo_app)
+  set_source_files_properties("${PROJECT_SOURCE_DIR}/demo/app/scenejson.cpp"
+    TARGET_DIRECTORY polyiso_demo_app PROPERTIES COMPILE_OPTIONS "${POLYISO_FUZZ_COVERAGE}")
+endif()
+
 set(POLYISO_FUZZ_READERS nrrd nifti metaimage mrc cube vdb raw expr dicom tiff vti vtk)
 add_custom_target(polyiso_fuzzers)
 foreach(reader ${POLYISO_FUZZ_READERS})

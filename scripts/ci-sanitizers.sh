@@ -25,7 +25,7 @@ stages=("$@")
 [ ${#stages[@]} -gt 0 ] || stages=(asan-build asan-test fuzz tsan)
 # The fuzzing gate: inputs per target, about 60-70 s each on this 2-core machine.
 read -r -a gate <<< "${FUZZ_GATE:-nrrd:29000 nifti:116000 metaimage:158000 mrc:175000 cube:148000 raw:163000 \
-expr:147000 tiff:152000 vti:130000 vtk:134000 vdb:22000 dicom:89000 points:2200000 csv:1600000 ply:1650000 scene:21000}"
+expr:147000 tiff:152000 vti:130000 vtk:134000 vdb:44000 dicom:89000 points:2200000 csv:1600000 ply:1650000 scene:42000}"
 # Left out of the ASan test run (asan-test above).
 ASAN_SKIP=${ASAN_SKIP-^(tst_reconstruct|tst_scattered_(poisson|fit|surface|quality)|tst_sparse_(cli|vdb)|tst_bench_.*)\$}
 
@@ -37,7 +37,7 @@ san_configure() {
   cmake -S . -B "$SAN" -G Ninja \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DPOLYISO_FUZZ=ON -DPOLYISO_SANITIZE=ON -DPOLYISO_WERROR=OFF -DPOLYISO_BUILD_TESTS=ON \
-    -DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
+    -DCMAKE_C_FLAGS= -DCMAKE_CXX_FLAGS= \
     "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$FUZZ_OPT" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$FUZZ_OPT" >/dev/null
 }
 

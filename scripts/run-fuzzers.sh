@@ -40,7 +40,7 @@ for i in "${!readers[@]}"; do
 done
 targets=(polyiso-fuzz-seeds)
 for r in "${readers[@]}"; do targets+=("fuzz_$r"); done
-configure "$BUILD" ON "-fsanitize=fuzzer-no-link" "${FUZZ_TESTS:-OFF}"
+configure "$BUILD" ON "" "${FUZZ_TESTS:-OFF}" # fuzz/CMakeLists.txt adds the coverage flags where the inputs go
 cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}"
 
 out="$BUILD/fuzz"

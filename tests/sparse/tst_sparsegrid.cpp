@@ -338,8 +338,14 @@ private slots:
         QFETCH(double, maxTotal);
         QFETCH(double, maxCoeff);
         QFETCH(int, brick);
-        const FieldInput in = openInput(spec.toStdString());
-        const BuiltGrid b = buildGrid(in, BuildOptions{n, 4});
+        // The rows on one volume share its grid (built once: the sanitizer runs spend most of
+        // this test building the 181x217x181 MRI grid).
+        static std::pair<QString, int> builtFor;
+        static BuiltGrid b;
+        if (!b.grid || builtFor != std::make_pair(spec, n)) {
+            b = buildGrid(openInput(spec.toStdString()), BuildOptions{n, 4});
+            builtFor = {spec, n};
+        }
         RangeOfInterest roi;
         roi.isoRange = {lo, hi};
         const SparseGrid s = SparseGrid::build(*b.grid, roi, {brick, 0});

@@ -55,18 +55,28 @@ void filterAxis(Volume& a, int axis, const std::vector<double>& kernel, Interrup
     parallelFor(
         lines,
         [&](std::int64_t b, std::int64_t e) {
-            std::vector<double> line(static_cast<std::size_t>(len));
+            // The line padded by r copies of its end values (clamped borders), so that the
+            // convolution's inner loop is a plain dot product.
+            std::vector<double> line(static_cast<std::size_t>(len + 2 * r));
+            const double* k = kernel.data();
+            const int taps = 2 * r + 1;
             for (std::int64_t l = b; l < e; ++l) {
                 glm::ivec3 p(0);
                 p[o1] = int(l % d[o1]);
                 p[o2] = int(l / d[o1]);
                 double* base = a.v.data() + a.at(p.x, p.y, p.z);
+                double* padded = line.data();
                 for (int i = 0; i < len; ++i)
-                    line[std::size_t(i)] = base[std::size_t(i) * stride];
+                    padded[r + i] = base[std::size_t(i) * stride];
+                for (int i = 0; i < r; ++i) {
+                    padded[i] = padded[r];
+                    padded[r + len + i] = padded[r + len - 1];
+                }
                 for (int i = 0; i < len; ++i) {
+                    const double* src = padded + i;
                     double s = 0.0;
-                    for (int t = -r; t <= r; ++t)
-                        s += kernel[std::size_t(t + r)] * line[std::size_t(std::clamp(i + t, 0, len - 1))];
+                    for (int t = 0; t < taps; ++t)
+                        s += k[t] * src[t];
                     base[std::size_t(i) * stride] = s;
                 }
             }
