@@ -3,9 +3,9 @@
 #   1. asan-build: one clang build with ASan + UBSan and libFuzzer's coverage instrumentation
 #      ($SAN_BUILD_DIR, default build-san): the test suite and every fuzzer, sharing the
 #      library objects (-O1, line tables);
-#   2. asan-test: the test suite again in that build, under Xvfb, but for the tests in
-#      ASAN_SKIP (numerics at bench sizes: 30-150 s each under ASan, 15 of the 25 minutes the
-#      whole suite takes; `ASAN_SKIP= scripts/ci-sanitizers.sh asan-test` runs them too). The GL,
+#   2. asan-test: the test suite again in that build, under Xvfb, but for the two tests in
+#      ASAN_SKIP (tst_sparse_vdb 149 s and tst_bench_reconstruct 83 s under ASan: numerics at
+#      bench sizes; both pass clean, `ASAN_SKIP= scripts/ci-sanitizers.sh asan-test` runs them). The GL,
 #      X and Mesa libraries' own leaks are suppressed by library name in
 #      scripts/sanitizers/lsan-gl.supp; nothing of ours;
 #   3. fuzz: the fuzzing gate from that build (scripts/run-fuzzers.sh): every reader and the
@@ -27,7 +27,7 @@ stages=("$@")
 read -r -a gate <<< "${FUZZ_GATE:-nrrd:29000 nifti:116000 metaimage:158000 mrc:175000 cube:148000 raw:163000 \
 expr:147000 tiff:152000 vti:130000 vtk:134000 vdb:44000 dicom:89000 points:2200000 csv:1600000 ply:1650000 scene:42000}"
 # Left out of the ASan test run (asan-test above).
-ASAN_SKIP=${ASAN_SKIP-^(tst_reconstruct|tst_scattered_(poisson|fit|surface|quality)|tst_sparse_(cli|vdb)|tst_bench_.*)\$}
+ASAN_SKIP=${ASAN_SKIP-^(tst_sparse_vdb|tst_bench_reconstruct)\$}
 
 # The optimisation flags of the shared sanitizer build: -O1 with line tables keeps the build
 # short on two cores and the reports readable. run-fuzzers.sh configures the same folder with
