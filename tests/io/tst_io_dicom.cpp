@@ -339,6 +339,24 @@ private slots:
                          (c.name + ": " + err).c_str());
             }
         }
+        // 12 of 16 bits stored (High Bit 11), as CT scanners write, signed and unsigned: values
+        // within 12 bits read back unchanged, negative ones included (GDCM masks the unused
+        // bits: -2097 would read as 1999).
+        for (const ValueType t : {ValueType::UInt16, ValueType::Int16}) {
+            DicomSeriesSpec c = s;
+            c.type = t;
+            c.value = [&](int i, int j, int k) { return t == ValueType::Int16 ? 150.0 * i - 97.0 * j + 300.0 * k - 1500.0 : 150.0 * i + 97.0 * j + 300.0 * k; };
+            const std::string d = folder(std::string("pm-stored12-") + valueTypeName(t));
+            for (const std::string& f : writeDicomSeries(d, c, scrambled)) {
+                editDicomElement(f, 0x0028, 0x0101, "US", us(12));
+                editDicomElement(f, 0x0028, 0x0102, "US", us(11));
+            }
+            const FieldInput in = openInput(d, {});
+            QVERIFY(in.volume);
+            const std::string err = checkVoxels(*in.volume, c.dims, diag(0.7, 0.8, 2.5), c.origin,
+                                                [&](int i, int j, int k) { return dicomStored(c, i, j, k); });
+            QVERIFY2(err.empty(), err.c_str());
+        }
     }
 
     /// Compressed streams that disagree with their header, and structures that GDCM reads other
