@@ -9,7 +9,7 @@
 #      X and Mesa libraries' own leaks are suppressed by library name in
 #      scripts/sanitizers/lsan-gl.supp; nothing of ours;
 #   3. fuzz: the fuzzing gate from that build (scripts/run-fuzzers.sh): every reader and the
-#      scene JSON, seed 1, a fixed number of inputs each (60-70 s here, 150 s cap), two at a time;
+#      scene JSON, seed 1, a fixed number of inputs each (60-120 s here, 150 s cap), two at a time;
 #   4. tsan: a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the grid
 #      builder, mesher and sparse test targets, and those tests under TSan (see TSAN_TESTS).
 # Each stage prints its wall time. Usage: scripts/ci-sanitizers.sh [STAGE...] (default: all of
@@ -23,9 +23,11 @@ SAN=${SAN_BUILD_DIR:-build-san}
 TSAN=${TSAN_BUILD_DIR:-build-tsan}
 stages=("$@")
 [ ${#stages[@]} -gt 0 ] || stages=(asan-build asan-test fuzz tsan)
-# The fuzzing gate: inputs per target, about 60-70 s each on this 2-core machine.
-read -r -a gate <<< "${FUZZ_GATE:-nrrd:29000 nifti:116000 metaimage:158000 mrc:175000 cube:148000 raw:163000 \
-expr:147000 tiff:152000 vti:130000 vtk:134000 vdb:44000 dicom:89000 points:2200000 csv:1600000 ply:1650000 scene:42000}"
+# The fuzzing gate: inputs per target, at least 60 s each on this 2-core machine. The last
+# ci-local run gave 49-90 s; the ten under 70 s were raised to about 75 s at its speed (76-118 s
+# when run here afterwards), and every count here ran clean.
+read -r -a gate <<< "${FUZZ_GATE:-nrrd:29000 nifti:134000 metaimage:178000 mrc:175000 cube:148000 raw:218000 \
+expr:175000 tiff:152000 vti:160000 vtk:190000 vdb:44000 dicom:120000 points:2200000 csv:1950000 ply:1820000 scene:64000}"
 # Left out of the ASan test run (asan-test above).
 ASAN_SKIP=${ASAN_SKIP-^(tst_sparse_vdb|tst_bench_reconstruct)\$}
 
