@@ -149,8 +149,22 @@ glm::dvec2 CoefficientGrid::coefficientRange() const
 {
     if (m_c.empty())
         return {0.0, 0.0};
-    const auto mm = std::minmax_element(m_c.begin(), m_c.end());
-    return {*mm.first, *mm.second};
+    // In parallel over blocks (a 256^3 grid holds 17 M coefficients); min and max are exact, so
+    // the result does not depend on the split.
+    constexpr std::int64_t kBlock = std::int64_t(1) << 18;
+    const std::int64_t n = std::int64_t(m_c.size()), blocks = (n + kBlock - 1) / kBlock;
+    std::vector<glm::dvec2> part(static_cast<std::size_t>(blocks));
+    parallelFor(blocks, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t k = b; k < e; ++k) {
+            const auto first = m_c.begin() + k * kBlock, last = m_c.begin() + std::min(n, (k + 1) * kBlock);
+            const auto mm = std::minmax_element(first, last);
+            part[std::size_t(k)] = {*mm.first, *mm.second};
+        }
+    });
+    glm::dvec2 r = part[0];
+    for (const glm::dvec2& p : part)
+        r = {std::min(r.x, p.x), std::max(r.y, p.y)};
+    return r;
 }
 
 glm::ivec3 CoefficientGrid::cellOfGS(const glm::dvec3& sGS, glm::dvec3& local) const { return cellOfGridPoint(m_grid.dims, sGS, local); }

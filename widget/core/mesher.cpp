@@ -213,21 +213,42 @@ struct Mesher {
         }
     }
 
-    /// Emits a vertex at grid point s (on g = iso): position, outward normal, residual.
-    std::uint32_t emit(ChunkOut& out, const glm::dvec3& s) const
+    /// The 27 coefficients of cell (cx, cy, p[0]->sk) read from the resident planes p[0..2]
+    /// (planes sk .. sk + 2 of a complete field: every coefficient there is a stored one).
+    void residentCell(const Plane* const p[3], int cx, int cy, double c[27]) const
+    {
+        for (int k = 0; k < 3; ++k) {
+            const std::size_t S = p[k]->stride;
+            const double* v = p[k]->raw + std::size_t(cy - ylo) * S + std::size_t(cx - xlo);
+            for (int j = 0; j < 3; ++j, v += S) {
+                c[9 * k + 3 * j] = v[0];
+                c[9 * k + 3 * j + 1] = v[1];
+                c[9 * k + 3 * j + 2] = v[2];
+            }
+        }
+    }
+
+    /// Emits a vertex at grid point s (on g = iso), which lies in cell `cell` (planes p hold its
+    /// coefficients when the field is complete): position, outward normal, residual.
+    std::uint32_t emit(ChunkOut& out, const glm::dvec3& s, const glm::ivec3& cell, const Plane* const p[3]) const
     {
         const glm::dvec3 pWS = spec.gridToWorld(s);
         const glm::vec3 pf(pWS);
         double c[27];
-        glm::ivec3 cell;
-        glm::dvec3 u;
+        glm::ivec3 at = cell;
+        glm::dvec3 u = s - glm::dvec3(cell);
         glm::vec3 n(0.0f);
-        if (gatherCell(field, s, c, cell, u)) {
+        bool have = true;
+        if (field.complete())
+            residentCell(p, cell.x, cell.y, c);
+        else
+            have = gatherCell(field, s, c, at, u);
+        if (have) {
             const glm::dvec3 gWS = gradCell27<double>(c, u) / cellSize;
             const double len = glm::length(gWS);
             if (len > 0.0)
                 n = glm::vec3((inside.above ? -1.0 : 1.0) * gWS / len);
-            const glm::dvec3 uf = spec.worldToGrid(glm::dvec3(pf)) - glm::dvec3(cell);
+            const glm::dvec3 uf = spec.worldToGrid(glm::dvec3(pf)) - glm::dvec3(at);
             out.maxResidual = std::max(out.maxResidual, std::abs(evalCell27(c, uf) - inside.iso));
         }
         out.positions.push_back(pf);
@@ -294,7 +315,7 @@ struct Mesher {
     void layer(State& st, int L, Layer& layer, ChunkOut& out) const;
     void slab(State& st, int L, const Layer& bottom, const Layer& top, std::vector<std::int32_t>& zId, ChunkOut& out) const;
     void run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* intr) const;
-    int checkCube(int ix, int iy, int L, std::uint8_t corners) const;
+    int checkCube(const Plane* const p[3], int ix, int iy, int L, std::uint8_t corners) const;
 };
 
 /// Lattice layer L: its values and inside bits at the points of the bricks of both slabs it
@@ -364,7 +385,8 @@ void Mesher::layer(State& st, int L, Layer& layer, ChunkOut& out) const
                     d[m] = w[0] * st.q[0][std::size_t(q + m)] + w[1] * st.q[1][std::size_t(q + m)] + w[2] * st.q[2][std::size_t(q + m)];
                 const double u = edgeRoot(d, ax[0].eua[std::size_t(ix)], ax[0].eub[std::size_t(ix)], inside.iso);
                 xId[ix] = std::int32_t(
-                    emit(out, {ax[0].ecell[std::size_t(ix)] + u, ax[1].pos[std::size_t(iy)], ax[2].pos[std::size_t(L)]}));
+                    emit(out, {ax[0].ecell[std::size_t(ix)] + u, ax[1].pos[std::size_t(iy)], ax[2].pos[std::size_t(L)]},
+                         {ax[0].ecell[std::size_t(ix)], ax[1].pcell[std::size_t(iy)], pc}, p));
             }
         }
     }
@@ -391,7 +413,8 @@ void Mesher::layer(State& st, int L, Layer& layer, ChunkOut& out) const
                 }
                 const double u = edgeRoot(d, ax[1].eua[std::size_t(iy)], ax[1].eub[std::size_t(iy)], inside.iso);
                 layer.yId[i] = std::int32_t(
-                    emit(out, {ax[0].pos[std::size_t(ix)], ax[1].ecell[std::size_t(iy)] + u, ax[2].pos[std::size_t(L)]}));
+                    emit(out, {ax[0].pos[std::size_t(ix)], ax[1].ecell[std::size_t(iy)] + u, ax[2].pos[std::size_t(L)]},
+                         {ax[0].pcell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], pc}, p));
             }
     }
 }
@@ -435,7 +458,8 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                     d[s] = wx[0] * q[0] + wx[1] * q[1] + wx[2] * q[2];
                 }
                 const double u = edgeRoot(d, ax[2].eua[std::size_t(L)], ax[2].eub[std::size_t(L)], inside.iso);
-                zId[i] = std::int32_t(emit(out, {ax[0].pos[std::size_t(ix)], ax[1].pos[std::size_t(iy)], ez + u}));
+                zId[i] = std::int32_t(emit(out, {ax[0].pos[std::size_t(ix)], ax[1].pos[std::size_t(iy)], ez + u},
+                                           {ax[0].pcell[std::size_t(ix)], ax[1].pcell[std::size_t(iy)], ez}, pz));
             }
     }
     for (int iy = 0; iy < My; ++iy) {
@@ -452,7 +476,7 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                 const double lo = std::min(std::min(pz[0]->mn[hc], pz[1]->mn[hc]), pz[2]->mn[hc]);
                 const double hi = std::max(std::max(pz[0]->mx[hc], pz[1]->mx[hc]), pz[2]->mx[hc]);
                 if (lo <= inside.iso && inside.iso <= hi) {
-                    const int r = checkCube(ix, iy, L, std::uint8_t(config));
+                    const int r = checkCube(pz, ix, iy, L, std::uint8_t(config));
                     if (r == 1) {
                         ++out.topologyCubes;
                         FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ez},
@@ -531,11 +555,13 @@ void Mesher::run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* i
     }
 }
 
-int Mesher::checkCube(const int ix, const int iy, const int L, const std::uint8_t config) const
+int Mesher::checkCube(const Plane* const p[3], const int ix, const int iy, const int L, const std::uint8_t config) const
 {
     const glm::ivec3 cell(ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]);
     double c[27];
-    if (!field.cellCoefficients(cell, c))
+    if (field.complete())
+        residentCell(p, cell.x, cell.y, c);
+    else if (!field.cellCoefficients(cell, c))
         return 0;
     const double ua[3] = {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]};
     const double ub[3] = {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]};
@@ -642,10 +668,6 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
     if (opt.refine < 0 || opt.refine > 8)
         throw InputError("mesh refinement must be between 1 and 8 lattice steps per cell (0 = automatic), not " +
                          std::to_string(opt.refine));
-    const glm::dvec2 range = field.valueBound();
-    if (iso < range.x || iso > range.y)
-        throw InputError("isovalue " + num(iso) + " is outside the field's range [" + num(range.x) + ", " + num(range.y) +
-                         "]: the isosurface is empty");
     glm::dvec3 lo(0.0), hi(spec.dims);
     if (opt.regionWS) {
         const glm::dvec3 rlo = spec.worldToGrid(opt.regionWS->lo), rhi = spec.worldToGrid(opt.regionWS->hi);
@@ -712,9 +734,16 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
         }
         res.report.topologyCubesAtRefine1 = first;
     }
-    if (res.mesh.triangleCount() == 0)
+    if (res.mesh.triangleCount() == 0) {
+        // Only now the pass over every coefficient that says why (the lattice has seen every
+        // point of the region; a non-empty mesh needs no range check).
+        const glm::dvec2 range = field.valueBound();
+        if (iso < range.x || iso > range.y)
+            throw InputError("isovalue " + num(iso) + " is outside the field's range [" + num(range.x) + ", " + num(range.y) +
+                             "]: the isosurface is empty");
         throw InputError("the isosurface at " + num(iso) + " is empty" + std::string(opt.regionWS ? " inside the clip box" : "") +
                          ": no cell crosses it");
+    }
     res.report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return res;
 }

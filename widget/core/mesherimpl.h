@@ -79,7 +79,8 @@ struct FlaggedCube {
 int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], std::uint8_t config);
 
 /// How many of the halved sub-cubes of the flagged cubes still disagree (a cheap forecast of the
-/// count at twice the refinement, from the flagged cells alone).
-std::int64_t forecastHalved(const MeshField& field, const Side& inside, const std::vector<FlaggedCube>& flagged);
+/// count at twice the refinement, from the flagged cells alone; from an evenly spaced sample of
+/// at most 2048 of them, scaled to the whole list).
+double forecastHalved(const MeshField& field, const Side& inside, const std::vector<FlaggedCube>& flagged);
 
 } // namespace polyiso::meshimpl

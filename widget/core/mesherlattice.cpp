@@ -60,7 +60,18 @@ double edgeRoot(const double d[3], double ua, double ub, double iso)
         return std::abs(fa) < std::abs(fb) ? ua : ub;
     double lo = ua, hi = ub;
     const bool loPositive = fa > 0.0;
+    // Start at the closed-form root in the bracket (the numerically stable pair q / A, C / q);
+    // the safeguarded Newton steps below then polish it to rounding, typically in one or two.
     double u = (ua * fb - ub * fa) / (fb - fa);
+    const double disc = B * B - 4.0 * A * C;
+    if (disc >= 0.0) {
+        const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+        const double r1 = A != 0.0 ? q / A : u, r2 = q != 0.0 ? C / q : u;
+        if (r1 > ua && r1 < ub)
+            u = r1;
+        else if (r2 > ua && r2 < ub)
+            u = r2;
+    }
     for (int it = 0; it < 100; ++it) {
         const double fu = f(u);
         if (fu == 0.0)

@@ -222,6 +222,17 @@ int checkSubCube(const Side& inside, const double c[27], const double ua[3], con
     };
     static const Tables tab;
     int result = 0;
+    // A cube whose eight corners agree: a hidden component inside. Its whole net is classified
+    // first: where subdivision proves g on the corners' side in the whole cube, no edge or face
+    // of it can hold a crossing either, and their checks are skipped.
+    const bool uniform = config == 0 || config == 255;
+    if (uniform) {
+        const int n[3] = {3, 3, 3};
+        const int r = classifyPatch(b, n, config == 255, 12, 0, ins);
+        if (r != 2)
+            return r;
+        result = 2;
+    }
     // Edges: g on an edge is one quadratic (Bernstein b0, b1, b2); two crossings between equal
     // corner signs are hidden.
     for (int e = 0; e < 12; ++e) {
@@ -258,21 +269,19 @@ int checkSubCube(const Side& inside, const double c[27], const double ua[3], con
             return 1;
         result = std::max(result, r);
     }
-    // A cube whose eight corners agree: a hidden component inside.
-    if (config == 0 || config == 255) {
-        const int n[3] = {3, 3, 3};
-        const int r = classifyPatch(b, n, config == 255, 12, 0, ins);
-        if (r == 1)
-            return 1;
-        result = std::max(result, r);
-    }
     return result;
 }
 
-std::int64_t forecastHalved(const MeshField& field, const Side& inside, const std::vector<FlaggedCube>& flagged)
+double forecastHalved(const MeshField& field, const Side& inside, const std::vector<FlaggedCube>& flagged)
 {
-    std::int64_t n = 0;
-    for (const FlaggedCube& f : flagged) {
+    // At most kForecastSample cubes, evenly spaced through the list, stand for all of them: the
+    // forecast only has to tell a cut by 4 or more (a thin shell: almost none left) from none.
+    constexpr std::size_t kForecastSample = 2048;
+    const std::size_t step = std::max<std::size_t>(1, (flagged.size() + kForecastSample - 1) / kForecastSample);
+    std::int64_t n = 0, sampled = 0;
+    for (std::size_t i = 0; i < flagged.size(); i += step) {
+        const FlaggedCube& f = flagged[i];
+        ++sampled;
         double c[27];
         if (!field.cellCoefficients(f.cell, c))
             continue;
@@ -299,7 +308,7 @@ std::int64_t forecastHalved(const MeshField& field, const Side& inside, const st
             n += checkSubCube(inside, c, ua, ub, std::uint8_t(config)) == 1;
         }
     }
-    return n;
+    return sampled > 0 ? double(n) * double(flagged.size()) / double(sampled) : 0.0;
 }
 
 } // namespace polyiso::meshimpl
