@@ -51,6 +51,14 @@
 #ifndef POLYISO_ROOT_POLISH_TOL
 #define POLYISO_ROOT_POLISH_TOL 1.0e-6
 #endif
+// Exact mode: the float ray's distance from Camera::rayForPixel's double ray is taken to be at
+// most this many 2^-24 (|o| + t |d|) cells per axis (grid space, max norms): a bound with margin for
+// the rounding of the ray uniforms, of the direction's sum and normalize and of o + t d (measured:
+// 0.7 on kitten.xyz at N = 64). A cell whose root search fails closer to an isovalue than that error
+// can move g is searched again on the double ray (traverse.glsl, preciseCellSegment).
+#ifndef POLYISO_RAY_ERROR_ULPS
+#define POLYISO_RAY_ERROR_ULPS 16.0
+#endif
 // After a transparent surface is hit, its next hit is searched from this far (in cells) beyond
 // the previous one, so that one crossing is not composited twice.
 #ifndef POLYISO_REHIT_GAP_CELLS
@@ -111,9 +119,10 @@
 // POLYISO_DEBUG_COUNTERS 1 (Exact mode): count the work of each pixel and write it to a third
 // colour output, vec4(cells visited, ray polynomials built, root iterations, pyramid tests):
 // cells visited = cells of non-skipped bricks that the DDA enters; polynomials = degree-6
-// Bernstein polynomials built (cells whose range passes); root iterations = subdivision nodes
-// plus Newton steps; pyramid tests = brick range lookups (pyramid and sparse sub-bricks). A
-// separate program variant: the normal path compiles none of it.
+// Bernstein polynomials built (cells whose range passes; a cell rebuilt on the double ray counts
+// twice); root iterations = subdivision nodes plus Newton steps; pyramid tests = brick range
+// lookups (pyramid and sparse sub-bricks). A separate program variant: the normal path compiles
+// none of it.
 #ifndef POLYISO_DEBUG_COUNTERS
 #define POLYISO_DEBUG_COUNTERS 0
 #endif

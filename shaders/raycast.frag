@@ -68,6 +68,7 @@ void main()
         initComposite(o, d, dirWS, tStart, tEnd);
         if (uSurfaceCount > 0) {
 #if POLYISO_MODE == 0
+            gPixel = vec2(px, py);
             float tSurf = tStart;
             if (uUseStartT != 0)
                 tSurf = max(tStart, texelFetch(uStartT, ivec2(gl_FragCoord.xy - uViewOrigin), 0).r);

@@ -136,8 +136,11 @@ int signVariations(float b[7])
 // First tau in [lo, 1] with p(tau) = 0 (p given by b on [0,1]); negative if there is none.
 // Depth-first over dyadic sub-intervals of [lo, 1], left first, without a stack: node (L, idx)
 // covers [idx 2^-L, (idx+1) 2^-L] and its coefficients are recomputed from the parent segment.
-float firstRootBernstein6(float b[7], float lo)
+// `closest`: the smallest distance from 0 of the hull of a rejected node; when there is no root,
+// every node of [lo, 1] was rejected, so |p| >= closest there (POLYISO_FLT_BIG if none was).
+float firstRootBernstein6(float b[7], float lo, out float closest)
 {
+    closest = POLYISO_FLT_BIG;
     float seg[7] = b;
     if (lo > 0.0)
         bernsteinRight(seg, lo);
@@ -172,6 +175,8 @@ float firstRootBernstein6(float b[7], float lo)
             idx *= 2;
             continue;
         }
+        if (!isnan(mn) && !isnan(mx))
+            closest = min(closest, mn > 0.0 ? mn : -mx);
         // Rejected: go to the next node to the right (the sibling, or an ancestor's sibling).
         while ((idx & 1) == 1) {
             idx >>= 1;
@@ -183,6 +188,12 @@ float firstRootBernstein6(float b[7], float lo)
     }
     // Node budget exhausted without a decision: report the current node's start (conservative).
     return lo + (1.0 - lo) * float(idx) * exp2(-float(level));
+}
+
+float firstRootBernstein6(float b[7], float lo)
+{
+    float closest;
+    return firstRootBernstein6(b, lo, closest);
 }
 
 #endif // POLYISO_ROOTS_GLSL

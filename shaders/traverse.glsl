@@ -19,6 +19,50 @@ uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
 // the coefficient atlas.
 uniform sampler3D uCellRange;
 
+// The rays again, in double, for a second look at grazing rays. The float ray o + t d of
+// raycast.frag is Camera::rayForPixel rounded (the origin and direction uniforms, the float sum
+// and normalize, o + t d at |o| of ~100 cells): a cell segment's ends lie up to ~1e-5 cells off
+// the double ray (kitten.xyz at N = 64, 160x160: 1.0e-5 cells), more than a grazing ray may dip
+// into the surface (there: 1.1e-6 cells, g 2.2e-8 below iso). When a cell's float root search finds
+// no root but comes closer to an isovalue than that rounding can move g (rayErrorOnG), the cell is
+// searched again on its segment recomputed from these maps (preciseCellSegment). GL 4.0 has double;
+// it runs for few cells (0.2-0.6% of the polynomials built in the quick bench's frames).
+uniform dvec3 uRayOriginGS64[3]; // grid-space origin at pixel (0, 0), per +1 px, per +1 py
+uniform dvec3 uRayDirWS64[3];    // world direction (not normalised), same affine form
+uniform dvec3 uInvCellSizeWS64;
+vec2 gPixel = vec2(0.0);         // (px, py) of the pixel, set by raycast.frag
+
+// The ends of the cell's segment [tIn, tOut] on the double ray, in the cell's local coordinates.
+void preciseCellSegment(ivec3 cell, float tIn, float tOut, out vec3 uIn, out vec3 uOut)
+{
+    double px = double(gPixel.x), py = double(gPixel.y);
+    dvec3 o = uRayOriginGS64[0] + px * uRayOriginGS64[1] + py * uRayOriginGS64[2] - dvec3(cell);
+    dvec3 d = normalize(uRayDirWS64[0] + px * uRayDirWS64[1] + py * uRayDirWS64[2]) * uInvCellSizeWS64;
+    uIn = vec3(o + double(tIn) * d);
+    uOut = vec3(o + double(tOut) * d);
+}
+
+// A bound of how far g on the float segment can be from g on the double ray in a cell whose
+// Bernstein control points (or coefficients) span `width`: the segment's ends lie within
+// e = POLYISO_RAY_ERROR_ULPS 2^-24 (|o| + tOut |d|) cells of the double ray on each axis (max
+// norms), and |dg/du_a| <= 2 width in the cell, so |delta g| <= 6 width e.
+float rayErrorOnG(vec3 o, vec3 d, float tOut, float width)
+{
+    vec3 ao = abs(o), ad = abs(d);
+    float e = POLYISO_RAY_ERROR_ULPS * 5.9604645e-8 * (max(max(ao.x, ao.y), ao.z) + tOut * max(max(ad.x, ad.y), ad.z));
+    return 6.0 * width * e;
+}
+
+float coefficientWidth(float c[27])
+{
+    float lo = c[0], hi = c[0];
+    for (int q = 1; q < 27; ++q) {
+        lo = min(lo, c[q]);
+        hi = max(hi, c[q]);
+    }
+    return hi - lo;
+}
+
 #if POLYISO_SPARSE
 // The brick the traversal is in (set whenever the DDA enters a new brick).
 SparseBrick gBrick;
@@ -102,29 +146,62 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
     vec3 fc = vec3(cell);
     vec3 uIn = o + tIn * d - fc;
     vec3 uOut = o + tOut * d - fc;
-    float B[7];
-    POLYISO_COUNT(POLYISO_COUNTER_POLYS, 1);
-    rayCellBernstein(c, uIn, uOut, B);
     float span = tOut - tIn;
     float gapT = POLYISO_REHIT_GAP_CELLS / length(d);
-    float nextTau[POLYISO_MAX_SURFACES];
+    // fromTau[s] >= 0: surface s is to be searched from there; nextTau[s] >= 0: its next root.
+    float fromTau[POLYISO_MAX_SURFACES], nextTau[POLYISO_MAX_SURFACES];
     for (int s = 0; s < POLYISO_MAX_SURFACES; ++s) {
         nextTau[s] = -1.0;
-        if (s >= uSurfaceCount)
-            continue;
-        float iso = uSurfaceIso[s];
-        if (iso < r.x || iso > r.y)
+        fromTau[s] = -1.0;
+        if (s >= uSurfaceCount || uSurfaceIso[s] < r.x || uSurfaceIso[s] > r.y)
             continue;
         float from = max(0.0, (gLastHitT[s] + gapT - tIn) / span);
-        if (from >= 1.0)
-            continue;
-        float q[7];
-        for (int i = 0; i < 7; ++i)
-            q[i] = B[i] - iso;
-        nextTau[s] = firstRootBernstein6(q, from);
+        if (from < 1.0)
+            fromTau[s] = from;
     }
-    // Composite in hit order; a degree-6 polynomial has at most 6 roots per surface.
-    for (int n = 0; n < 6 * POLYISO_MAX_SURFACES; ++n) {
+    // Each pass searches the pending surfaces, then composites the nearest root; one call site of
+    // each kernel (the compiler inlines them). A search that finds no root but came closer to the
+    // isovalue than the float ray's rounding can move g (rayErrorOnG) rebuilds the polynomial on
+    // the double ray's segment, once per cell, and the pass starts again. A degree-6 polynomial
+    // has at most 6 roots per surface.
+    float B[7];
+    bool rebuild = true, refined = false;
+    float tolG = -1.0; // rayErrorOnG of this cell, computed when first needed
+    for (int n = 0; n < 6 * POLYISO_MAX_SURFACES + 2; ++n) {
+        if (rebuild) {
+            POLYISO_COUNT(POLYISO_COUNTER_POLYS, 1);
+            rayCellBernstein(c, uIn, uOut, B);
+            rebuild = false;
+        }
+        for (int s = 0; s < uSurfaceCount && !rebuild; ++s) {
+            if (fromTau[s] < 0.0)
+                continue;
+            float iso = uSurfaceIso[s];
+            float q[7];
+            for (int i = 0; i < 7; ++i)
+                q[i] = B[i] - iso;
+            float closest;
+            float tau = firstRootBernstein6(q, fromTau[s], closest);
+            if (tau < 0.0 && !refined) {
+                if (tolG < 0.0) {
+                    // The slope bound: the cell's range r where it has one, else its coefficients'.
+                    float width = r.y - r.x;
+                    if (!(width < POLYISO_FLT_BIG))
+                        width = coefficientWidth(c);
+                    tolG = rayErrorOnG(o, d, tOut, width);
+                }
+                if (closest <= tolG) {
+                    preciseCellSegment(cell, tIn, tOut, uIn, uOut);
+                    refined = true;
+                    rebuild = true; // ends this pass; the search runs again on the new polynomial
+                    continue;
+                }
+            }
+            nextTau[s] = tau;
+            fromTau[s] = -1.0;
+        }
+        if (rebuild)
+            continue;
         int best = -1;
         for (int s = 0; s < uSurfaceCount; ++s)
             if (nextTau[s] >= 0.0 && (best < 0 || nextTau[s] < nextTau[best]))
@@ -137,15 +214,10 @@ void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
         compositeSurface(best, t, gradCell27(c, u) * uInvCellSizeWS);
         if (gDone)
             return;
-        float from = tau + gapT / span;
         nextTau[best] = -1.0;
-        if (from < 1.0) {
-            float iso = uSurfaceIso[best];
-            float q[7];
-            for (int i = 0; i < 7; ++i)
-                q[i] = B[i] - iso;
-            nextTau[best] = firstRootBernstein6(q, from);
-        }
+        float from = tau + gapT / span;
+        if (from < 1.0)
+            fromTau[best] = from;
     }
 }
 

@@ -6,7 +6,7 @@ target_link_libraries(polyiso_gl_testhelpers PUBLIC polyiso_gl_osmesa polyiso_fr
 target_compile_definitions(polyiso_gl_testhelpers PRIVATE POLYISO_TEST_OUT="${CMAKE_BINARY_DIR}/test-output")
 polyiso_warnings(polyiso_gl_testhelpers)
 
-polyiso_add_test(tst_gl_frames SOURCES tst_gl_frames.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)
+polyiso_add_test(tst_gl_frames SOURCES tst_gl_frames.cpp LIBS polyiso_gl_testhelpers polyiso_sources TIMEOUT 300)
 polyiso_add_test(tst_gl_errors SOURCES tst_gl_errors.cpp LIBS polyiso_gl_testhelpers TIMEOUT 120)
 target_compile_definitions(tst_gl_errors PRIVATE POLYISO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 polyiso_add_test(tst_gl_sparse SOURCES tst_gl_sparse.cpp LIBS polyiso_gl_testhelpers TIMEOUT 300)

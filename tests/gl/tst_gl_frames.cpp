@@ -3,6 +3,7 @@
 #include "glhelpers.h"
 
 #include "gl/colormaps.h"
+#include "sources/sources.h"
 #include "../common/datatable.h"
 
 #include <QDir>
@@ -162,6 +163,103 @@ private slots:
         QVERIFY2(de.outsideBand == 0, qPrintable(describe(de)));
         // PaperMarch's sign test cannot invent hits far from the surface: its extra hits stay in the band.
         QVERIFY2(d100.outsideBand <= d100.missed, qPrintable(describe(d100)));
+    }
+
+    // A row of grazing rays from a far camera. g = (y - 4)^2 + (z - 4)^2 on a 16x8x8 grid of unit
+    // cells (integer coefficients, exact in float; the spline reproduces the quadratic), isovalue 4:
+    // a cylinder of radius 2 around the x axis line y = z = 4. The camera looks at (8, 4, 4) from
+    // 1000 cells away along (0, -1, -1) with the axis as its right vector, so every ray of one pixel
+    // row passes the axis at the same distance h (the row's plane contains the axis direction); the
+    // field of view puts h = 2 - 1e-5 on row 3. Those 32 double rays dip into the cylinder by 1e-5
+    // cells (g 4e-5 below the isovalue over 6e-3 cells). The float ray of the shader (origin and
+    // direction uniforms, normalize, o + t d at |o| ~ 700 cells) lies up to ~1e-4 cells off them,
+    // so its polynomial may stay above the isovalue: before the cell was searched again on the
+    // double ray (traverse.glsl preciseCellSegment), llvmpipe (Mesa 22.3) missed 24 of the 32 pixels here.
+    void grazingRowFromFarCamera()
+    {
+        GridSpec spec;
+        spec.dims = glm::ivec3(16, 8, 8);
+        spec.box = Box3{glm::dvec3(0.0), glm::dvec3(16.0, 8.0, 8.0)};
+        const glm::ivec3 cd = spec.dims + 2;
+        std::vector<double> c(std::size_t(cd.x) * std::size_t(cd.y) * std::size_t(cd.z));
+        // Coefficient j of an axis sits at s = j + 1/2 (j = -1..N): (j + 1/2 - 4)^2 - 1/4 = j^2 - 7j + 12
+        // makes the quadratic B-spline equal (s - 4)^2 exactly.
+        auto q = [](int j) { return double(j * j - 7 * j + 12); };
+        for (int k = 0; k < cd.z; ++k)
+            for (int j = 0; j < cd.y; ++j)
+                for (int i = 0; i < cd.x; ++i)
+                    c[std::size_t(i) + std::size_t(cd.x) * (std::size_t(j) + std::size_t(cd.y) * std::size_t(k))] = q(j - 1) + q(k - 1);
+        const CoefficientGrid grid = CoefficientGrid::fromCoefficients(spec, std::move(c));
+        const BoundsPyramid pyramid = BoundsPyramid::build(grid);
+        QCOMPARE(grid.evalGS(glm::dvec3(3.3, 5.25, 2.5)), 1.25 * 1.25 + 1.5 * 1.5);
+        QVERIFY2(m_renderer.setGrid(grid, pyramid), m_renderer.errorString().c_str());
+
+        const int size = 32, row = 3;
+        const double iso = 4.0, distance = 1000.0, depth = 1e-5;
+        FrameParams p;
+        p.width = p.height = size;
+        p.isovalue = iso;
+        p.outputHitDepth = true;
+        const glm::dvec3 target(8.0, 4.0, 4.0);
+        p.camera.target = target;
+        p.camera.eye = target + distance * glm::normalize(glm::dvec3(0.0, 1.0, 1.0));
+        p.camera.up = glm::dvec3(0.0, 1.0, 0.0);
+        // Row r's rays have y = ndc_y tan(fov/2) and pass the axis at distance
+        // L y / sqrt(1 + y^2): solve for h = 2 - depth on row 3.
+        const double ndcY = 1.0 - (row + 0.5) * 2.0 / size, sh = (2.0 - depth) / distance;
+        p.camera.fovYDeg = 2.0 * glm::degrees(std::atan(sh / (ndcY * std::sqrt(1.0 - sh * sh))));
+        const CameraBasisWS b = p.camera.basis();
+        QVERIFY(std::abs(b.right.x - 1.0) < 1e-12);
+
+        RenderImage img;
+        QVERIFY(render(p, img));
+        const RenderImage ref = renderReference(grid, &pyramid, p.camera, size, size, iso, p.shading);
+        int refRow = 0, glRow = 0;
+        for (int x = 0; x < size; ++x) {
+            refRow += std::isfinite(ref.depth[std::size_t(row * size + x)]);
+            glRow += std::isfinite(img.depth[std::size_t(row * size + x)]);
+        }
+        const FrameDiff d = compareFrames(img, ref);
+        qInfo("grazing row %d: reference hits %d of %d, GL %d; frame: %s", row, refRow, size, glRow, qPrintable(describe(d)));
+        if (d.missed + d.extra != 0)
+            writeFailureImages(QStringLiteral("gl-grazing-row"), img, ref);
+        QCOMPARE(refRow, size); // the double rays all dip into the cylinder ...
+        QCOMPARE(glRow, size);  // ... and Exact finds every one of them
+        QVERIFY(ref.hitCount() > size * size / 4);
+        QCOMPARE(d.missed, std::int64_t(0));
+        QCOMPARE(d.extra, std::int64_t(0));
+    }
+
+    // The hit that Exact missed in the quick bench (kitten.xyz at N = 64, 160x160, the bench's
+    // oblique view, isovalue 0): pixel (58, 116) on the silhouette. Its double ray dips 1.1e-6
+    // cells into the surface in cell (10, 10, 22) (g 2.2e-8 below the isovalue); the shader's
+    // float ray passes 6.9e-6 cells from the reference hit and its cell segment's ends another
+    // 2-4e-6 cells off, so its polynomial stayed 2.6e-8 above the isovalue and the cell was
+    // rejected. The whole frame must match the reference's hit pixels.
+    void kittenSilhouettePixel()
+    {
+        const FieldInput in = openSource(POLYISO_TEST_DATA "/points/kitten.xyz");
+        BuildOptions opt;
+        opt.cellsLongest = 64;
+        const BuiltGrid g = buildGrid(in, opt);
+        QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
+        const int size = 160;
+        const double iso = 0.0;
+        const FrameParams p = orbitFrame(g, size, iso);
+        RenderImage img;
+        QVERIFY(render(p, img));
+        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, iso, p.shading);
+        const FrameDiff d = compareFrames(img, ref);
+        qInfo("kitten N=64: %s", qPrintable(describe(d)));
+        if (d.missed + d.extra != 0)
+            writeFailureImages(QStringLiteral("gl-kitten-silhouette"), img, ref);
+        const std::size_t px = std::size_t(116 * size + 58);
+        QVERIFY2(std::isfinite(ref.depth[px]), "the reference hits pixel (58, 116)");
+        QVERIFY2(std::isfinite(img.depth[px]), "Exact hits pixel (58, 116)");
+        QVERIFY(std::abs(double(img.depth[px]) - double(ref.depth[px])) < 1e-4);
+        QVERIFY(ref.hitCount() > size * size / 10);
+        QCOMPARE(d.missed, std::int64_t(0));
+        QCOMPARE(d.extra, std::int64_t(0));
     }
 
     // Two nested spheres seen head-on at the centre pixel: the composited colour is known.

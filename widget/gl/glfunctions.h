@@ -50,6 +50,7 @@ using ProcResolver = std::function<void*(const char*)>;
     X(ProgramUniform1fv, PFNGLPROGRAMUNIFORM1FVPROC)                              \
     X(ProgramUniform2fv, PFNGLPROGRAMUNIFORM2FVPROC)                              \
     X(ProgramUniform3fv, PFNGLPROGRAMUNIFORM3FVPROC)                              \
+    X(ProgramUniform3dv, PFNGLPROGRAMUNIFORM3DVPROC)                              \
     X(ProgramUniform4fv, PFNGLPROGRAMUNIFORM4FVPROC)                              \
     X(ProgramUniform3iv, PFNGLPROGRAMUNIFORM3IVPROC)                              \
     X(ProgramUniformMatrix4fv, PFNGLPROGRAMUNIFORMMATRIX4FVPROC)                  \

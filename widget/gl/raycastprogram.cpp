@@ -22,6 +22,9 @@ bool RaycastProgram::build(const GlFunctions& f, const ShaderSourceLoader& loade
     l.dirDxWS = at("uDirDxWS");
     l.dirDyWS = at("uDirDyWS");
     l.viewProj = at("uViewProj");
+    l.originGS64 = at("uRayOriginGS64");
+    l.dirWS64 = at("uRayDirWS64");
+    l.invCellSizeWS64 = at("uInvCellSizeWS64");
     l.dims = at("uDims");
     l.gridLoWS = at("uGridLoWS");
     l.cellSizeWS = at("uCellSizeWS");
@@ -78,6 +81,9 @@ void RaycastProgram::setRays(const RayUniforms& u) const
     m_f->ProgramUniform3fv(p, m_loc.dirDxWS, 1, &u.dirDxWS.x);
     m_f->ProgramUniform3fv(p, m_loc.dirDyWS, 1, &u.dirDyWS.x);
     m_f->ProgramUniformMatrix4fv(p, m_loc.viewProj, 1, GL_FALSE, glm::value_ptr(u.viewProj));
+    m_f->ProgramUniform3dv(p, m_loc.originGS64, 3, &u.originGS64[0].x);
+    m_f->ProgramUniform3dv(p, m_loc.dirWS64, 3, &u.dirWS64[0].x);
+    m_f->ProgramUniform3dv(p, m_loc.invCellSizeWS64, 1, &u.invCellSizeWS64.x);
 }
 
 void RaycastProgram::setGrid(const GridUniforms& u) const

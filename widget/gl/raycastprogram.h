@@ -45,6 +45,11 @@ struct RayUniforms {
     glm::vec3 origin0GS{0.0f}, originDxGS{0.0f}, originDyGS{0.0f};
     glm::vec3 dir0WS{0.0f}, dirDxWS{0.0f}, dirDyWS{0.0f};
     glm::mat4 viewProj{1.0f};
+    /// The same maps in double (Exact mode: the shader recomputes a cell's segment on them when
+    /// the float ray's rounding could decide a grazing hit) and the inverse cell size.
+    glm::dvec3 originGS64[3]{glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)}; ///< at pixel (0,0), per px, per py
+    glm::dvec3 dirWS64[3]{glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)};
+    glm::dvec3 invCellSizeWS64{1.0};
 };
 
 /// The grid's frame and the traversed range (domain box intersected with the clip box).
@@ -130,6 +135,7 @@ private:
     struct Locations {
         GLint viewOrigin = -1, viewSize = -1, origin0GS = -1, originDxGS = -1, originDyGS = -1;
         GLint dir0WS = -1, dirDxWS = -1, dirDyWS = -1, viewProj = -1;
+        GLint originGS64 = -1, dirWS64 = -1, invCellSizeWS64 = -1;
         GLint dims = -1, gridLoWS = -1, cellSizeWS = -1, invCellSizeWS = -1, rangeLoGS = -1, rangeHiGS = -1;
         GLint lightWS = -1, ambient = -1, diffuse = -1, specular = -1, shininess = -1, background = -1;
         GLint surfaceCount = -1, surfaceIso = -1, surfaceColor = -1;

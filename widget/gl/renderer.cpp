@@ -340,6 +340,13 @@ bool Renderer::draw(const FrameParams& p)
     rays.dir0WS = f3(d0);
     rays.dirDxWS = f3(dx);
     rays.dirDyWS = f3(dy);
+    rays.originGS64[0] = (o0 - lo) / cs;
+    rays.originGS64[1] = ox / cs;
+    rays.originGS64[2] = oy / cs;
+    rays.dirWS64[0] = d0;
+    rays.dirWS64[1] = dx;
+    rays.dirWS64[2] = dy;
+    rays.invCellSizeWS64 = 1.0 / cs;
 
     glm::dvec3 rlo(0.0), rhi = glm::dvec3(spec.dims);
     if (p.clipEnabled) {

@@ -88,7 +88,8 @@ struct WorkCounters {
     int width = 0;
     int height = 0;
     /// x: cells visited (cells of non-skipped bricks the DDA enters), y: degree-6 ray
-    /// polynomials built (cells whose Bernstein range passes the isovalue test), z: root
+    /// polynomials built (cells whose Bernstein range passes the isovalue test; a cell rebuilt
+    /// on the double ray for a grazing miss counts twice), z: root
     /// iterations (subdivision nodes + Newton steps), w: pyramid tests (brick range lookups).
     std::vector<glm::vec4> perPixel;
 };
