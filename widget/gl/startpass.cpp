@@ -19,7 +19,14 @@ namespace polyiso::gl {
 
 namespace {
 // Candidate boxes the start pass draws at most; the finest pyramid level with fewer is used.
+// The budget also follows the frame's size: each box costs the rasteriser its 12 triangles
+// whatever the pixel count, while what it saves (the steps from a coarser box to the surface) is
+// per pixel. One box per kPixelsPerStartBox pixels, within [kMinStartBoxes, kMaxStartBoxes]
+// (llvmpipe, N = 128, 160 x 160: 4096 boxes instead of 16384 cut ch2bet's frame from 35 to 29 ms
+// and Marschner-Lobb's from 47 to 41; at 512 x 512 both budgets gave the same time).
 constexpr std::size_t kMaxStartBoxes = 16384;
+constexpr std::size_t kMinStartBoxes = 1024;
+constexpr std::size_t kPixelsPerStartBox = 6;
 // Bricks of a level the host scans at most per frame (finer levels are not considered).
 constexpr std::int64_t kMaxStartScan = std::int64_t(1) << 18;
 } // namespace
@@ -85,6 +92,8 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
         return false;
     };
     // The finest level whose candidate bricks are few enough.
+    const std::size_t maxBoxes =
+        std::clamp(std::size_t(W) * std::size_t(H) / kPixelsPerStartBox, kMinStartBoxes, kMaxStartBoxes);
     std::size_t level = 0;
     std::vector<glm::ivec3> cand;
     for (; level < levels; ++level) {
@@ -99,7 +108,7 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
                 for (int x = 0; x < ld.x; ++x)
                     if (holds(pyramidHost[off + std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z))])) {
                         cand.emplace_back(x, y, z);
-                        if (cand.size() > kMaxStartBoxes) {
+                        if (cand.size() > maxBoxes) {
                             tooMany = true;
                             break;
                         }
