@@ -82,6 +82,20 @@ void fetchBrickCell27(SparseBrick sb, ivec3 cell, out float c[27])
 }
 #else
 // The 27 coefficients of cell `cell`, c[a + 3b + 9c] (x fastest).
+#if POLYISO_COEFF_BUFFER
+// The same coefficients as a buffer texture, x fastest: one index per fetch (on llvmpipe much
+// cheaper than a 3D texel fetch).
+uniform samplerBuffer uCoeffBuf;
+void fetchCell27(ivec3 cell, out float c[27])
+{
+    ivec3 cd = uDims + 2;
+    int base = cell.x + cd.x * (cell.y + cd.y * cell.z);
+    for (int k = 0; k < 3; ++k)
+        for (int j = 0; j < 3; ++j)
+            for (int i = 0; i < 3; ++i)
+                c[i + 3 * j + 9 * k] = texelFetch(uCoeffBuf, base + i + cd.x * (j + cd.y * k)).r;
+}
+#else
 void fetchCell27(ivec3 cell, out float c[27])
 {
     for (int k = 0; k < 3; ++k)
@@ -89,6 +103,7 @@ void fetchCell27(ivec3 cell, out float c[27])
             for (int i = 0; i < 3; ++i)
                 c[i + 3 * j + 9 * k] = texelFetch(uCoeffTex, cell + ivec3(i, j, k), 0).r;
 }
+#endif
 #endif
 
 float evalCell27(float c[27], vec3 u)

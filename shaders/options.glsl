@@ -92,6 +92,16 @@
 #error POLYISO_SPARSE must be 0 or 1
 #endif
 
+// POLYISO_COEFF_BUFFER 1: a dense grid's coefficients come from the buffer texture uCoeffBuf
+// ((N+2)^3 R32F texels, x fastest) instead of the 3D texture uCoeffTex (Renderer chooses it
+// where the grid fits GL_MAX_TEXTURE_BUFFER_SIZE).
+#ifndef POLYISO_COEFF_BUFFER
+#define POLYISO_COEFF_BUFFER 0
+#endif
+#if POLYISO_COEFF_BUFFER && (POLYISO_SPARSE || POLYISO_POINT_EVAL_TRILINEAR)
+#error POLYISO_COEFF_BUFFER is for dense grids with POLYISO_POINT_EVAL_TRILINEAR 0
+#endif
+
 // Point evaluation of g (slices): 0 = 27 texelFetch of the coefficients, 1 = 8 trilinear
 // fetches (Sigg–Hadwiger). See renderer.cpp for the measurement behind the default.
 #ifndef POLYISO_POINT_EVAL_TRILINEAR

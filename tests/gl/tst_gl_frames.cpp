@@ -11,6 +11,7 @@
 #include <QTest>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -257,6 +258,45 @@ private slots:
         QVERIFY2(std::isfinite(ref.depth[px]), "the reference hits pixel (58, 116)");
         QVERIFY2(std::isfinite(img.depth[px]), "Exact hits pixel (58, 116)");
         QVERIFY(std::abs(double(img.depth[px]) - double(ref.depth[px])) < 1e-4);
+        QVERIFY(ref.hitCount() > size * size / 10);
+        QCOMPARE(d.missed, std::int64_t(0));
+        QCOMPARE(d.extra, std::int64_t(0));
+    }
+
+    // A dense grid's coefficients as a buffer texture (the default where they fit) and as a 3D
+    // texture are the same floats: the same frame to the byte, surface and slice, and the
+    // reference's hit pixels.
+    void coefficientStores()
+    {
+        const FieldInput in = openSource(POLYISO_TEST_DATA "/points/kitten.xyz");
+        BuildOptions opt;
+        opt.cellsLongest = 48;
+        const BuiltGrid g = buildGrid(in, opt);
+        const int size = 128;
+        const double iso = 0.0;
+        FrameParams p = orbitFrame(g, size, iso);
+        Slice sl = Slice::axisAligned(2, g.grid->grid().box.center().z);
+        sl.window = glm::dvec2(-0.05, 0.05);
+        sl.opacity = 0.6;
+        p.slices = {sl};
+        RenderImage frames[2];
+        for (int store = 0; store < 2; ++store) {
+            m_renderer.setCoefficientBufferEnabled(store == 0);
+            QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
+            QCOMPARE(m_renderer.usesCoefficientBuffer(), store == 0);
+            QVERIFY(render(p, frames[store]));
+        }
+        m_renderer.setCoefficientBufferEnabled(true);
+        QVERIFY(frames[0].rgba == frames[1].rgba);
+        QCOMPARE(frames[0].depth.size(), frames[1].depth.size());
+        QVERIFY(std::memcmp(frames[0].depth.data(), frames[1].depth.data(), frames[0].depth.size() * sizeof(float)) == 0);
+        // The surface alone against the reference (the slice would cover hits).
+        p.slices.clear();
+        RenderImage img;
+        QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
+        QVERIFY(render(p, img));
+        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, iso, p.shading);
+        const FrameDiff d = compareFrames(img, ref);
         QVERIFY(ref.hitCount() > size * size / 10);
         QCOMPARE(d.missed, std::int64_t(0));
         QCOMPARE(d.extra, std::int64_t(0));

@@ -99,10 +99,26 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
 
     m.f.takeError(); // start from a clean error state
     const std::vector<float> cf = grid.toFloat();
-    Texture coeff = Texture::create(m.f, GL_TEXTURE_3D);
-    m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, cd.x, cd.y, cd.z);
-    m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
+    // The coefficients as a buffer texture where they fit one, else as a 3D texture.
+    const bool useBuffer = m.coeffBufferEnabled && std::int64_t(cf.size()) <= lim.maxTextureBufferTexels;
+    Texture coeff;
+    Buffer cbuf;
+    Texture cbufTex;
+    if (useBuffer) {
+        cbuf = Buffer::create(m.f);
+        m.f.NamedBufferStorage(cbuf.id(), GLsizeiptr(coeffBytes), cf.data(), 0);
+        cbufTex = Texture::create(m.f, GL_TEXTURE_BUFFER);
+        m.f.TextureBuffer(cbufTex.id(), GL_R32F, cbuf.id());
+    } else {
+        coeff = Texture::create(m.f, GL_TEXTURE_3D);
+        m.f.TextureStorage3D(coeff.id(), 1, GL_R32F, cd.x, cd.y, cd.z);
+        m.f.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        m.f.TextureSubImage3D(coeff.id(), 0, 0, 0, 0, cd.x, cd.y, cd.z, GL_RED, GL_FLOAT, cf.data());
+        m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+            m.f.TextureParameteri(coeff.id(), w, GL_CLAMP_TO_EDGE);
+    }
     // Per-cell Bernstein range of the float coefficients the shader evaluates, rounded outward.
     Texture cellRange = Texture::create(m.f, GL_TEXTURE_3D);
     {
@@ -112,10 +128,6 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
         m.f.TextureSubImage3D(cellRange.id(), 0, 0, 0, 0, dims.x, dims.y, dims.z, GL_RG, GL_FLOAT, ranges.data());
         setNearest(m.f, cellRange);
     }
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-    m.f.TextureParameteri(coeff.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        m.f.TextureParameteri(coeff.id(), w, GL_CLAMP_TO_EDGE);
     Buffer pbuf;
     Texture ptex;
     uploadPyramid(m.f, pyr.texels, pbuf, ptex);
@@ -153,6 +165,9 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     }
 
     m.coeffTex = std::move(coeff);
+    m.coeffBuf = std::move(cbuf);
+    m.coeffBufTex = std::move(cbufTex);
+    m.coeffBuffer = useBuffer;
     m.pyramidBuf = std::move(pbuf);
     m.pyramidTex = std::move(ptex);
     m.monoBuf = std::move(mbuf);
@@ -274,6 +289,9 @@ bool Renderer::setSparseGrid(const SparseGrid& grid, const SparseUpload& upload)
     }
     m.releaseGrid();
     m.coeffTex = std::move(coeff);
+    m.coeffBuf.reset();
+    m.coeffBufTex.reset();
+    m.coeffBuffer = false;
     m.brickSlotTex = std::move(slotTex);
     m.cellRangeTex = std::move(cellRange);
     m.pyramidBuf = std::move(pbuf);

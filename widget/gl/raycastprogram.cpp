@@ -59,7 +59,7 @@ bool RaycastProgram::build(const GlFunctions& f, const ShaderSourceLoader& loade
     // Samplers: fixed units for the program's lifetime.
     const std::pair<const char*, TextureUnit> samplers[] = {
         {"uCoeffTex", TextureUnit::Coefficients}, {"uPyramid", TextureUnit::Pyramid},     {"uColorMaps", TextureUnit::ColorMaps},
-        {"uMonomials", TextureUnit::Monomials},   {"uCellRange", TextureUnit::CellRange}, {"uBrickSlot", TextureUnit::BrickSlots},
+        {"uMonomials", TextureUnit::Monomials}, {"uCoeffBuf", TextureUnit::CoeffBuffer},   {"uCellRange", TextureUnit::CellRange}, {"uBrickSlot", TextureUnit::BrickSlots},
         {"uStartT", TextureUnit::StartT}};
     for (const auto& [name, u] : samplers)
         f.ProgramUniform1i(id, at(name), GLint(u));

@@ -33,7 +33,8 @@ enum class TextureUnit : GLuint {
     CellRange = 4,    ///< uCellRange: per-cell Bernstein ranges (3D, sparse: with sub-brick mips)
     BrickSlots = 5,   ///< uBrickSlot: per-brick (slot, constant) of the sparse atlas (3D)
     StartT = 6,       ///< uStartT: per-pixel start of the surface traversal (2D, R32F)
-    ProxyBoxes = 7    ///< uProxyBoxes: the start pass's boxes (buffer texture, RGBA32F)
+    ProxyBoxes = 7,   ///< uProxyBoxes: the start pass's boxes (buffer texture, RGBA32F)
+    CoeffBuffer = 8   ///< uCoeffBuf: dense coefficients as a buffer texture (R32F), see Renderer::setCoefficientBufferEnabled
 };
 inline GLuint unit(TextureUnit u) { return GLuint(u); }
 

@@ -39,6 +39,8 @@ ShaderDefines Renderer::Impl::definesFor(RenderMode mode, bool counters) const
     d.set("POLYISO_MAX_SLICES", kMaxSlices);
     d.set("POLYISO_MAX_PYRAMID_LEVELS", kMaxPyramidLevels);
     d.set("POLYISO_POINT_EVAL_TRILINEAR", sparse ? false : kPointEvalTrilinear);
+    if (!sparse && coeffBuffer)
+        d.set("POLYISO_COEFF_BUFFER", 1);
     if (sparse) {
         d.set("POLYISO_SPARSE", 1);
         d.set("POLYISO_USE_CELL_BOUNDS", 1); // per-slot RG16F cell ranges
@@ -63,6 +65,9 @@ void Renderer::Impl::releaseGrid()
 {
     pyramidHost.clear();
     coeffTex.reset();
+    coeffBuf.reset();
+    coeffBufTex.reset();
+    coeffBuffer = false;
     pyramidBuf.reset();
     pyramidTex.reset();
     monoBuf.reset();
@@ -126,7 +131,8 @@ bool Renderer::Impl::ensureTarget(int w, int h, bool counters)
 
 void Renderer::Impl::bindTextures() const
 {
-    f.BindTextureUnit(unit(TextureUnit::Coefficients), coeffTex.id());
+    f.BindTextureUnit(unit(TextureUnit::Coefficients), coeffTex ? coeffTex.id() : 0);
+    f.BindTextureUnit(unit(TextureUnit::CoeffBuffer), coeffBufTex ? coeffBufTex.id() : 0);
     f.BindTextureUnit(unit(TextureUnit::Pyramid), pyramidTex.id());
     f.BindTextureUnit(unit(TextureUnit::ColorMaps), colorMaps.id());
     f.BindTextureUnit(unit(TextureUnit::Monomials), monoTex ? monoTex.id() : 0);
@@ -218,6 +224,8 @@ void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::i
 void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
 
 void Renderer::setStartPassEnabled(bool enabled) { d->startPassEnabled = enabled; }
+void Renderer::setCoefficientBufferEnabled(bool enabled) { d->coeffBufferEnabled = enabled; }
+bool Renderer::usesCoefficientBuffer() const { return d->hasGrid && !d->sparse && d->coeffBuffer; }
 bool Renderer::startPassEnabled() const { return d->startPassEnabled; }
 
 bool Renderer::draw(const FrameParams& p)

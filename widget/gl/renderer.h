@@ -177,6 +177,14 @@ public:
     /// domain box (the switch exists for measurements and tests).
     void setStartPassEnabled(bool enabled);
     bool startPassEnabled() const;
+    /// Where a dense grid's (N+2)^3 coefficients fit GL_MAX_TEXTURE_BUFFER_SIZE, setGrid() stores
+    /// them as a buffer texture (one index per fetch) instead of a 3D texture: the same floats, so
+    /// the same pixels, and on llvmpipe a third less time per Exact frame. Default on; off keeps
+    /// the 3D texture (the switch exists for measurements and tests). Takes effect at the next
+    /// setGrid().
+    void setCoefficientBufferEnabled(bool enabled);
+    /// True when the current grid is dense and its coefficients are in a buffer texture.
+    bool usesCoefficientBuffer() const;
     /// Renders one frame. False + errorString() on invalid parameters or GL failure.
     bool draw(const FrameParams& params);
     /// Waits until every GL command issued so far has completed (glFinish), for frame timing.

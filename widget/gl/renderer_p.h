@@ -45,6 +45,14 @@ struct Renderer::Impl {
     bool hasGrid = false;
     GridSpec spec;
     Texture coeffTex;
+    // Dense grids whose (N+2)^3 coefficients fit GL_MAX_TEXTURE_BUFFER_SIZE: the coefficients as a
+    // buffer texture instead of coeffTex (POLYISO_COEFF_BUFFER 1). On llvmpipe a buffer texel
+    // fetch is far cheaper than a 3D one (no per-lane level offsets, one index): the default scene
+    // at 512^2 took 37-38 ms a frame instead of 51-58 ms.
+    Buffer coeffBuf;
+    Texture coeffBufTex;
+    bool coeffBuffer = false;        // the current dense grid is in coeffBufTex
+    bool coeffBufferEnabled = true;  // setCoefficientBufferEnabled
     Buffer pyramidBuf;
     Texture pyramidTex;
     Buffer monoBuf;
