@@ -215,6 +215,8 @@ void writeTiff(const std::string& path, const TiffSpec& s, int first, int last)
         TIFFSetField(t, TIFFTAG_SAMPLEFORMAT, std::uint16_t(fl ? SAMPLEFORMAT_IEEEFP : sign ? SAMPLEFORMAT_INT : SAMPLEFORMAT_UINT));
         TIFFSetField(t, TIFFTAG_PHOTOMETRIC, std::uint16_t(PHOTOMETRIC_MINISBLACK));
         TIFFSetField(t, TIFFTAG_PLANARCONFIG, std::uint16_t(PLANARCONFIG_CONTIG));
+        if (s.reducedPages)
+            TIFFSetField(t, TIFFTAG_SUBFILETYPE, std::uint32_t(FILETYPE_REDUCEDIMAGE));
         const std::uint16_t comp = s.compression == "lzw"        ? COMPRESSION_LZW
                                    : s.compression == "deflate"  ? COMPRESSION_ADOBE_DEFLATE
                                    : s.compression == "packbits" ? COMPRESSION_PACKBITS

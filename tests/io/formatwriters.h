@@ -67,6 +67,7 @@ struct TiffSpec {
     glm::dvec3 spacing{0.5, 0.25, 2.0};
     int channels = 1;                   ///< ImageJ/OME channels (> 1 makes a hyperstack)
     VoxelFn value;                      ///< empty = knownValue(type, i, j, k)
+    bool reducedPages = false;          ///< every page marked a reduced-resolution copy (NewSubfileType 1)
 };
 double tiffValue(const TiffSpec& s, int i, int j, int k);
 /// Pages first..last-1 of `s` into one TIFF file (metadata on the first page).

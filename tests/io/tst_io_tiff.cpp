@@ -166,6 +166,18 @@ private slots:
             cases.push_back({"lying.tif", ""});
         }
         {
+            // Only thumbnails: every page a reduced-resolution copy (a fuzz find: the reader
+            // then had no page and read the first of none).
+            TiffSpec o = s;
+            o.reducedPages = true;
+            writeTiff(path("thumbs.tif"), o);
+            cases.push_back({"thumbs.tif", "only reduced-resolution pages"});
+            const std::string dir = path("thumbfolder");
+            QDir().mkpath(QString::fromStdString(dir));
+            writeTiff(dir + "/t1.tif", o);
+            cases.push_back({"thumbfolder", "t1.tif: has only reduced-resolution pages"});
+        }
+        {
             const std::string dir = path("emptyfolder");
             QDir().mkpath(QString::fromStdString(dir));
             writeText(dir + "/x.txt", "no images");

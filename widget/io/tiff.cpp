@@ -193,6 +193,7 @@ void scanPages(const std::string& file, const std::string& path, const OpenOptio
     TiffHandle h(file, opt);
     if (!h.tif)
         fail(path, (file == path ? std::string() : baseName(file) + ": ") + "is not a readable TIFF file (" + h.why() + ")");
+    const std::size_t before = pages.size();
     tdir_t dir = 0;
     do {
         std::uint32_t subfile = 0;
@@ -224,6 +225,9 @@ void scanPages(const std::string& file, const std::string& path, const OpenOptio
     } while (++dir, TIFFReadDirectory(h.tif) == 1);
     if (!h.error.empty()) // a damaged directory chain (e.g. a truncated file) is not the end of the stack
         fail(path, (file == path ? std::string() : baseName(file) + ": ") + "the TIFF directory chain is damaged (" + h.why() + ")");
+    if (pages.size() == before) // every page a reduced-resolution copy (a thumbnail): nothing to open
+        fail(path, (file == path ? std::string() : baseName(file) + ": ") +
+                       "has only reduced-resolution pages (NewSubfileType 1: thumbnails), no full-resolution image");
 }
 
 /// Decodes one page into `dst` (width x height values of the page's type, as float).
