@@ -12,6 +12,8 @@
 #include <cstring>
 #include <optional>
 #include <string>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -45,14 +47,26 @@ const char* extension()
     return ".raw";
 }
 
-/// A private path of the same length on every machine and run: the readers' messages name the
-/// file, and a path one character longer (a 5-digit pid instead of 4, another TMPDIR) changes
-/// the coverage of the code that builds them, so a seeded gate would try other inputs in CI.
+/// A private path that is the same on every machine and run: /tmp/polyiso-fuzz-<reader>-<k>, k the
+/// first slot whose lock file this process can hold (0 whenever one fuzzer of this reader runs;
+/// the lock is held until the process exits). The readers' messages name the file, the code
+/// that builds them is coverage-instrumented, and this harness compares them with strncmp, whose
+/// operands libFuzzer's hooks put into its mutation dictionary: a path that differed between runs
+/// (its length with a 4- or 5-digit pid, and its digits even when zero-padded) made a seeded
+/// gate try other inputs on every run, so that CI and a local run did not test the same inputs.
 std::string tempPath()
 {
-    char pid[16];
-    std::snprintf(pid, sizeof pid, "%010ld", long(getpid()));
-    return std::string("/tmp/polyiso-fuzz-") + pid + extension();
+    for (int k = 0; k < 1000; ++k) {
+        const std::string base = std::string("/tmp/polyiso-fuzz-") + POLYISO_FUZZ_READER + "-" + std::to_string(k);
+        const int fd = ::open((base + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+        if (fd < 0)
+            continue;
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0)
+            return base + extension(); // fd stays open: the slot is ours until exit
+        ::close(fd);
+    }
+    std::fprintf(stderr, "fuzz_%s: no free slot for a temporary file under /tmp\n", POLYISO_FUZZ_READER);
+    std::abort();
 }
 
 void check(const polyiso::FieldInput& in)
