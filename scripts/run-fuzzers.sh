@@ -53,6 +53,20 @@ per=$(( total / ${#readers[@]} ))
 [ "$per" -ge 5 ] || per=5
 [ -z "${FUZZ_EACH:-}" ] || per=$FUZZ_EACH
 parallel=${FUZZ_PARALLEL:-1}
+# A seeded run is reproducible only without address-space randomisation (libFuzzer feeds the
+# operands of traced compares, pointers among them, into its mutation dictionary) and without
+# -reload (it rereads the corpus folder on a timer). Measured on fuzz_tiff, 60000 inputs twice:
+# 316 / 319 new units without ASLR, 348 / 331 with -reload=0 alone, 329 / 329 (the same corpus)
+# with both. setarch -R needs the personality call, which some containers refuse; then the run
+# goes on without it and says so.
+norand=()
+if [ -n "${FUZZ_SEED:-}" ]; then
+  if setarch "$(uname -m)" -R true 2>/dev/null; then
+    norand=(setarch "$(uname -m)" -R)
+  else
+    echo "run-fuzzers.sh: setarch -R is not permitted here; the seeded run keeps ASLR and is not exactly reproducible" >&2
+  fi
+fi
 export POLYISO_THREADS=1
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:allocator_may_return_null=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0}
@@ -67,7 +81,7 @@ fuzz_one() {
   if [ -n "${FUZZ_SEED:-}" ]; then
     corpus="$out/corpus-seeded/$r"
     rm -rf "$corpus"
-    args+=(-seed="$FUZZ_SEED" "-seed_inputs=$(find "$out/seeds/$r" -type f | LC_ALL=C sort | paste -sd, -)")
+    args+=(-seed="$FUZZ_SEED" -reload=0 "-seed_inputs=$(find "$out/seeds/$r" -type f | LC_ALL=C sort | paste -sd, -)")
   else
     args+=("$out/seeds/$r")
   fi
@@ -75,7 +89,7 @@ fuzz_one() {
   mkdir -p "$corpus"
   {
     echo "== fuzz_$r for ${runs[$r]:+${runs[$r]} inputs or }${per}s${FUZZ_SEED:+, seed $FUZZ_SEED}"
-    if ! "$exe" -max_total_time="$per" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
+    if ! "${norand[@]}" "$exe" -max_total_time="$per" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
           -print_final_stats=1 -artifact_prefix="$out/crashes/$r/" "$corpus" "${args[@]}" \
           > "$out/fuzz_$r.log" 2>&1; then
       echo "!! fuzz_$r failed; log: $out/fuzz_$r.log"
