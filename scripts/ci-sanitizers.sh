@@ -53,6 +53,16 @@ xvfb_ctest() {
   shift
   (cd "$dir" && QT_QPA_PLATFORM=xcb xvfb-run -a -s "-screen 0 1280x1024x24" \
     env ${CTEST_PRELOAD:+LD_PRELOAD=$CTEST_PRELOAD} ctest --output-on-failure -j 2 --timeout 1800 "$@")
+  # A skipped test function passes in ctest: as in polyiso.sh test, any skip fails the stage
+  # (it would hide a missing GL context or data file).
+  local skipped
+  skipped=$(grep -E '^SKIP   : ' "$dir/Testing/Temporary/LastTest.log" || true)
+  if [ -n "$skipped" ]; then
+    echo "ci-sanitizers: test functions were skipped in $dir:" >&2
+    echo "$skipped" >&2
+    return 1
+  fi
+  echo "ci-sanitizers: every test function in $dir ran (none skipped)"
 }
 
 # Mesa's GLX loads its DRI driver (llvmpipe here) with dlopen and unloads it when the display

@@ -53,6 +53,22 @@ double maxAbs(const glm::dvec3& v) { return std::max(std::abs(v.x), std::max(std
 class TstGlFrames : public RendererTest {
     Q_OBJECT
 
+    /// Renders p, and the reference tracer's frame of the same camera, size, isovalue and
+    /// shading; logs the difference and, where hit pixels differ, writes both as failure images
+    /// named `name`. False if the GL frame could not be drawn.
+    bool renderWithReference(const CoefficientGrid& grid, const BoundsPyramid* pyramid, const FrameParams& p,
+                             const QString& name, RenderImage& img, RenderImage& ref, FrameDiff& d)
+    {
+        if (!render(p, img))
+            return false;
+        ref = renderReference(grid, pyramid, p.camera, p.width, p.height, p.isovalue, p.shading);
+        d = compareFrames(img, ref);
+        qInfo("%s: %s", qPrintable(name), qPrintable(describe(d)));
+        if (d.missed + d.extra != 0)
+            writeFailureImages(name, img, ref);
+        return true;
+    }
+
 private slots:
     // Tolerances, per field (see the table's comment for the reasons).
     void matchesReference_data()
@@ -212,18 +228,15 @@ private slots:
         const CameraBasisWS b = p.camera.basis();
         QVERIFY(std::abs(b.right.x - 1.0) < 1e-12);
 
-        RenderImage img;
-        QVERIFY(render(p, img));
-        const RenderImage ref = renderReference(grid, &pyramid, p.camera, size, size, iso, p.shading);
+        RenderImage img, ref;
+        FrameDiff d;
+        QVERIFY(renderWithReference(grid, &pyramid, p, QStringLiteral("gl-grazing-row"), img, ref, d));
         int refRow = 0, glRow = 0;
         for (int x = 0; x < size; ++x) {
             refRow += std::isfinite(ref.depth[std::size_t(row * size + x)]);
             glRow += std::isfinite(img.depth[std::size_t(row * size + x)]);
         }
-        const FrameDiff d = compareFrames(img, ref);
-        qInfo("grazing row %d: reference hits %d of %d, GL %d; frame: %s", row, refRow, size, glRow, qPrintable(describe(d)));
-        if (d.missed + d.extra != 0)
-            writeFailureImages(QStringLiteral("gl-grazing-row"), img, ref);
+        qInfo("grazing row %d: reference hits %d of %d, GL %d", row, refRow, size, glRow);
         QCOMPARE(refRow, size); // the double rays all dip into the cylinder ...
         QCOMPARE(glRow, size);  // ... and Exact finds every one of them
         QVERIFY(ref.hitCount() > size * size / 4);
@@ -247,13 +260,9 @@ private slots:
         const int size = 160;
         const double iso = 0.0;
         const FrameParams p = orbitFrame(g, size, iso);
-        RenderImage img;
-        QVERIFY(render(p, img));
-        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, iso, p.shading);
-        const FrameDiff d = compareFrames(img, ref);
-        qInfo("kitten N=64: %s", qPrintable(describe(d)));
-        if (d.missed + d.extra != 0)
-            writeFailureImages(QStringLiteral("gl-kitten-silhouette"), img, ref);
+        RenderImage img, ref;
+        FrameDiff d;
+        QVERIFY(renderWithReference(*g.grid, g.pyramid.get(), p, QStringLiteral("gl-kitten-silhouette"), img, ref, d));
         const std::size_t px = std::size_t(116 * size + 58);
         QVERIFY2(std::isfinite(ref.depth[px]), "the reference hits pixel (58, 116)");
         QVERIFY2(std::isfinite(img.depth[px]), "Exact hits pixel (58, 116)");
@@ -292,11 +301,10 @@ private slots:
         QVERIFY(std::memcmp(frames[0].depth.data(), frames[1].depth.data(), frames[0].depth.size() * sizeof(float)) == 0);
         // The surface alone against the reference (the slice would cover hits).
         p.slices.clear();
-        RenderImage img;
+        RenderImage img, ref;
+        FrameDiff d;
         QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
-        QVERIFY(render(p, img));
-        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, iso, p.shading);
-        const FrameDiff d = compareFrames(img, ref);
+        QVERIFY(renderWithReference(*g.grid, g.pyramid.get(), p, QStringLiteral("gl-coefficient-stores"), img, ref, d));
         QVERIFY(ref.hitCount() > size * size / 10);
         QCOMPARE(d.missed, std::int64_t(0));
         QCOMPARE(d.extra, std::int64_t(0));
