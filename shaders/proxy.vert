@@ -1,20 +1,23 @@
-// Start-distance pass (Exact mode): one instanced cube per candidate brick (a brick of the
-// bounds pyramid whose range holds an isovalue), each inflated by its margin on the CPU. The
-// fragment shader writes the ray parameter of the face it rasterises; MIN blending keeps the
-// nearest, where the ray caster then starts its traversal.
-uniform samplerBuffer uProxyBoxes; // per box: lo.xyz (texel 2i), hi.xyz (texel 2i + 1), world space
-uniform mat4 uViewProj;
-out vec3 vPosWS;
+// Start-distance pass (Exact mode): per candidate box (bricks of the bounds pyramid whose range
+// holds an isovalue, merged into boxes and inflated by their margin on the CPU) its window
+// rectangle as two triangles; proxy.frag intersects each covered pixel's ray with the box and MIN
+// blending keeps the nearest entry, where the ray caster then starts its traversal.
+// Per box: its window rectangle x0, y0, x1, y1 in frame pixels (texel 3i), lo.xyz, hi.xyz (grid
+// space). The target has one texel per uScale x uScale pixels.
+uniform samplerBuffer uProxyBoxes;
+uniform vec2 uViewSize; // the frame's size in pixels
+uniform int uScale;     // pixels per start texel (each way)
+flat out vec3 vLoGS;
+flat out vec3 vHiGS;
 
 void main()
 {
-    // 36 vertices: 6 faces x 2 triangles, counter-clockwise seen from outside.
-    const int idx[36] = int[36](0, 2, 1, 1, 2, 3,  4, 5, 6, 5, 7, 6,  0, 1, 4, 1, 5, 4,
-                                2, 6, 3, 3, 6, 7,  0, 4, 2, 2, 4, 6,  1, 3, 5, 3, 7, 5);
-    int c = idx[gl_VertexID];
-    vec3 lo = texelFetch(uProxyBoxes, 2 * gl_InstanceID).xyz;
-    vec3 hi = texelFetch(uProxyBoxes, 2 * gl_InstanceID + 1).xyz;
-    vec3 p = vec3((c & 1) != 0 ? hi.x : lo.x, (c & 2) != 0 ? hi.y : lo.y, (c & 4) != 0 ? hi.z : lo.z);
-    vPosWS = p;
-    gl_Position = uViewProj * vec4(p, 1.0);
+    int box = gl_VertexID / 6, k = gl_VertexID - 6 * (gl_VertexID / 6);
+    const ivec2 corner[6] = ivec2[6](ivec2(0, 0), ivec2(1, 0), ivec2(1, 1), ivec2(0, 0), ivec2(1, 1), ivec2(0, 1));
+    vec4 r = texelFetch(uProxyBoxes, 3 * box);
+    vec2 w = vec2(corner[k].x != 0 ? r.z : r.x, corner[k].y != 0 ? r.w : r.y);
+    vLoGS = texelFetch(uProxyBoxes, 3 * box + 1).xyz;
+    vHiGS = texelFetch(uProxyBoxes, 3 * box + 2).xyz;
+    vec2 targetSize = floor((uViewSize + float(uScale - 1)) / float(uScale));
+    gl_Position = vec4(2.0 * (w / float(uScale)) / targetSize - 1.0, 0.0, 1.0);
 }

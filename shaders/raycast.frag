@@ -22,9 +22,11 @@ uniform vec3 uDirDxWS;
 uniform vec3 uDirDyWS;
 uniform mat4 uViewProj;    // world -> clip, for gl_FragDepth
 uniform vec3 uBackground;
-// Exact mode: the start pass (renderer.cpp, proxy.vert/.frag) rasterised the candidate bricks
-// (those whose range holds an isovalue), inflated by two pixel footprints: uStartT holds per
-// pixel a ray parameter at or before the first candidate brick, 3e38 where the ray meets none.
+// Exact mode: the start pass (startpass.cpp, proxy.vert/.frag) rasterised the candidate bricks
+// (those whose range holds an isovalue), merged into boxes and inflated: uStartT holds per block
+// of pixels a ray parameter at or before every block ray's first candidate brick, 3e38 where no
+// ray of the block meets one.
+// uUseStartT: 0 = no start pass; s > 0: one uStartT texel per s x s pixels.
 uniform int uUseStartT;
 uniform sampler2D uStartT;
 
@@ -70,8 +72,8 @@ void main()
 #if POLYISO_MODE == 0
             gPixel = vec2(px, py);
             float tSurf = tStart;
-            if (uUseStartT != 0)
-                tSurf = max(tStart, texelFetch(uStartT, ivec2(gl_FragCoord.xy - uViewOrigin), 0).r);
+            if (uUseStartT > 0)
+                tSurf = max(tStart, texelFetch(uStartT, ivec2(gl_FragCoord.xy - uViewOrigin) / uUseStartT, 0).r);
             if (tSurf <= tEnd)
                 traceExact(o, d, tSurf, tEnd);
 #else

@@ -23,13 +23,16 @@ void rayCellBernstein(float c[27], vec3 uIn, vec3 uOut, out float bz[7])
     axisWeightsBernstein(uIn.x, uOut.x - uIn.x, px);
     axisWeightsBernstein(uIn.y, uOut.y - uIn.y, py);
     axisWeightsBernstein(uIn.z, uOut.z - uIn.z, pz);
-    // Product weights C(2,i)C(2,j)/C(4,i+j) and C(4,i)C(2,j)/C(6,i+j).
-    const float c22[9] = float[9](1.0, 0.5, 1.0 / 6.0, 0.5, 4.0 / 6.0, 0.5, 1.0 / 6.0, 0.5, 1.0);
-    const float c42[15] = float[15](1.0, 1.0 / 3.0, 1.0 / 15.0,
-                                    2.0 / 3.0, 8.0 / 15.0, 1.0 / 5.0,
-                                    2.0 / 5.0, 3.0 / 5.0, 2.0 / 5.0,
-                                    1.0 / 5.0, 8.0 / 15.0, 2.0 / 3.0,
-                                    1.0 / 15.0, 1.0 / 3.0, 1.0);
+    // The product of Bernstein polynomials of degrees m and n has the weights
+    // C(m,i)C(n,j)/C(m+n,i+j); with each axis' coefficients scaled by C(2,i) = (1, 2, 1) the
+    // numerators are in the factors, the C(4, .) of the y product cancels against the numerator
+    // of the z product, and only 1 / C(6, s) is left, once per coefficient at the end.
+    const vec3 binom2 = vec3(1.0, 2.0, 1.0);
+    for (int a = 0; a < 3; ++a) {
+        px[a] *= binom2;
+        py[a] *= binom2;
+        pz[a] *= binom2;
+    }
     for (int i = 0; i < 7; ++i)
         bz[i] = 0.0;
     for (int k = 0; k < 3; ++k) {
@@ -39,12 +42,15 @@ void rayCellBernstein(float c[27], vec3 uIn, vec3 uOut, out float bz[7])
             vec3 q = c[row] * px[0] + c[row + 1] * px[1] + c[row + 2] * px[2];
             for (int i1 = 0; i1 < 3; ++i1)
                 for (int i2 = 0; i2 < 3; ++i2)
-                    r[i1 + i2] += c22[3 * i1 + i2] * q[i1] * py[j][i2];
+                    r[i1 + i2] += q[i1] * py[j][i2];
         }
         for (int i1 = 0; i1 < 5; ++i1)
             for (int i2 = 0; i2 < 3; ++i2)
-                bz[i1 + i2] += c42[3 * i1 + i2] * r[i1] * pz[k][i2];
+                bz[i1 + i2] += r[i1] * pz[k][i2];
     }
+    const float invBinom6[7] = float[7](1.0, 1.0 / 6.0, 1.0 / 15.0, 1.0 / 20.0, 1.0 / 15.0, 1.0 / 6.0, 1.0);
+    for (int i = 0; i < 7; ++i)
+        bz[i] *= invBinom6[i];
 }
 
 // Coefficients on [t, 1] (in place).

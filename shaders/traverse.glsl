@@ -14,6 +14,10 @@ uniform int uLevelCount;
 uniform ivec3 uLevelDims[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelOffset[POLYISO_MAX_PYRAMID_LEVELS];
 uniform int uLevelBrick[POLYISO_MAX_PYRAMID_LEVELS]; // cells per brick edge
+// The level tested first when the ray enters one of its bricks (dense grids: 0 = the finest, 2-cell
+// bricks, or 1 where a pixel spans about a cell or more and the finer test costs more than it
+// skips; sparse grids: always 0, the grid's bricks).
+uniform int uBaseLevel;
 // (min, max) of each cell's Bernstein control points, rounded outward: dense grid RG32F, one
 // texel per cell; sparse grid RG16F, uSparseBrick^3 texels per atlas slot, same slot layout as
 // the coefficient atlas.
@@ -105,43 +109,47 @@ vec3 nextBoundaryT(ivec3 cell, vec3 o, vec3 invD, ivec3 stepv)
     return t;
 }
 
-void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut)
+// The cheap part of a cell visit: false where the cell's range (where one is stored) shows it
+// cannot hold an isovalue; r is that range (or the brick's value, or everything).
+bool cellCandidate(ivec3 cell, out vec2 r)
 {
     POLYISO_COUNT(POLYISO_COUNTER_CELLS, 1);
-    float c[27];
 #if POLYISO_SPARSE
     // Constant bricks reach here only when an isovalue equals their value.
-    vec2 r = vec2(gBrick.value);
+    r = vec2(gBrick.value);
 #if POLYISO_USE_CELL_BOUNDS == 1
     if (gBrick.slot >= 0)
         r = texelFetch(uCellRange, gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick, 0).rg;
-    if (!isoInRange(r))
-        return;
+    return isoInRange(r);
+#else
+    r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG); // POLYISO_USE_CELL_BOUNDS 2: processCell's range
+    return true;
+#endif
+#else // dense
+#if POLYISO_USE_CELL_BOUNDS == 1
+    r = texelFetch(uCellRange, cell, 0).rg;
+    return isoInRange(r);
+#else
+    r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
+    return true;
+#endif
+#endif
+}
+
+// The rest of a cell visit (cellCandidate passed, r its range): the 27 coefficients, the ray's
+// polynomial on [tIn, tOut] and its roots.
+void processCell(ivec3 cell, vec3 o, vec3 d, float tIn, float tOut, vec2 r)
+{
+    float c[27];
+#if POLYISO_SPARSE
     fetchBrickCell27(gBrick, cell, c);
 #else
-    fetchBrickCell27(gBrick, cell, c);
+    fetchCell27(cell, c);
+#endif
 #if POLYISO_USE_CELL_BOUNDS == 2
     r = cellBernsteinRange(c);
     if (!isoInRange(r))
         return;
-#else
-    r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
-#endif
-#endif
-#else // dense
-#if POLYISO_USE_CELL_BOUNDS == 1
-    vec2 r = texelFetch(uCellRange, cell, 0).rg;
-    if (!isoInRange(r))
-        return;
-#endif
-    fetchCell27(cell, c);
-#if POLYISO_USE_CELL_BOUNDS == 2
-    vec2 r = cellBernsteinRange(c);
-    if (!isoInRange(r))
-        return;
-#elif POLYISO_USE_CELL_BOUNDS == 0
-    vec2 r = vec2(-POLYISO_FLT_BIG, POLYISO_FLT_BIG);
-#endif
 #endif
     vec3 fc = vec3(cell);
     vec3 uIn = o + tIn * d - fc;
@@ -249,6 +257,22 @@ bool exitBox(ivec3 bmin, ivec3 bmax, vec3 o, vec3 d, vec3 invD, ivec3 stepv, flo
     return true;
 }
 
+// One DDA step to the next cell along the ray; false when it leaves the grid.
+bool stepCell(ivec3 stepv, vec3 tDelta, inout ivec3 cell, inout vec3 tNext)
+{
+    if (tNext.x <= tNext.y && tNext.x <= tNext.z) {
+        cell.x += stepv.x;
+        tNext.x += tDelta.x;
+    } else if (tNext.y <= tNext.z) {
+        cell.y += stepv.y;
+        tNext.y += tDelta.y;
+    } else {
+        cell.z += stepv.z;
+        tNext.z += tDelta.z;
+    }
+    return !(any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, uDims)));
+}
+
 // Traverses [tStart, tEnd] of the grid-space ray o + t d (t = world distance).
 void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
 {
@@ -266,69 +290,93 @@ void traceExact(vec3 o, vec3 d, float tStart, float tEnd)
 #endif
     // A DDA visits at most sum(dims) + 3 cells (core CellDDA); each brick skip replaces visits.
     int budget = 2 * (uDims.x + uDims.y + uDims.z) + 8;
-    for (int it = 0; it < budget; ++it) {
+    // Two nested loops ("while-while"): the inner one walks cells and skips bricks until the
+    // cell in hand may hold an isovalue, the outer one then does that cell's heavy part. llvmpipe
+    // runs a SIMD group's lanes in lockstep and a masked branch costs whenever any lane takes it:
+    // with one loop the heavy part ran at every step where some lane had a candidate, so lanes
+    // whose candidates came at different steps paid for each other's; now the lanes meet at their
+    // next candidates and the heavy part runs once for all of them.
+    int it = 0;
+    while (it < budget) {
+        bool pending = false;
+        float tOut = t;
+        vec2 r = vec2(0.0);
+        for (; it < budget; ++it) {
 #if POLYISO_USE_PYRAMID || POLYISO_SPARSE
-        ivec3 brick = brickOf(0, cell);
-        if (brick != lastBrick) {
-#if POLYISO_USE_PYRAMID
-            if (!brickActive(0, cell)) {
-                int level = 0;
-                while (level + 1 < uLevelCount && !brickActive(level + 1, cell))
-                    ++level;
-                int bs = uLevelBrick[level];
-                ivec3 bmin = brickOf(level, cell) * bs;
-                if (!exitBox(bmin, min(bmin + bs, uDims), o, d, invD, stepv, tEnd, t, cell, tNext))
-                    break;
-                lastBrick = ivec3(-1);
-                continue;
-            }
-#endif
 #if POLYISO_SPARSE
-            // Level 0 of the sparse pyramid is the grid's bricks: one slot lookup per brick.
-            // (Without the pyramid an empty brick's NaN value rejects its cells.)
-            gBrick = sparseBrick(brick);
-            lastSub = ivec3(-1);
+            ivec3 brick = brickOf(0, cell);
+#else
+            ivec3 brick = brickOf(uBaseLevel, cell);
 #endif
-            lastBrick = brick;
-        }
+            if (brick != lastBrick) {
+#if POLYISO_USE_PYRAMID
+#if POLYISO_SPARSE
+                const int base = 0;
+#else
+                int base = uBaseLevel;
 #endif
-#if POLYISO_SPARSE && POLYISO_USE_CELL_BOUNDS == 1
-        // Inside a stored brick: sub-bricks of 2^uSubBrickLevel cells, skipped by their range
-        // (mip level uSubBrickLevel of the slot's cell ranges), as the dense pyramid's 4^3 bricks.
-        if (uSubBrickLevel > 0 && gBrick.slot >= 0) {
-            ivec3 sub = cell >> uSubBrickLevel;
-            if (sub != lastSub) {
-                ivec3 texel = (gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick) >> uSubBrickLevel;
-                POLYISO_COUNT(POLYISO_COUNTER_PYRAMID, 1);
-                if (!isoInRange(texelFetch(uCellRange, texel, uSubBrickLevel).rg)) {
-                    ivec3 smin = sub << uSubBrickLevel;
-                    if (!exitBox(smin, min(smin + (1 << uSubBrickLevel), uDims), o, d, invD, stepv, tEnd, t, cell, tNext))
+                if (!brickActive(base, cell)) {
+                    int level = base;
+                    while (level + 1 < uLevelCount && !brickActive(level + 1, cell))
+                        ++level;
+                    int bs = uLevelBrick[level];
+                    ivec3 bmin = brickOf(level, cell) * bs;
+                    if (!exitBox(bmin, min(bmin + bs, uDims), o, d, invD, stepv, tEnd, t, cell, tNext)) {
+                        it = budget;
                         break;
+                    }
+                    lastBrick = ivec3(-1);
                     continue;
                 }
-                lastSub = sub;
+#endif
+#if POLYISO_SPARSE
+                // Level 0 of the sparse pyramid is the grid's bricks: one slot lookup per brick.
+                // (Without the pyramid an empty brick's NaN value rejects its cells.)
+                gBrick = sparseBrick(brick);
+                lastSub = ivec3(-1);
+#endif
+                lastBrick = brick;
+            }
+#endif
+#if POLYISO_SPARSE && POLYISO_USE_CELL_BOUNDS == 1
+            // Inside a stored brick: sub-bricks of 2^uSubBrickLevel cells, skipped by their range
+            // (mip level uSubBrickLevel of the slot's cell ranges), as the dense pyramid's bricks.
+            if (uSubBrickLevel > 0 && gBrick.slot >= 0) {
+                ivec3 sub = cell >> uSubBrickLevel;
+                if (sub != lastSub) {
+                    ivec3 texel = (gBrick.slotPos * uSparseBrick + cell - gBrick.brick * uSparseBrick) >> uSubBrickLevel;
+                    POLYISO_COUNT(POLYISO_COUNTER_PYRAMID, 1);
+                    if (!isoInRange(texelFetch(uCellRange, texel, uSubBrickLevel).rg)) {
+                        ivec3 smin = sub << uSubBrickLevel;
+                        if (!exitBox(smin, min(smin + (1 << uSubBrickLevel), uDims), o, d, invD, stepv, tEnd, t, cell, tNext)) {
+                            it = budget;
+                            break;
+                        }
+                        continue;
+                    }
+                    lastSub = sub;
+                }
+            }
+#endif
+            tOut = max(t, min(min(tNext.x, tNext.y), min(tNext.z, tEnd)));
+            if (tOut > t && cellCandidate(cell, r)) {
+                pending = true;
+                break;
+            }
+            t = tOut;
+            if (t >= tEnd || !stepCell(stepv, tDelta, cell, tNext)) {
+                it = budget;
+                break;
             }
         }
-#endif
-        float tOut = max(t, min(min(tNext.x, tNext.y), min(tNext.z, tEnd)));
-        if (tOut > t)
-            processCell(cell, o, d, t, tOut);
+        if (!pending)
+            break;
+        ++it;
+        processCell(cell, o, d, t, tOut, r);
         if (gDone)
             break;
         t = tOut;
-        if (t >= tEnd)
-            break;
-        if (tNext.x <= tNext.y && tNext.x <= tNext.z) {
-            cell.x += stepv.x;
-            tNext.x += tDelta.x;
-        } else if (tNext.y <= tNext.z) {
-            cell.y += stepv.y;
-            tNext.y += tDelta.y;
-        } else {
-            cell.z += stepv.z;
-            tNext.z += tDelta.z;
-        }
-        if (any(lessThan(cell, ivec3(0))) || any(greaterThanEqual(cell, uDims)))
+        if (t >= tEnd || !stepCell(stepv, tDelta, cell, tNext))
             break;
     }
 }

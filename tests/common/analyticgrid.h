@@ -9,12 +9,12 @@
 namespace polyiso::test {
 
 /// The spline grid of analytic field `name` ("sphere", "torus", "marschner-lobb", ...) with `n`
-/// cells along the longest axis (BuildOptions{n, 4}).
+/// cells along the longest axis (BuildOptions{n}).
 inline BuiltGrid buildAnalytic(const char* name, int n)
 {
     FieldInput in;
     in.source = std::shared_ptr<const FieldSource>(makeAnalytic(name));
-    return buildGrid(in, BuildOptions{n, 4});
+    return buildGrid(in, BuildOptions{n});
 }
 
 } // namespace polyiso::test

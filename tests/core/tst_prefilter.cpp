@@ -282,7 +282,7 @@ private slots:
         const auto src = makeAnalytic("sphere");
         FieldInput in;
         in.source = std::shared_ptr<const FieldSource>(makeAnalytic("sphere"));
-        QVERIFY_THROWS_EXCEPTION(BuildCancelled, buildGrid(in, BuildOptions{96, 4}, &intr));
+        QVERIFY_THROWS_EXCEPTION(BuildCancelled, buildGrid(in, BuildOptions{96}, &intr));
     }
 
     void progressOnlyRises()
@@ -298,7 +298,7 @@ private slots:
         } rec;
         FieldInput in;
         in.source = std::shared_ptr<const FieldSource>(makeAnalytic("torus"));
-        buildGrid(in, BuildOptions{48, 4}, &rec);
+        buildGrid(in, BuildOptions{48}, &rec);
         for (const char* stage : {"sampling", "prefilter x", "prefilter y", "prefilter z", "bounds"}) {
             const auto& v = rec.seen[stage];
             QVERIFY2(!v.empty(), stage);
@@ -315,7 +315,7 @@ private slots:
         auto vol = std::make_shared<SampledField>(sampleSource(src, GridSpec{glm::ivec3(10), src.domain()}));
         FieldInput in;
         in.volume = vol;
-        const BuiltGrid b = buildGrid(in, BuildOptions{17, 4});
+        const BuiltGrid b = buildGrid(in, BuildOptions{17});
         QCOMPARE(b.grid->dims(), glm::ivec3(17));
         QVERIFY(maxErrorAtRandomPoints(*b.grid, quadratic, 5000, 5) < 1e-5);
     }

@@ -55,7 +55,7 @@ BuiltGrid sphereGrid(int n)
 {
     FieldInput in;
     in.source = std::shared_ptr<const FieldSource>(makeAnalytic("sphere"));
-    return buildGrid(in, BuildOptions{n, 4});
+    return buildGrid(in, BuildOptions{n});
 }
 
 } // namespace

@@ -66,7 +66,7 @@ Camera expectedCamera(const PolyIsoWidget* w)
 QPair<double, double> compareWithReference(const QImage& frameIn, const PolyIsoWidget* w, const QString& spec)
 {
     const QImage frame = frameIn.convertToFormat(QImage::Format_RGBA8888);
-    const BuiltGrid b = buildGrid(openSource(spec.toStdString()), BuildOptions{w->gridResolution(), 4});
+    const BuiltGrid b = buildGrid(openSource(spec.toStdString()), BuildOptions{w->gridResolution()});
     Shading s;
     s.surfaceColor = glm::dvec3(w->surfaceColor().redF(), w->surfaceColor().greenF(), w->surfaceColor().blueF());
     s.backgroundColor = glm::dvec3(w->backgroundColor().redF(), w->backgroundColor().greenF(), w->backgroundColor().blueF());

@@ -61,6 +61,7 @@ private slots:
         in.source = std::make_shared<RampZ>();
         BuildOptions opt;
         opt.cellsLongest = 16;
+        opt.brickCells = 4; // the bricks the counts below were worked out for
         const BuiltGrid g = buildGrid(in, opt);
         QCOMPARE(g.pyramid->levels().size(), std::size_t(3));
         QVERIFY2(m_renderer.setGrid(*g.grid, *g.pyramid), m_renderer.errorString().c_str());
@@ -133,13 +134,22 @@ private slots:
     void startPassKeepsEveryHit_data()
     {
         addColumns<QString, int, int>("field", "cells",
-                                      "view"); // 0 orbit, 1 orthographic front, 2 camera inside the box, 3 far
+                                      "view"); // 0 orbit, 1 orthographic front, 2 camera inside the box, 3 far,
+                                               // 4 orbit on a 113 x 97 frame (start texels of 4 x 4
+                                               // pixels cut by the frame's edges), 5 and 6 an
+                                               // orbit zoomed in (fov 8) on 113 x 97 and 5 x 5
+                                               // frames (the surface reaches every edge and the
+                                               // last texel's centre ray lies beyond the frame)
         QTest::newRow("torus") << "torus" << 40 << 0;
         QTest::newRow("tangle-ortho") << "tangle" << 40 << 1;
         QTest::newRow("sphere-on-faces") << "sphere" << 96 << 1;
         QTest::newRow("tangle-inside") << "tangle" << 40 << 2;
         QTest::newRow("thin-shell") << "thin-shell" << 64 << 0;
         QTest::newRow("marschner-lobb-far") << "marschner-lobb" << 64 << 3;
+        QTest::newRow("thin-shell-far") << "thin-shell" << 96 << 3;
+        QTest::newRow("tangle-odd-frame") << "tangle" << 48 << 4;
+        QTest::newRow("tangle-zoomed-odd-frame") << "tangle" << 40 << 5;
+        QTest::newRow("tangle-zoomed-5x5") << "tangle" << 40 << 6;
     }
     void startPassKeepsEveryHit()
     {
@@ -149,12 +159,16 @@ private slots:
         const BuiltGrid g = analyticGrid(field.toStdString(), cells);
         const double iso = makeAnalytic(field.toStdString())->defaultIsovalue();
         QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
-        const int size = view == 1 ? 48 : 112;
+        const int W = view == 1 ? 48 : view == 4 || view == 5 ? 113 : view == 6 ? 5 : 112;
+        const int H = view == 4 || view == 5 ? 97 : W;
         FrameParams p;
-        p.width = p.height = size;
+        p.width = W;
+        p.height = H;
         p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, view == 3 ? 12.0 : 1.6, view == 3 ? 6.0 : 30.0);
         if (view == 1)
             p.camera = Camera::orthoFront(g.grid->grid().box);
+        if (view == 5 || view == 6)
+            p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6, 8.0);
         if (view == 2) {
             p.camera.eye = glm::dvec3(0.4, 0.3, 2.6);
             p.camera.target = glm::dvec3(0.0);
@@ -162,7 +176,7 @@ private slots:
         }
         p.isovalue = iso;
         p.outputHitDepth = true;
-        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, size, size, iso, p.shading);
+        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, W, H, iso, p.shading);
         RenderImage on, off;
         m_renderer.setStartPassEnabled(false);
         QVERIFY(renderFrame(m_renderer, p, off));
@@ -178,6 +192,109 @@ private slots:
         QCOMPARE(dMutual.extra, std::int64_t(0));
         QVERIFY2(dMutual.depthMax <= 1e-5 * g.grid->grid().box.diagonal(), qPrintable(describe(dMutual)));
         QVERIFY2(dMutual.colorMax <= 1.0 / 255 + 1e-12, qPrintable(describe(dMutual)));
+    }
+
+    // The traversal's first pyramid level (setPyramidBaseLevel) changes the work, not the
+    // surface: the 2-cell, 4-cell and 8-cell levels and the per-frame choice give the same hits
+    // (depths and colours to rounding), and every reference hit. Views where a pixel spans about
+    // 0.5 and about 2 cells, so that the automatic choice takes each of the two levels it picks
+    // from.
+    void baseLevelKeepsThePixels_data()
+    {
+        addColumns<QString, int, double>("field", "cells", "distance");
+        QTest::newRow("thin-shell-near") << "thin-shell" << 32 << 1.6;
+        QTest::newRow("tangle-fine") << "tangle" << 128 << 1.6;
+    }
+    void baseLevelKeepsThePixels()
+    {
+        QFETCH(QString, field);
+        QFETCH(int, cells);
+        QFETCH(double, distance);
+        const BuiltGrid g = analyticGrid(field.toStdString(), cells);
+        QCOMPARE(g.pyramid->levels().front().brickCells, 2);
+        const double iso = makeAnalytic(field.toStdString())->defaultIsovalue();
+        QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
+        FrameParams p;
+        p.width = p.height = 96;
+        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, distance, 30.0);
+        p.isovalue = iso;
+        p.outputHitDepth = true;
+        const RenderImage ref = renderReference(*g.grid, g.pyramid.get(), p.camera, 96, 96, iso, p.shading);
+        RenderImage automatic;
+        m_renderer.setPyramidBaseLevel(-1);
+        QVERIFY(renderFrame(m_renderer, p, automatic));
+        const FrameDiff dRef = compareFrames(automatic, ref);
+        QVERIFY2(dRef.refHits > 0 && dRef.missed == 0 && dRef.extra == 0, qPrintable(describe(dRef)));
+        qInfo("%s: automatic level against the reference: %s", QTest::currentDataTag(), qPrintable(describe(dRef)));
+        for (int level : {0, 1, 2}) {
+            RenderImage forced;
+            m_renderer.setPyramidBaseLevel(level);
+            QVERIFY(renderFrame(m_renderer, p, forced));
+            // A brick skip restarts the cell walk at the box's exit, so the next cell's segment
+            // ends are rounded differently, which a grazing hit turns into a larger t change:
+            // the same hits, and against the reference the limits of tst_gl_frames (depth max
+            // 1e-4, mean 5e-6 of the diagonal; measured here: thin-shell at N = 32, level 1
+            // against the automatic level 0, 9.1e-5 of the diagonal at one grazing pixel).
+            const double diag = g.grid->grid().box.diagonal();
+            const FrameDiff d = compareFrames(forced, automatic), r = compareFrames(forced, ref);
+            const QString what = QStringLiteral("level %1: against the automatic level %2; against the reference %3")
+                                     .arg(level)
+                                     .arg(describe(d), describe(r));
+            QVERIFY2(d.missed == 0 && d.extra == 0, qPrintable(what));
+            QVERIFY2(r.missed == 0 && r.extra == 0, qPrintable(what));
+            QVERIFY2(r.depthMax <= 1e-4 * diag && r.depthMean <= 5e-6 * diag, qPrintable(what));
+            QVERIFY2(r.colorMax <= 3.0 / 255 + 1e-12, qPrintable(what));
+        }
+        m_renderer.setPyramidBaseLevel(-1);
+    }
+
+    // A host that draws with its own scissor box (in frame pixels) gets, inside the box, the
+    // frame it gets without one: the start pass's smaller target is cleared and drawn whole, not
+    // through the host's box (which would leave its texels from the previous frame). The frame
+    // before is another view, so stale texels would be wrong ones.
+    void startPassUnderAHostScissor()
+    {
+        const BuiltGrid g = analyticGrid("tangle", 40);
+        const double iso = makeAnalytic("tangle")->defaultIsovalue();
+        QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
+        m_renderer.setStartPassEnabled(true);
+        const int W = 113, H = 97;
+        FrameParams p;
+        p.width = W;
+        p.height = H;
+        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6, 30.0);
+        p.isovalue = iso;
+        p.outputHitDepth = true;
+        RenderImage plain, other, boxed;
+        QVERIFY(renderFrame(m_renderer, p, plain));
+        FrameParams q = p;
+        q.camera = Camera::orbit(g.grid->grid().box, 120.0, -30.0, 1.6, 30.0);
+        QVERIFY(renderFrame(m_renderer, q, other));
+        using EnableFn = void (*)(GLenum);
+        using ScissorFn = void (*)(GLint, GLint, GLsizei, GLsizei);
+        const auto enable = reinterpret_cast<EnableFn>(m_ctx.resolver()("glEnable"));
+        const auto disable = reinterpret_cast<EnableFn>(m_ctx.resolver()("glDisable"));
+        const auto scissor = reinterpret_cast<ScissorFn>(m_ctx.resolver()("glScissor"));
+        QVERIFY(enable && disable && scissor);
+        const int x0 = 37, y0 = 23, bw = 50, bh = 41; // window coordinates, y up
+        scissor(x0, y0, bw, bh);
+        enable(GL_SCISSOR_TEST);
+        const bool ok = renderFrame(m_renderer, p, boxed);
+        disable(GL_SCISSOR_TEST);
+        scissor(0, 0, W, H);
+        QVERIFY(ok);
+        long long hits = 0, differ = 0;
+        for (int y = H - (y0 + bh); y < H - y0; ++y) // image rows, top first
+            for (int x = x0; x < x0 + bw; ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(W) + std::size_t(x);
+                hits += std::isfinite(plain.depth[i]);
+                const bool same = (std::isfinite(plain.depth[i]) == std::isfinite(boxed.depth[i]))
+                    && (!std::isfinite(plain.depth[i]) || plain.depth[i] == boxed.depth[i]);
+                differ += !same;
+            }
+        qInfo("inside the host's scissor box: %lld hit pixels, %lld differ from the frame without it", hits, differ);
+        QVERIFY2(hits > 200, "the box must show the surface");
+        QCOMPARE(differ, 0LL);
     }
 };
 

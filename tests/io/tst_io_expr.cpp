@@ -91,7 +91,7 @@ private slots:
         // The core samples the source in parallel; the quadratic spline reproduces a quadratic
         // polynomial exactly (boundary faces use the exact values of the source).
         const FieldInput in = openInput("expr:x^2+0.5*y^2-z^2+x*y-0.25@-1,-2,-1,1,2,3");
-        const BuiltGrid b = buildGrid(in, BuildOptions{20, 4});
+        const BuiltGrid b = buildGrid(in, BuildOptions{20});
         std::mt19937 rng(3);
         std::uniform_real_distribution<double> ux(-1, 1), uy(-2, 2), uz(-1, 3);
         double worst = 0;
@@ -138,7 +138,7 @@ private slots:
         const FieldInput in = openInput("expr:sqrt(x)");
         bool threw = false;
         try {
-            buildGrid(in, BuildOptions{8, 4});
+            buildGrid(in, BuildOptions{8});
         } catch (const InputError& e) {
             threw = std::string(e.what()).find("sqrt(x)") != std::string::npos;
         }

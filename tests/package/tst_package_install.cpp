@@ -239,7 +239,7 @@ private slots:
         // The widget's defaults, read from an unshown widget of the same library version.
         const PolyIsoWidget defaults;
         const FieldInput in = openSource("analytic:hydrogen");
-        const BuiltGrid built = buildGrid(in, BuildOptions{96, 4}); // analytic sources: 96 cells (gridResolution 0)
+        const BuiltGrid built = buildGrid(in, BuildOptions{96}); // analytic sources: 96 cells (gridResolution 0)
         const Box3 box = in.domain();
         const PolyIsoCamera* c = defaults.camera();
         Camera cam = Camera::orbit(box, c->azimuth(), c->elevation(), c->distance(), c->fieldOfView());

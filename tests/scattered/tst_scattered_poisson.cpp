@@ -138,7 +138,7 @@ private slots:
         QCOMPARE(src->defaultIsovalue(), 0.0);
         QVERIFY(src->value(glm::dvec3(0.57, 0.0, 0.0)) < 0.0);
         QVERIFY(src->value(src->domain().lo) > 0.0);
-        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48, 4});
+        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48});
         std::int64_t hits = 0;
         const auto pts = hitPoints(b, 64, &hits);
         QVERIFY(!pts.empty());
@@ -164,7 +164,7 @@ private slots:
         auto src = std::make_shared<PoissonSource>(s.positions, s.normals);
         src->setDomain(Box3{glm::dvec3(-0.5), glm::dvec3(0.5)});
         QVERIFY(src->value(glm::dvec3(0.0)) < 0.0);
-        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48, 4});
+        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48});
         const GridSpec g = b.grid->grid();
         // Closed: the field is positive on the whole domain boundary (sampled at 16^2 per face).
         int negative = 0;
@@ -215,7 +215,7 @@ private slots:
         dom.hi += glm::dvec3(margin);
         src->setDomain(dom);
         qInfo("%s, fit %.0f ms", src->stats().detail.c_str(), src->stats().fitMs);
-        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48, 4});
+        const BuiltGrid b = buildGrid(asInput(src), BuildOptions{48});
         PointSet raw = readPointSet(dataFile("cube.pwn"));
         PointIndex index(raw.positions);
         std::vector<double> nn;

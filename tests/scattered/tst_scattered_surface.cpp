@@ -76,7 +76,7 @@ private slots:
         const FieldInput in = openScattered(dataFile("sphere_20k_normal.xyz"), opt);
         QCOMPARE(in.defaultIsovalue, 0.0);
         QVERIFY2(!QString::fromStdString(in.description).contains("re-oriented"), in.description.c_str());
-        const BuiltGrid b = buildGrid(in, BuildOptions{40, 4});
+        const BuiltGrid b = buildGrid(in, BuildOptions{40});
         const HitStats h = renderHits(b, 64, 0.0);
         double mean = 0.0, dev = 0.0;
         for (const auto& p : h.points)
@@ -218,7 +218,7 @@ private slots:
         const FieldInput in = openScattered(dataFile("fin90_with_PCA_normals.xyz"));
         CancelFlag cancel;
         cancel.cancel();
-        QVERIFY_THROWS_EXCEPTION(BuildCancelled, buildGrid(in, BuildOptions{32, 4}, &cancel));
+        QVERIFY_THROWS_EXCEPTION(BuildCancelled, buildGrid(in, BuildOptions{32}, &cancel));
     }
 };
 

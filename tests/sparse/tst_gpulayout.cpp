@@ -48,8 +48,8 @@ private slots:
         FieldInput sphere, ml;
         sphere.source = std::shared_ptr<const FieldSource>(makeAnalytic("sphere"));
         ml.source = std::shared_ptr<const FieldSource>(makeAnalytic("marschner-lobb"));
-        m_sphere = buildGrid(sphere, BuildOptions{20, 4});
-        m_ml = buildGrid(ml, BuildOptions{12, 4});
+        m_sphere = buildGrid(sphere, BuildOptions{20});
+        m_ml = buildGrid(ml, BuildOptions{12});
     }
 
     void floatOutwardContainsTheDoubleRange_data()

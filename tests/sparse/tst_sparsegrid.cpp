@@ -343,7 +343,7 @@ private slots:
         static std::pair<QString, int> builtFor;
         static BuiltGrid b;
         if (!b.grid || builtFor != std::make_pair(spec, n)) {
-            b = buildGrid(openInput(spec.toStdString()), BuildOptions{n, 4});
+            b = buildGrid(openInput(spec.toStdString()), BuildOptions{n});
             builtFor = {spec, n};
         }
         RangeOfInterest roi;
@@ -360,10 +360,10 @@ private slots:
         QVERIFY2(total <= maxTotal, qPrintable(QString::number(total)));
         QVERIFY2(coeff <= maxCoeff, qPrintable(QString::number(coeff)));
         // Independent totals: the dense renderer's (N+2)^3 floats, 8 bytes per cell and the
-        // pyramid over bricks of 4 cells.
+        // pyramid over bricks of 2 cells.
         const glm::ivec3 d = s.dims();
         QCOMPARE(s.denseGpuBytes(), std::int64_t(d.x + 2) * (d.y + 2) * (d.z + 2) * 4 + std::int64_t(d.x) * d.y * d.z * 8
-                                        + pyramidBricks((d + 3) / 4) * 8);
+                                        + pyramidBricks((d + 1) / 2) * 8);
     }
 };
 

@@ -59,7 +59,7 @@ RenderImage referenceFor(const PolyIsoWidget& w, const char* analytic, int n, in
 {
     FieldInput in;
     in.source = std::shared_ptr<const FieldSource>(makeAnalytic(analytic));
-    const BuiltGrid b = buildGrid(in, BuildOptions{n, 4});
+    const BuiltGrid b = buildGrid(in, BuildOptions{n});
     Shading s;
     s.surfaceColor = glm::dvec3(w.surfaceColor().redF(), w.surfaceColor().greenF(), w.surfaceColor().blueF());
     s.backgroundColor = glm::dvec3(w.backgroundColor().redF(), w.backgroundColor().greenF(), w.backgroundColor().blueF());

@@ -56,7 +56,7 @@ bool countersOf(PolyIsoWidget& w, gl::WorkCounters& out, QString& error)
 {
     FieldInput in;
     in.source = std::shared_ptr<const FieldSource>(makeAnalytic("sphere"));
-    const BuiltGrid b = buildGrid(in, BuildOptions{kCells, 4});
+    const BuiltGrid b = buildGrid(in, BuildOptions{kCells});
     w.makeCurrent();
     QOpenGLContext* ctx = QOpenGLContext::currentContext();
     gl::Renderer r;

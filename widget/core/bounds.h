@@ -33,7 +33,7 @@ public:
 
     /// Level 0 has bricks of `baseBrick` cells; each next level merges 2x2x2 bricks, up to a
     /// single brick. Parallel; stage "bounds".
-    static BoundsPyramid build(const CoefficientGrid& grid, int baseBrick = 4, Interrupter* intr = nullptr);
+    static BoundsPyramid build(const CoefficientGrid& grid, int baseBrick = 2, Interrupter* intr = nullptr);
     /// The pyramid over a given level 0 (a sparse grid's bricks, say, with empty bricks as an
     /// empty range): each next level merges 2x2x2 bricks (min of the mins, max of the maxes),
     /// up to a single brick.

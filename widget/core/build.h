@@ -28,7 +28,7 @@ struct BuildOptions {
     /// Cells along the longest axis; 0 = the volume's native resolution (required > 0 for
     /// sources that are not volumes).
     int cellsLongest = 0;
-    int brickCells = 4; ///< base brick of the bounds pyramid
+    int brickCells = 2; ///< base brick of the bounds pyramid
 };
 
 /// Bins of BuiltGrid::histogram.

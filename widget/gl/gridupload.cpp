@@ -179,6 +179,7 @@ bool Renderer::setGrid(const CoefficientGrid& grid, const BoundsPyramid& pyramid
     m.halfError.clear();
     m.mem.brickSlots = 0;
     m.pyramidHost = pyr.texels;
+    m.startBoxes = {};
     m.pyramid = {std::move(pyr.levelDims), std::move(pyr.levelOffset), std::move(pyr.levelBrick)};
     m.spec = spec;
     m.mem.coefficients = coeffBytes;
@@ -297,6 +298,7 @@ bool Renderer::setSparseGrid(const SparseGrid& grid, const SparseUpload& upload)
     m.pyramidBuf = std::move(pbuf);
     m.pyramidTex = std::move(ptex);
     m.pyramidHost = pyr.texels;
+    m.startBoxes = {};
     m.pyramid = {std::move(pyr.levelDims), std::move(pyr.levelOffset), std::move(pyr.levelBrick)};
     m.sparseParams = {layout.slotsPerAxis, B, subLevel};
     m.spec = spec;

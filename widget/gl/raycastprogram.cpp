@@ -1,5 +1,6 @@
 #include "gl/raycastprogram.h"
 
+#include <algorithm>
 #include <glm/gtc/type_ptr.hpp>
 
 namespace polyiso::gl {
@@ -49,6 +50,7 @@ bool RaycastProgram::build(const GlFunctions& f, const ShaderSourceLoader& loade
     l.levelDims = at("uLevelDims");
     l.levelOffset = at("uLevelOffset");
     l.levelBrick = at("uLevelBrick");
+    l.baseLevel = at("uBaseLevel");
     l.maxSteps = at("uMaxSteps");
     l.sphereCenterGS = at("uSphereCenterGS");
     l.sphereRadiusWS = at("uSphereRadiusWS");
@@ -136,6 +138,7 @@ void RaycastProgram::setPyramid(const PyramidParameters& u) const
     m_f->ProgramUniform3iv(p, m_loc.levelDims, n, &u.levelDims[0].x);
     m_f->ProgramUniform1iv(p, m_loc.levelOffset, n, u.levelOffset.data());
     m_f->ProgramUniform1iv(p, m_loc.levelBrick, n, u.levelBrick.data());
+    m_f->ProgramUniform1i(p, m_loc.baseLevel, std::clamp(u.baseLevel, 0, int(n) - 1));
 }
 
 void RaycastProgram::setPaper(const PaperParameters& u) const
@@ -154,9 +157,9 @@ void RaycastProgram::setSparse(const SparseParameters& u) const
     m_f->ProgramUniform1i(p, m_loc.subBrickLevel, u.subBrickLevel);
 }
 
-void RaycastProgram::setStartPass(bool enabled) const
+void RaycastProgram::setStartPass(int scale) const
 {
-    m_f->ProgramUniform1i(id(), m_loc.useStartT, enabled ? 1 : 0);
+    m_f->ProgramUniform1i(id(), m_loc.useStartT, scale > 0 ? scale : 0);
 }
 
 } // namespace polyiso::gl

@@ -89,6 +89,9 @@ struct PyramidParameters {
     std::vector<glm::ivec3> levelDims;
     std::vector<int> levelOffset;
     std::vector<int> levelBrick;
+    /// The level whose bricks the traversal tests first on entering one (finer levels are not
+    /// used this frame); per frame, see Renderer::draw.
+    int baseLevel = 0;
 };
 
 /// PaperMarch: Mmax and the bounding sphere.
@@ -128,9 +131,10 @@ public:
     void setPyramid(const PyramidParameters& u) const;
     void setPaper(const PaperParameters& u) const;
     void setSparse(const SparseParameters& u) const;
-    /// Exact mode: 1 = start each ray's surface traversal at the uStartT texel of its pixel (the
-    /// nearest candidate brick; 3e38 = none on this ray), 0 = at the domain box.
-    void setStartPass(bool enabled) const;
+    /// Exact mode: scale s > 0 = start each ray's surface traversal at the uStartT texel of its
+    /// pixel, one texel per s x s pixels (at or before the nearest candidate brick of every ray
+    /// of the block; 3e38 = none), 0 = at the domain box.
+    void setStartPass(int scale) const;
 
 private:
     struct Locations {
@@ -141,7 +145,7 @@ private:
         GLint lightWS = -1, ambient = -1, diffuse = -1, specular = -1, shininess = -1, background = -1;
         GLint surfaceCount = -1, surfaceIso = -1, surfaceColor = -1;
         GLint sliceCount = -1, slicePlaneGS = -1, sliceWindow = -1, sliceMap = -1, sliceOpacity = -1;
-        GLint levelCount = -1, levelDims = -1, levelOffset = -1, levelBrick = -1;
+        GLint levelCount = -1, levelDims = -1, levelOffset = -1, levelBrick = -1, baseLevel = -1;
         GLint maxSteps = -1, sphereCenterGS = -1, sphereRadiusWS = -1;
         GLint atlasSlots = -1, sparseBrick = -1, subBrickLevel = -1;
         GLint useStartT = -1;

@@ -64,6 +64,7 @@ RaycastProgram* Renderer::Impl::program(RenderMode mode, bool counters)
 void Renderer::Impl::releaseGrid()
 {
     pyramidHost.clear();
+    startBoxes = {};
     coeffTex.reset();
     coeffBuf.reset();
     coeffBufTex.reset();
@@ -224,6 +225,8 @@ void Renderer::setMemoryBudget(std::int64_t bytes) { d->budget = std::max<std::i
 void Renderer::setPaperMarchEnabled(bool enabled) { d->paperEnabled = enabled; }
 
 void Renderer::setStartPassEnabled(bool enabled) { d->startPassEnabled = enabled; }
+
+void Renderer::setPyramidBaseLevel(int level) { d->baseLevelOverride = level < 0 ? -1 : level; }
 void Renderer::setCoefficientBufferEnabled(bool enabled) { d->coeffBufferEnabled = enabled; }
 bool Renderer::usesCoefficientBuffer() const { return d->hasGrid && !d->sparse && d->coeffBuffer; }
 bool Renderer::startPassEnabled() const { return d->startPassEnabled; }
@@ -409,20 +412,40 @@ bool Renderer::draw(const FrameParams& p)
     glm::ivec4 startRect(0, 0, W, H);
     std::vector<glm::ivec4> runs;
     if (p.mode == RenderMode::Exact && iso.count > 0 && m.startPassEnabled) {
-        startPass = m.drawStartPass(p, iso, startRect, runs);
+        startPass = m.drawStartPass(p, rays, iso, startRect, runs);
         if (!startPass && !m.f.takeError().empty()) {
             m.error = "draw: GL error in the start pass";
             return false;
         }
     }
-    prog->setStartPass(startPass);
+    prog->setStartPass(startPass ? kStartPassScale : 0);
     prog->setRays(rays);
     prog->setGrid(gridU);
     prog->setShading(shading);
     prog->setIsovalues(iso);
     prog->setSlices(slices);
-    if (p.mode == RenderMode::Exact)
+    if (p.mode == RenderMode::Exact) {
+        // Dense grids: the finest bricks (2 cells) pay where a pixel spans less than about a cell,
+        // else their extra test per brick costs more than the cells it skips, and the traversal
+        // starts at the 4-cell level (llvmpipe, N = 128: hydrogen at 512 x 512, 0.45 cells per
+        // pixel, 32-34 ms with 2-cell bricks against 37-48 with 4; Marschner-Lobb at 160 x 160,
+        // 1.2 cells per pixel, 32-33 against 29-30).
+        m.pyramid.baseLevel = 0;
+        const std::vector<int>& lb = m.pyramid.levelBrick;
+        if (!m.sparse && lb.size() > 1 && lb[1] == 2 * lb[0]) {
+            const double cell = std::min(std::min(cs.x, cs.y), cs.z);
+            double pixel;
+            if (cam.projection == Camera::Projection::Perspective)
+                pixel = 2.0 * std::tan(glm::radians(cam.fovYDeg) * 0.5) * glm::length(spec.box.center() - cam.eye) / double(H);
+            else
+                pixel = 2.0 * cam.orthoHalfHeight / double(H);
+            if (pixel >= kFinestBrickPixelFraction * double(lb[0]) * cell)
+                m.pyramid.baseLevel = 1;
+        }
+        if (!m.sparse && m.baseLevelOverride >= 0)
+            m.pyramid.baseLevel = std::min(m.baseLevelOverride, int(lb.size()) - 1);
         prog->setPyramid(m.pyramid);
+    }
     else
         prog->setPaper({p.maxSteps, f3((spec.box.center() - lo) / cs), float(0.5 * spec.box.diagonal())});
     if (m.sparse)

@@ -171,12 +171,18 @@ public:
     void setPaperMarchEnabled(bool enabled);
 
     /// Exact mode's start pass (default on): before the ray casting pass, the bricks of one
-    /// pyramid level whose range holds an isovalue are rasterised as boxes inflated by two pixel
-    /// footprints, and each ray's surface traversal starts at the nearest one (rays that meet
-    /// none skip it). Exact: no candidate brick lies before that start. Off: rays start at the
-    /// domain box (the switch exists for measurements and tests).
+    /// pyramid level whose range holds an isovalue are merged into boxes, inflated by a few pixel
+    /// footprints and rasterised into a target of one texel per 4 x 4 pixels, and each ray's
+    /// surface traversal starts at the nearest box (rays that meet none skip it). Exact: no
+    /// candidate brick lies before that start. Off: rays start at the domain box (the switch
+    /// exists for measurements and tests).
     void setStartPassEnabled(bool enabled);
     bool startPassEnabled() const;
+    /// Exact mode, dense grids: the pyramid level the traversal tests first on entering one of
+    /// its bricks. -1 (default): per frame, the finest level while a pixel spans less than 3/8
+    /// of its bricks' edge (0.75 cells for the default 2-cell bricks), else the next one; k >= 0: level k (clamped to the pyramid), for
+    /// measurements and tests. Every choice gives the same pixels.
+    void setPyramidBaseLevel(int level);
     /// Where a dense grid's (N+2)^3 coefficients fit GL_MAX_TEXTURE_BUFFER_SIZE, setGrid() stores
     /// them as a buffer texture (one index per fetch) instead of a 3D texture: the same floats, so
     /// the same pixels, and on llvmpipe a third less time per Exact frame. Default on; off keeps

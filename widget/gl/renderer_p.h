@@ -24,6 +24,21 @@ namespace polyiso::gl {
 // polynomial) and fetches them once per cell, not per step.
 inline constexpr bool kPointEvalTrilinear = false;
 
+/// The start pass's target has one texel per kStartPassScale x kStartPassScale pixels (startpass.cpp:
+/// its cost on llvmpipe is per rasterised block of the target, so fewer texels cost less; each
+/// texel's ray is the centre ray of its block, the boxes inflated to cover the block's other rays).
+inline constexpr int kStartPassScale = 4;
+
+/// Exact, dense grids: the pyramid's finest level is tested first while a pixel (at the grid's
+/// centre) spans less than this fraction of its bricks' edge (0.75 cells for 2-cell bricks),
+/// else the next level.
+inline constexpr double kFinestBrickPixelFraction = 0.375;
+
+/// Bricks [lo, hi) of one pyramid level (brick units).
+struct BrickBox {
+    glm::ivec3 lo, hi;
+};
+
 inline std::string mib(std::int64_t b)
 {
     char buf[64];
@@ -72,21 +87,36 @@ struct Renderer::Impl {
     // Start pass (Exact): the pyramid's texels on the host (the candidate bricks are picked per
     // frame), its program, boxes and per-pixel start target.
     std::vector<glm::vec2> pyramidHost;
+    /// The candidate boxes of the last isovalue set: bricks of `level` (-1: none fits the
+    /// budget) whose range holds an isovalue, merged into boxes (view-independent; dropped with
+    /// the grid).
+    struct StartBoxes {
+        bool valid = false;
+        std::vector<float> isovalues;
+        std::size_t budget = 0;
+        int level = -1;
+        std::vector<BrickBox> boxes;
+    } startBoxes;
+    void pickStartBoxes(const std::vector<float>& isovalues, std::size_t maxBoxes);
     Program proxyProg;
-    GLint proxyViewProj = -1, proxyEye = -1, proxyForward = -1, proxyOrtho = -1, proxyMargin = -1;
+    struct {
+        GLint viewSize = -1, origin0GS = -1, originDxGS = -1, originDyGS = -1, dir0WS = -1, dirDxWS = -1, dirDyWS = -1,
+              invCellSizeWS = -1, marginT = -1, scale = -1;
+    } proxyLoc;
     Buffer proxyBuf;
     Texture proxyTex;
     Texture startTex;
     Framebuffer startFbo;
     int startW = 0, startH = 0;
     bool startPassEnabled = true;
+    int baseLevelOverride = -1; // setPyramidBaseLevel
     /// Draws the start target for this frame; false (and nothing drawn) where the pass cannot be
     /// exact (eye inside or at a candidate box), then the rays start at the domain box.
     /// On success `rect` is the window rectangle (x0, y0, x1, y1, y up) outside which no ray
     /// meets a candidate brick (empty when x0 >= x1); the ray casting pass is scissored to it.
     /// `runs` are disjoint window rectangles covering every pixel whose ray may meet a candidate
     /// (rows of kStartTile-pixel tiles touched by a box's projection, merged along x).
-    bool drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect,
+    bool drawStartPass(const FrameParams& p, const RayUniforms& rays, const IsovalueParameters& iso, glm::ivec4& rect,
                        std::vector<glm::ivec4>& runs);
 
     // Offscreen target.

@@ -1,6 +1,15 @@
-// The start pass of Exact frames: the candidate bricks of one pyramid level, rasterised as
-// inflated boxes into a target that keeps the nearest ray parameter, so each ray starts its
-// traversal at its first candidate brick and rays that meet none are not cast.
+// The start pass of Exact frames: the candidate bricks of one pyramid level (those whose range
+// holds an isovalue), merged into boxes, inflated, and drawn as window rectangles into a target of
+// one texel per kStartPassScale^2 pixels that keeps the nearest entry of a ray into a box; each ray
+// starts its traversal there, and rays that meet no box are not cast.
+//
+// What the pass costs on llvmpipe (2 cores, N = 128): the old form, every candidate brick drawn as
+// an instanced 36-vertex cube at full resolution, took 5-7 ms of a 24 ms frame at 160 x 160 on
+// hydrogen. The brick count does not matter much once the bricks are merged (hydrogen's 4-cell
+// bricks at N = 128 become 512 boxes, ch2bet's 953); what remains is per rasterised block of
+// pixels, so the target's resolution is what sets the cost: ch2bet at 512 x 512 took 8.5 ms for
+// its 953 boxes at scale 2, and its 160 x 160 frames cost 60-67 ms of CPU at scale 2, 52-54 ms at
+// scale 4 (the base: 67-68 ms).
 #include "gl/renderer.h"
 
 #include "gl/renderer_p.h"
@@ -18,25 +27,31 @@
 namespace polyiso::gl {
 
 namespace {
-// Candidate boxes the start pass draws at most; the finest pyramid level with fewer is used.
-// The budget also follows the frame's size: each box costs the rasteriser its 12 triangles
-// whatever the pixel count, while what it saves (the steps from a coarser box to the surface) is
-// per pixel. One box per kPixelsPerStartBox pixels, within [kMinStartBoxes, kMaxStartBoxes]
-// (llvmpipe, N = 128, 160 x 160: 4096 boxes instead of 16384 cut ch2bet's frame from 35 to 29 ms
-// and Marschner-Lobb's from 47 to 41; at 512 x 512 both budgets gave the same time).
+// Candidate boxes (merged bricks) the start pass draws at most; the finest pyramid level whose
+// candidates merge into fewer is used. The budget follows the frame's size: each box costs the
+// rasteriser two triangles and the blocks of its rectangle, while what a finer level saves (the
+// steps from a coarser box to the surface) is per pixel. One box per kPixelsPerStartBox pixels,
+// within [kMinStartBoxes, kMaxStartBoxes].
 constexpr std::size_t kMaxStartBoxes = 16384;
 constexpr std::size_t kMinStartBoxes = 1024;
 constexpr std::size_t kPixelsPerStartBox = 6;
-// Bricks of a level the host scans at most per frame (finer levels are not considered).
+// The finest bricks the pass draws: 2-cell bricks (the pyramid's finest level) merge into several
+// times more boxes than 4-cell ones, and drawing them cost more than the tighter start saved
+// (llvmpipe, N = 128, 160 x 160, the pass alone: Marschner-Lobb 10 ms against 3, hydrogen 5
+// against 3).
+constexpr int kMinStartBrickCells = 4;
+// Bricks of a level the host scans at most when the isovalues change (finer levels are not
+// considered).
 constexpr std::int64_t kMaxStartScan = std::int64_t(1) << 18;
 } // namespace
 
 namespace {
-// Window rectangle (x0, y0, x1, y1) of the points' projections, grown by two pixels and clamped to
-// W x H; the whole frame if a point is not in front of the eye.
-glm::ivec4 windowRect(const glm::dmat4& vp, const std::vector<glm::dvec3>& pts, int W, int H)
+// Window rectangle (x0, y0, x1, y1) of the points' projections on a W x H frame, grown by two
+// pixels and clamped to CW x CH (the frame, or the start target's pixels: whole 4 x 4 blocks); all
+// of that if a point is not in front of the eye.
+glm::ivec4 windowRect(const glm::dmat4& vp, const std::vector<glm::dvec3>& pts, int W, int H, int CW, int CH)
 {
-    const glm::ivec4 full(0, 0, W, H);
+    const glm::ivec4 full(0, 0, CW, CH);
     if (pts.empty())
         return glm::ivec4(0);
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -52,8 +67,8 @@ glm::ivec4 windowRect(const glm::dmat4& vp, const std::vector<glm::dvec3>& pts, 
         x1 = std::max(x1, x);
         y1 = std::max(y1, y);
     }
-    return glm::ivec4(int(std::clamp(std::floor(x0) - 2.0, 0.0, double(W))), int(std::clamp(std::floor(y0) - 2.0, 0.0, double(H))),
-                      int(std::clamp(std::ceil(x1) + 2.0, 0.0, double(W))), int(std::clamp(std::ceil(y1) + 2.0, 0.0, double(H))));
+    return glm::ivec4(int(std::clamp(std::floor(x0) - 2.0, 0.0, double(CW))), int(std::clamp(std::floor(y0) - 2.0, 0.0, double(CH))),
+                      int(std::clamp(std::ceil(x1) + 2.0, 0.0, double(CW))), int(std::clamp(std::ceil(y1) + 2.0, 0.0, double(CH))));
 }
 
 glm::dmat4 frameViewProj(const Camera& cam, int W, int H, double nearPlane, double farPlane)
@@ -77,54 +92,109 @@ void boxCorners(const glm::dvec3& lo, const glm::dvec3& hi, std::vector<glm::dve
 }
 } // namespace
 
-bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameters& iso, glm::ivec4& rect,
-                                   std::vector<glm::ivec4>& runs)
+namespace {
+// Greedy box cover of the flagged bricks of a level (dims ld, flags cleared as bricks are taken):
+// each box grows along x, then y, then z while every brick it would take in is flagged. The
+// boxes' union is the bricks' union, and so is the union of their inflations (inflating by a
+// margin distributes over a union), so the start distances are those of the single bricks; only
+// the number of faces to rasterise falls. False when more than maxBoxes boxes would be needed.
+bool mergeBricks(std::vector<char>& flag, const glm::ivec3& ld, std::size_t maxBoxes, std::vector<BrickBox>& out)
+{
+    out.clear();
+    auto at = [&](int x, int y, int z) -> char& {
+        return flag[std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z))];
+    };
+    auto rowSet = [&](int x0, int x1, int y, int z) {
+        for (int x = x0; x < x1; ++x)
+            if (!at(x, y, z))
+                return false;
+        return true;
+    };
+    for (int z = 0; z < ld.z; ++z)
+        for (int y = 0; y < ld.y; ++y)
+            for (int x = 0; x < ld.x; ++x) {
+                if (!at(x, y, z))
+                    continue;
+                int x1 = x + 1;
+                while (x1 < ld.x && at(x1, y, z))
+                    ++x1;
+                int y1 = y + 1;
+                while (y1 < ld.y && rowSet(x, x1, y1, z))
+                    ++y1;
+                auto layerSet = [&](int zz) {
+                    for (int yy = y; yy < y1; ++yy)
+                        if (!rowSet(x, x1, yy, zz))
+                            return false;
+                    return true;
+                };
+                int z1 = z + 1;
+                while (z1 < ld.z && layerSet(z1))
+                    ++z1;
+                for (int zz = z; zz < z1; ++zz)
+                    for (int yy = y; yy < y1; ++yy)
+                        for (int xx = x; xx < x1; ++xx)
+                            at(xx, yy, zz) = 0;
+                out.push_back({glm::ivec3(x, y, z), glm::ivec3(x1, y1, z1)});
+                if (out.size() > maxBoxes)
+                    return false;
+            }
+    return true;
+}
+} // namespace
+
+void Renderer::Impl::pickStartBoxes(const std::vector<float>& isovalues, std::size_t maxBoxes)
+{
+    startBoxes = {};
+    startBoxes.valid = true;
+    startBoxes.isovalues = isovalues;
+    startBoxes.budget = maxBoxes;
+    auto holds = [&](const glm::vec2& r) {
+        for (float v : isovalues)
+            if (r.x <= v && v <= r.y)
+                return true;
+        return false;
+    };
+    // The finest level whose candidate bricks merge into few enough boxes.
+    std::vector<char> flag;
+    for (std::size_t level = 0; level < pyramid.levelDims.size(); ++level) {
+        const glm::ivec3 ld = pyramid.levelDims[level];
+        const std::int64_t n = std::int64_t(ld.x) * ld.y * ld.z;
+        if ((n > kMaxStartScan || pyramid.levelBrick[level] < kMinStartBrickCells) && level + 1 < pyramid.levelDims.size())
+            continue;
+        const std::size_t off = std::size_t(pyramid.levelOffset[level]);
+        flag.assign(std::size_t(n), 0);
+        for (std::size_t i = 0; i < std::size_t(n); ++i)
+            flag[i] = holds(pyramidHost[off + i]) ? 1 : 0;
+        if (mergeBricks(flag, ld, maxBoxes, startBoxes.boxes)) {
+            startBoxes.level = int(level);
+            return;
+        }
+    }
+    startBoxes.boxes.clear();
+}
+
+bool Renderer::Impl::drawStartPass(const FrameParams& p, const RayUniforms& rays, const IsovalueParameters& iso,
+                                   glm::ivec4& rect, std::vector<glm::ivec4>& runs)
 {
     runs.clear();
     const int W = p.width, H = p.height;
     const std::size_t levels = pyramid.levelDims.size();
     if (levels == 0 || pyramidHost.empty())
         return false;
-    auto holds = [&](const glm::vec2& r) {
-        for (int s = 0; s < iso.count; ++s)
-            if (r.x <= iso.isovalue[std::size_t(s)] && iso.isovalue[std::size_t(s)] <= r.y)
-                return true;
-        return false;
-    };
-    // The finest level whose candidate bricks are few enough.
     const std::size_t maxBoxes =
         std::clamp(std::size_t(W) * std::size_t(H) / kPixelsPerStartBox, kMinStartBoxes, kMaxStartBoxes);
-    std::size_t level = 0;
-    std::vector<glm::ivec3> cand;
-    for (; level < levels; ++level) {
-        const glm::ivec3 ld = pyramid.levelDims[level];
-        if (std::int64_t(ld.x) * ld.y * ld.z > kMaxStartScan && level + 1 < levels)
-            continue;
-        cand.clear();
-        const std::size_t off = std::size_t(pyramid.levelOffset[level]);
-        bool tooMany = false;
-        for (int z = 0; z < ld.z && !tooMany; ++z)
-            for (int y = 0; y < ld.y && !tooMany; ++y)
-                for (int x = 0; x < ld.x; ++x)
-                    if (holds(pyramidHost[off + std::size_t(x) + std::size_t(ld.x) * (std::size_t(y) + std::size_t(ld.y) * std::size_t(z))])) {
-                        cand.emplace_back(x, y, z);
-                        if (cand.size() > maxBoxes) {
-                            tooMany = true;
-                            break;
-                        }
-                    }
-        if (!tooMany)
-            break;
-    }
-    if (level >= levels)
+    const std::vector<float> isos(iso.isovalue.begin(), iso.isovalue.begin() + iso.count);
+    if (!startBoxes.valid || startBoxes.isovalues != isos || startBoxes.budget != maxBoxes)
+        pickStartBoxes(isos, maxBoxes);
+    if (startBoxes.level < 0)
         return false;
+    const std::vector<BrickBox>& cand = startBoxes.boxes;
     const Camera& cam = p.camera;
     const bool ortho = cam.projection == Camera::Projection::Orthographic;
     const glm::dvec3 fwd = cam.basis().forward;
     const glm::dvec3 lo = spec.box.lo, cs = spec.cellSizeWS();
-    // Margin: two pixel footprints at the far end of the domain (every brick is nearer), so the
-    // rasterised inflated box covers every pixel whose ray meets the brick, whatever the
-    // rasteriser's sub-pixel snapping; plus a float slack relative to the scene's size.
+    // Margin, in pixel footprints at the far end of the domain (every brick is nearer; below),
+    // plus a float slack relative to the scene's size.
     double far = 0.0;
     for (int c = 0; c < 8; ++c) {
         const glm::dvec3 q((c & 1) ? spec.box.hi.x : spec.box.lo.x, (c & 2) ? spec.box.hi.y : spec.box.lo.y,
@@ -142,13 +212,21 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
         footprint = std::max(2.0 * th / H, 2.0 * th * aspect / W) * std::max(far, 0.0);
     }
     const double slack = 1e-5 * (glm::length(spec.box.hi - spec.box.lo) + glm::length(cam.eye - spec.box.center()));
-    const double margin = 2.0 * footprint + slack;
-    std::vector<glm::vec4> boxes;
+    // A start texel serves kStartPassScale^2 pixels and is computed on the ray through the block's
+    // centre, which lies within (s - 1) / sqrt 2 pixel footprints of each of their rays; the box
+    // inflated by that holds, at every t where a pixel's ray is in the brick, the centre ray too,
+    // so the centre ray enters the box no later than any pixel's ray enters the brick. Coverage
+    // needs no margin of its own: the box's window rectangle is grown by two pixels and the
+    // fragment intersects the box exactly. A quarter footprint more absorbs the pixel
+    // coordinates' rounding.
+    const double margin = (0.25 + 0.7072 * double(kStartPassScale - 1)) * footprint + slack;
+    const int SW = (W + kStartPassScale - 1) / kStartPassScale, SH = (H + kStartPassScale - 1) / kStartPassScale;
+    std::vector<glm::dvec3> boxes;
     boxes.reserve(cand.size() * 2);
-    const int bs = pyramid.levelBrick[level];
+    const int bs = pyramid.levelBrick[std::size_t(startBoxes.level)];
     double nearest = std::numeric_limits<double>::infinity(), farthest = 0.0;
-    for (const glm::ivec3& b : cand) {
-        const glm::dvec3 c0 = glm::dvec3(b * bs), c1 = glm::dvec3(glm::min((b + 1) * bs, spec.dims));
+    for (const BrickBox& b : cand) {
+        const glm::dvec3 c0 = glm::dvec3(b.lo * bs), c1 = glm::dvec3(glm::min(b.hi * bs, spec.dims));
         const glm::dvec3 blo = lo + c0 * cs - margin, bhi = lo + c1 * cs + margin;
         // Distance of the eye (ortho: its plane) to the inflated box; at or inside it the
         // box's faces are clipped by the near plane: no start pass for this frame.
@@ -169,8 +247,8 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
             }
         }
         nearest = std::min(nearest, dist);
-        boxes.emplace_back(glm::vec3(blo), 0.0f);
-        boxes.emplace_back(glm::vec3(bhi), 0.0f);
+        boxes.push_back(blo);
+        boxes.push_back(bhi);
     }
     if (!cand.empty() && !(nearest > slack))
         return false;
@@ -182,17 +260,16 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
             return false;
         proxyProg = std::move(prog);
         const GLuint id = proxyProg.id();
-        proxyViewProj = f.GetUniformLocation(id, "uViewProj");
-        proxyEye = f.GetUniformLocation(id, "uEyeWS");
-        proxyForward = f.GetUniformLocation(id, "uForwardWS");
-        proxyOrtho = f.GetUniformLocation(id, "uOrtho");
-        proxyMargin = f.GetUniformLocation(id, "uMarginT");
-        f.ProgramUniform1i(id, f.GetUniformLocation(id, "uProxyBoxes"), GLint(unit(TextureUnit::ProxyBoxes)));
+        auto loc = [&](const char* name) { return f.GetUniformLocation(id, name); };
+        proxyLoc = {loc("uViewSize"), loc("uOrigin0GS"), loc("uOriginDxGS"), loc("uOriginDyGS"), loc("uDir0WS"),
+                    loc("uDirDxWS"),  loc("uDirDyWS"),   loc("uInvCellSizeWS"), loc("uMarginT"),
+                    loc("uScale")};
+        f.ProgramUniform1i(id, loc("uProxyBoxes"), GLint(unit(TextureUnit::ProxyBoxes)));
     }
-    if (!startFbo || startW != W || startH != H) {
+    if (!startFbo || startW != SW || startH != SH) {
         startFbo.reset();
         startTex = Texture::create(f, GL_TEXTURE_2D);
-        f.TextureStorage2D(startTex.id(), 1, GL_R32F, W, H);
+        f.TextureStorage2D(startTex.id(), 1, GL_R32F, SW, SH);
         f.TextureParameteri(startTex.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         f.TextureParameteri(startTex.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         startFbo = Framebuffer::create(f);
@@ -206,36 +283,52 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
             f.takeError();
             return false;
         }
-        startW = W;
-        startH = H;
+        startW = SW;
+        startH = SH;
     }
     rect = glm::ivec4(0);
+    // The host's scissor box is in frame pixels; the start target is smaller, and its clear and
+    // draw must cover all of it.
+    const GLboolean hostScissor = f.IsEnabled(GL_SCISSOR_TEST);
+    if (hostScissor)
+        f.Disable(GL_SCISSOR_TEST);
     const float never[4] = {3.0e38f, 0.0f, 0.0f, 0.0f};
     f.ClearNamedFramebufferfv(startFbo.id(), GL_COLOR, 0, never);
     if (!cand.empty()) {
-        proxyBuf = Buffer::create(f);
-        f.NamedBufferStorage(proxyBuf.id(), GLsizeiptr(boxes.size() * sizeof(glm::vec4)), boxes.data(), 0);
-        proxyTex = Texture::create(f, GL_TEXTURE_BUFFER);
-        f.TextureBuffer(proxyTex.id(), GL_RGBA32F, proxyBuf.id());
         const glm::dmat4 vpd = frameViewProj(cam, W, H, 0.5 * nearest, 2.0 * farthest + 1.0);
-        const glm::mat4 vp(vpd);
-        std::vector<glm::dvec3> corners;
-        corners.reserve(boxes.size() * 4);
-        for (std::size_t i = 0; i < boxes.size(); i += 2)
-            boxCorners(glm::dvec3(boxes[i]), glm::dvec3(boxes[i + 1]), corners);
-        rect = windowRect(vpd, corners, W, H);
-        // Tiles touched by some box's window rectangle; rows of them merged into runs.
+        // Per box its window rectangle (the bounding rectangle of its corners' projections, grown
+        // by two pixels) and its corners in grid space: the pass draws the rectangle, two
+        // triangles, and each fragment intersects its pixel's ray with the box (proxy.frag), so a
+        // box costs the rasteriser two triangles whatever its shape, not the six of its front faces.
+        std::vector<glm::vec4> texels;
+        texels.reserve(boxes.size() / 2 * 3);
         constexpr int kTile = 16;
         const int tx = (W + kTile - 1) / kTile, ty = (H + kTile - 1) / kTile;
         std::vector<char> touched(std::size_t(tx) * std::size_t(ty), 0);
         std::vector<glm::dvec3> one;
-        for (std::size_t i = 0; i < corners.size(); i += 8) {
-            one.assign(corners.begin() + std::ptrdiff_t(i), corners.begin() + std::ptrdiff_t(i + 8));
-            const glm::ivec4 r = windowRect(vpd, one, W, H);
-            for (int y = r.y / kTile; y < std::min(ty, (r.w + kTile - 1) / kTile); ++y)
-                for (int x = r.x / kTile; x < std::min(tx, (r.z + kTile - 1) / kTile); ++x)
+        rect = glm::ivec4(W, H, 0, 0);
+        for (std::size_t i = 0; i < boxes.size(); i += 2) {
+            one.clear();
+            boxCorners(boxes[i], boxes[i + 1], one);
+            // Drawn clamped to the target's whole blocks (SW x SH texels of kStartPassScale^2
+            // pixels), not to the frame: where W or H is not a multiple of the scale, the last
+            // texel's centre ray lies beyond the frame's edge and a rectangle clamped to the frame
+            // would not cover it, leaving that texel's pixels without a start.
+            const glm::ivec4 r = windowRect(vpd, one, W, H, SW * kStartPassScale, SH * kStartPassScale);
+            const glm::ivec4 rf(std::min(r.x, W), std::min(r.y, H), std::min(r.z, W), std::min(r.w, H));
+            if (rf.x >= rf.z || rf.y >= rf.w)
+                continue;
+            rect = glm::ivec4(std::min(rect.x, rf.x), std::min(rect.y, rf.y), std::max(rect.z, rf.z), std::max(rect.w, rf.w));
+            texels.emplace_back(r);
+            texels.emplace_back(glm::vec3((boxes[i] - lo) / cs), 0.0f);
+            texels.emplace_back(glm::vec3((boxes[i + 1] - lo) / cs), 0.0f);
+            // Tiles touched by some box's window rectangle; rows of them merged into runs.
+            for (int y = rf.y / kTile; y < std::min(ty, (rf.w + kTile - 1) / kTile); ++y)
+                for (int x = rf.x / kTile; x < std::min(tx, (rf.z + kTile - 1) / kTile); ++x)
                     touched[std::size_t(y) * std::size_t(tx) + std::size_t(x)] = 1;
         }
+        if (texels.empty())
+            rect = glm::ivec4(0);
         for (int y = 0; y < ty; ++y)
             for (int x = 0; x < tx;) {
                 if (!touched[std::size_t(y) * std::size_t(tx) + std::size_t(x)]) {
@@ -247,41 +340,57 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const IsovalueParameter
                     ++x;
                 runs.emplace_back(x0 * kTile, y * kTile, std::min(W, x * kTile), std::min(H, (y + 1) * kTile));
             }
+        if (texels.empty()) {
+            if (hostScissor)
+                f.Enable(GL_SCISSOR_TEST);
+            f.BindTextureUnit(unit(TextureUnit::StartT), startTex.id());
+            return true;
+        }
+        proxyBuf = Buffer::create(f);
+        f.NamedBufferStorage(proxyBuf.id(), GLsizeiptr(texels.size() * sizeof(glm::vec4)), texels.data(), 0);
+        proxyTex = Texture::create(f, GL_TEXTURE_BUFFER);
+        f.TextureBuffer(proxyTex.id(), GL_RGBA32F, proxyBuf.id());
         const GLuint id = proxyProg.id();
-        f.ProgramUniformMatrix4fv(id, proxyViewProj, 1, GL_FALSE, glm::value_ptr(vp));
-        const glm::vec3 eye(cam.eye), fw(fwd);
-        f.ProgramUniform3fv(id, proxyEye, 1, &eye.x);
-        f.ProgramUniform3fv(id, proxyForward, 1, &fw.x);
-        f.ProgramUniform1i(id, proxyOrtho, ortho ? 1 : 0);
-        f.ProgramUniform1f(id, proxyMargin, float(margin));
-        GLint prevDraw = 0, blendEq = GL_FUNC_ADD, cullMode = GL_BACK;
+        f.ProgramUniform2fv(id, proxyLoc.viewSize, 1, &rays.viewSize.x);
+        f.ProgramUniform1i(id, proxyLoc.scale, kStartPassScale);
+        f.ProgramUniform3fv(id, proxyLoc.origin0GS, 1, &rays.origin0GS.x);
+        f.ProgramUniform3fv(id, proxyLoc.originDxGS, 1, &rays.originDxGS.x);
+        f.ProgramUniform3fv(id, proxyLoc.originDyGS, 1, &rays.originDyGS.x);
+        f.ProgramUniform3fv(id, proxyLoc.dir0WS, 1, &rays.dir0WS.x);
+        f.ProgramUniform3fv(id, proxyLoc.dirDxWS, 1, &rays.dirDxWS.x);
+        f.ProgramUniform3fv(id, proxyLoc.dirDyWS, 1, &rays.dirDyWS.x);
+        const glm::vec3 invCs(1.0 / cs);
+        f.ProgramUniform3fv(id, proxyLoc.invCellSizeWS, 1, &invCs.x);
+        // The fragment's entry is exact up to float rounding (the box is already inflated): only
+        // the slack is taken off (the face-interpolating pass took off the whole margin again).
+        f.ProgramUniform1f(id, proxyLoc.marginT, float(slack));
+        GLint prevDraw = 0, blendEq = GL_FUNC_ADD;
         f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
         f.GetIntegerv(GL_BLEND_EQUATION_RGB, &blendEq);
-        f.GetIntegerv(GL_CULL_FACE_MODE, &cullMode);
         const GLboolean blend = f.IsEnabled(GL_BLEND), cull = f.IsEnabled(GL_CULL_FACE), depth = f.IsEnabled(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, startFbo.id());
-        f.Viewport(0, 0, W, H);
+        f.Viewport(0, 0, SW, SH);
         f.Disable(GL_DEPTH_TEST);
         f.Enable(GL_BLEND);
         f.BlendEquation(GL_MIN);
-        f.Enable(GL_CULL_FACE);
-        f.CullFace(GL_BACK);
+        f.Disable(GL_CULL_FACE);
         f.BindTextureUnit(unit(TextureUnit::ProxyBoxes), proxyTex.id());
         f.UseProgram(id);
         f.BindVertexArray(vao.id());
-        f.DrawArraysInstanced(GL_TRIANGLES, 0, 36, GLsizei(cand.size()));
+        f.DrawArrays(GL_TRIANGLES, 0, GLsizei(texels.size() / 3 * 6));
         f.BindVertexArray(0);
         f.UseProgram(0);
         f.BlendEquation(GLenum(blendEq));
-        f.CullFace(GLenum(cullMode));
         if (!blend)
             f.Disable(GL_BLEND);
-        if (!cull)
-            f.Disable(GL_CULL_FACE);
+        if (cull)
+            f.Enable(GL_CULL_FACE);
         if (depth)
             f.Enable(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
     }
+    if (hostScissor)
+        f.Enable(GL_SCISSOR_TEST);
     f.BindTextureUnit(unit(TextureUnit::StartT), startTex.id());
     return true;
 }

@@ -32,9 +32,9 @@ inline constexpr int kBrickSlotBytes = 8;        ///< RG32F (slot, constant) per
 inline constexpr int kPaperMonomialBytes = 27 * 4; ///< PaperMarch: 27 floats per cell
 inline constexpr int kFramebufferPixelBytes = 4 + 4 + 4; ///< RGBA8 colour, R32F hit t, D32F depth
 /// Cells per edge of the dense pyramid's level-0 bricks (BoundsPyramid::build's default).
-inline constexpr int kDenseBaseBrick = 4;
+inline constexpr int kDenseBaseBrick = 2;
 /// Sub-brick mip levels of the sparse cell ranges at most: 2^3 and 4^3 cells (the dense
-/// pyramid's base brick), which the traversal skips inside a stored brick.
+/// pyramid's first two levels), which the traversal skips inside a stored brick.
 inline constexpr int kMaxSubBrickLevels = 2;
 
 /// Pyramid texels (bricks over all levels) for a level 0 of `level0Dims` bricks.

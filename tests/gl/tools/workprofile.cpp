@@ -71,7 +71,16 @@ int main(int argc, char** argv)
     const QCommandLineOption optScale(QStringLiteral("scale"), QStringLiteral("heat-map maxima of cells,polys,root iterations,pyramid tests"),
                                       QStringLiteral("C,P,R,T"), QStringLiteral("64,16,64,32"));
     const QCommandLineOption optRef(QStringLiteral("reference"), QStringLiteral("also count hit pixels missed / extra against the CPU reference"));
+    const QCommandLineOption optAb(QStringLiteral("ab-shaders"),
+                                   QStringLiteral("A/B timing instead of the profile: two shader folders (POLYISO_SHADER_DIR), one renderer each, their "
+                                                  "frames interleaved one by one, in the order AB BA AB ... (start pass on); prints both medians and the median of the per-pair ratios B/A"),
+                                   QStringLiteral("DIR_A,DIR_B"));
+    const QCommandLineOption optBase(QStringLiteral("base-level"),
+                                     QStringLiteral("pyramid level the traversal tests first (Renderer::setPyramidBaseLevel; default -1: per frame)"),
+                                     QStringLiteral("K"), QStringLiteral("-1"));
     cl.addOption(optRef);
+    cl.addOption(optAb);
+    cl.addOption(optBase);
     cl.addOptions({optData, optGrids, optSize, optCam, optIso, optFrames, optOut, optTag, optPasses, optScale});
     cl.process(app);
 
@@ -88,10 +97,80 @@ int main(int argc, char** argv)
         std::fprintf(stderr, "no GL context: %s\n", ctx.errorString().c_str());
         return 1;
     }
+    auto initRenderer = [&](gl::Renderer& rr) {
+        if (!rr.initialize(ctx.resolver())) {
+            std::fprintf(stderr, "renderer: %s\n", rr.errorString().c_str());
+            return false;
+        }
+        rr.setPyramidBaseLevel(cl.value(optBase).toInt());
+        return true;
+    };
+    auto gridFor = [&](const FieldInput& in, const QString& ns) {
+        BuildOptions bo;
+        bo.cellsLongest = ns.toInt();
+        BuiltGrid g = buildGrid(in, bo);
+        ctx.makeCurrent();
+        return g;
+    };
+    // The renderer's own W x H target (outputHitDepth; the context's is 16 x 16).
+    auto frameFor = [&](const BuiltGrid& g, const FieldInput& in) {
+        gl::FrameParams p;
+        p.width = W;
+        p.height = H;
+        p.camera = Camera::orbit(g.grid->grid().box, cam[0].toDouble(), cam[1].toDouble(), cam[2].toDouble(), cam[3].toDouble());
+        p.isovalue = cl.isSet(optIso) ? cl.value(optIso).toDouble() : in.defaultIsovalue;
+        p.outputHitDepth = true;
+        return p;
+    };
     gl::Renderer r;
-    if (!r.initialize(ctx.resolver())) {
-        std::fprintf(stderr, "renderer: %s\n", r.errorString().c_str());
+    if (!initRenderer(r))
         return 1;
+    if (cl.isSet(optAb)) {
+        const QStringList dirs = cl.value(optAb).split(QLatin1Char(','));
+        if (dirs.size() != 2) {
+            std::fprintf(stderr, "bad --ab-shaders (expected DIR_A,DIR_B)\n");
+            return 2;
+        }
+        gl::Renderer rb;
+        if (!initRenderer(rb))
+            return 1;
+        gl::Renderer* rs[2] = {&r, &rb};
+        std::printf("| dataset | N | A ms | B ms | B / A |\n|---|---:|---:|---:|---:|\n");
+        for (const QString& spec : cl.value(optData).split(QLatin1Char(','))) {
+            const FieldInput in = openSource(spec.toStdString());
+            for (const QString& ns : cl.value(optGrids).split(QLatin1Char(','))) {
+                const BuiltGrid g = gridFor(in, ns);
+                const gl::FrameParams p = frameFor(g, in);
+                for (int k = 0; k < 2; ++k) {
+                    // The programs are built at the first draw, from the folder in the environment then.
+                    qputenv("POLYISO_SHADER_DIR", dirs[k].toLocal8Bit());
+                    if (!rs[k]->setGrid(*g.grid, *g.pyramid) || !rs[k]->draw(p)) {
+                        std::fprintf(stderr, "%s: %s\n", qPrintable(dirs[k]), rs[k]->errorString().c_str());
+                        return 1;
+                    }
+                    rs[k]->finish();
+                }
+                std::vector<double> t[2], ratio;
+                for (int i = 0; i < frames; ++i) {
+                    for (int kk = 0; kk < 2; ++kk) {
+                        const int k = (i & 1) ? 1 - kk : kk; // A B, B A, ...: no side is always second
+                        const auto t0 = std::chrono::steady_clock::now();
+                        if (!rs[k]->draw(p))
+                            throw std::runtime_error("draw: " + rs[k]->errorString());
+                        rs[k]->finish();
+                        t[k].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+                    }
+                    ratio.push_back(t[1].back() / t[0].back());
+                }
+                auto median = [](std::vector<double> v) {
+                    std::sort(v.begin(), v.end());
+                    return v[v.size() / 2];
+                };
+                std::printf("| %s | %s | %.1f | %.1f | %.3f |\n", qPrintable(baseName(spec)), qPrintable(ns), median(t[0]), median(t[1]), median(ratio));
+                std::fflush(stdout);
+            }
+        }
+        return 0;
     }
     std::printf("| dataset | N | start pass | frame ms | no-hit ms | counting ms | hit px | cells/px | polys/px | root it/px | pyr/px | "
                 "cells/hit px | polys/hit px | root it/hit px | divergence (4x4 max / mean, cells; polys; roots) |\n");
@@ -100,21 +179,12 @@ int main(int argc, char** argv)
     for (const QString& spec : cl.value(optData).split(QLatin1Char(','))) {
         const FieldInput in = openSource(spec.toStdString());
         for (const QString& ns : cl.value(optGrids).split(QLatin1Char(','))) {
-            BuildOptions bo;
-            bo.cellsLongest = ns.toInt();
-            const BuiltGrid g = buildGrid(in, bo);
-            ctx.makeCurrent();
+            const BuiltGrid g = gridFor(in, ns);
             if (!r.setGrid(*g.grid, *g.pyramid)) {
                 std::fprintf(stderr, "upload: %s\n", r.errorString().c_str());
                 return 1;
             }
-            const GridSpec& gs = g.grid->grid();
-            gl::FrameParams p;
-            p.width = W;
-            p.height = H;
-            p.camera = Camera::orbit(gs.box, cam[0].toDouble(), cam[1].toDouble(), cam[2].toDouble(), cam[3].toDouble());
-            p.isovalue = cl.isSet(optIso) ? cl.value(optIso).toDouble() : in.defaultIsovalue;
-            p.outputHitDepth = true; // the renderer's own W x H target (the context's is 16 x 16)
+            const gl::FrameParams p = frameFor(g, in);
             for (const QString& variant : cl.value(optPasses).split(QLatin1Char(','))) {
             r.setStartPassEnabled(variant == QLatin1String("on"));
             const double tFrame = medianFrameMs(r, p, frames);
