@@ -117,6 +117,26 @@ def ray_depths(pd, lo, hi, w, h):
     return out
 
 
+def closest_distances(pd, ref, lo, hi, w, h, cell):
+    """Distance from each ray-cast hit point (on the spline's isosurface) to the nearest point of
+    the mesh, in cells: unlike the depth along the ray, a grazing ray does not magnify it."""
+    loc = vtk.vtkStaticCellLocator()
+    loc.SetDataSet(pd)
+    loc.BuildLocator()
+    ext = hi - lo
+    js, is_ = np.nonzero(np.isfinite(ref))
+    cp = [0.0, 0.0, 0.0]
+    cid, sid, d2 = vtk.reference(0), vtk.reference(0), vtk.reference(0.0)
+    out = np.empty(len(js))
+    for n, (j, i) in enumerate(zip(js, is_)):
+        p = (lo[0] + (i + 0.5) / w * ext[0], hi[1] - (j + 0.5) / h * ext[1], hi[2] - ref[j, i])
+        loc.FindClosestPoint(p, cp, cid, sid, d2)
+        out[n] = math.sqrt(float(d2))
+    d = out / cell
+    return {"points": int(d.size), "mean_cells": float(d.mean()) if d.size else None,
+            "p99_cells": float(np.percentile(d, 99)) if d.size else None, "max_cells": float(d.max()) if d.size else None}
+
+
 def compare(depth, ref, cell):
     both = np.isfinite(depth) & np.isfinite(ref)
     d = np.abs(depth[both] - ref[both]) / cell
@@ -144,24 +164,33 @@ def main():
     ap.add_argument("--size", type=int, default=192, help="ortho rays per axis for the distances")
     ap.add_argument("--quick", action="store_true", help="small datasets only")
     ap.add_argument("--large-only", action="store_true", help="the 256^3 volumes and ch2bet only")
+    ap.add_argument("--refined-only", action="store_true", help="only the rows at a fixed --mesh-refine")
     ap.add_argument("--times-only", action="store_true",
                     help="times and vertex counts only, no ray distances (they depend on the mesh alone)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs/bench/mesh-export"))
     args = ap.parse_args()
 
-    datasets = [("analytic:sphere", 48, None), ("analytic:torus", 64, None), ("analytic:hydrogen", 64, None),
-                ("analytic:thin-shell", 64, None)]
+    # (input, grid N or 0 for the file's own, iso or None for the default, --mesh-refine or 0 for
+    # automatic). The refine-2 rows show what a finer lattice buys against flying edges at its one
+    # resolution: the chords between vertices on the surface dominate the distance otherwise.
+    datasets = [("analytic:sphere", 48, None, 0), ("analytic:torus", 64, None, 0), ("analytic:hydrogen", 64, None, 0),
+                ("analytic:thin-shell", 64, None, 0)]
     if args.large_only:
         datasets = []
     if not args.quick:
-        datasets += [("analytic:marschner-lobb", 256, None), ("analytic:tangle", 256, None),
-                     (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0)]
+        datasets += [("analytic:marschner-lobb", 256, None, 0), ("analytic:marschner-lobb", 256, None, 2),
+                     ("analytic:tangle", 256, None, 0), ("analytic:tangle", 256, None, 2),
+                     (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0, 0),
+                     (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0, 2)]
+    if args.refined_only:
+        datasets = [d for d in datasets if d[3]]
     rows = []
     tmp = tempfile.mkdtemp(prefix="polyiso-mesh-bench-")
-    for inp, n, iso in datasets:
+    for inp, n, iso, refine in datasets:
         common = [inp] + (["--grid", str(n)] if n else []) + (["--iso", str(iso)] if iso is not None else [])
         ply = os.path.join(tmp, "m.ply")
-        runs = [json.loads(run([args.render] + common + ["--export-mesh", ply, "--json"])) for _ in range(args.repeats)]
+        export = ["--export-mesh", ply, "--json"] + (["--mesh-refine", str(refine)] if refine else [])
+        runs = [json.loads(run([args.render] + common + export)) for _ in range(args.repeats)]
         best = min(runs, key=lambda j: j["mesh"]["mesh_ms"])
         m = best["mesh"]
         lo, hi = np.array(best["domain"]["lo"]), np.array(best["domain"]["hi"])
@@ -204,20 +233,24 @@ def main():
         pts, tris = read_ply(ply)
         if args.times_only:
             ours_d = fe_d = {"pixels_both": 0, "missing": 0, "extra": 0, "mean_cells": None, "p99_cells": None, "max_cells": None}
+            ours_c = fe_c = {"points": 0, "mean_cells": None, "p99_cells": None, "max_cells": None}
         else:
             pfm = os.path.join(tmp, "ref.pfm")
             run([args.render] + common + ["--reference", "--ortho", "--size", f"{args.size}x{args.size}", "--depth", pfm])
             ref = read_pfm(pfm).astype(np.float64)
             cell = float(h.min())
-            ours_d = compare(ray_depths(polydata(pts, tris), lo, hi, args.size, args.size), ref, cell)
-            fe_d = compare(ray_depths(polydata(fe_pts, fe_tris), lo, hi, args.size, args.size), ref, cell)
+            ours_pd, fe_pd = polydata(pts, tris), polydata(fe_pts, fe_tris)
+            ours_d = compare(ray_depths(ours_pd, lo, hi, args.size, args.size), ref, cell)
+            fe_d = compare(ray_depths(fe_pd, lo, hi, args.size, args.size), ref, cell)
+            ours_c = closest_distances(ours_pd, ref, lo, hi, args.size, args.size, cell)
+            fe_c = closest_distances(fe_pd, ref, lo, hi, args.size, args.size, cell)
         row = {
             "input": os.path.basename(inp), "grid": [int(d) for d in dims], "iso": iso_v,
             "ours": {"vertices": int(m["vertices"]), "triangles": int(m["triangles"]), "mesh_ms": m["mesh_ms"],
                      "write_ms": m["write_ms"], "all_mesh_ms": [r["mesh"]["mesh_ms"] for r in runs], "refine": m["refine"], "topology_cubes": m["topology_cubes"],
-                     "max_residual_rel": m["max_residual_rel"], "ray": ours_d},
+                     "max_residual_rel": m["max_residual_rel"], "ray": ours_d, "closest": ours_c},
             "vtk_flying_edges": {"vertices": int(fe_out.GetNumberOfPoints()), "triangles": int(fe_out.GetNumberOfCells()),
-                                 "ms": min(fe_ms), "all_ms": fe_ms, "ray": fe_d},
+                                 "ms": min(fe_ms), "all_ms": fe_ms, "ray": fe_d, "closest": fe_c},
         }
         if name and true_distance(name, pts) is not None:
             row["ours"]["true_max"] = float(true_distance(name, pts).max())
@@ -230,14 +263,16 @@ def main():
     with open(args.out + ".json", "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
     fmt = lambda v, p=3: "—" if v is None else f"{v:.{p}f}"
-    lines = ["| input | grid | iso | vertices ours / FE | ms ours (mesh) / FE | ratio | ray distance mean ours / FE (cells) | p99 ours / FE | max ours / FE | true max ours / FE | refine, topology cubes | residual (rel) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| input | grid | iso | vertices ours / FE | ms ours (mesh) / FE | ratio | ray distance mean ours / FE (cells) | p99 ours / FE | max ours / FE | closest-point mean ours / FE (cells) | p99 ours / FE | max ours / FE | true max ours / FE | refine, topology cubes | residual (rel) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         o, v = r["ours"], r["vtk_flying_edges"]
         true = f"{o['true_max']:.2e} / {v['true_max']:.2e}" if "true_max" in o else "—"
         lines.append(f"| {r['input']} | {'x'.join(map(str, r['grid']))} | {r['iso']:g} | {o['vertices']} / {v['vertices']} | "
                      f"{o['mesh_ms']:.0f} / {v['ms']:.0f} | {o['mesh_ms'] / v['ms']:.2f} | {fmt(o['ray']['mean_cells'], 4)} / {fmt(v['ray']['mean_cells'], 4)} | "
                      f"{fmt(o['ray']['p99_cells'])} / {fmt(v['ray']['p99_cells'])} | {fmt(o['ray']['max_cells'])} / {fmt(v['ray']['max_cells'])} | "
+                     f"{fmt(o['closest']['mean_cells'], 4)} / {fmt(v['closest']['mean_cells'], 4)} | {fmt(o['closest']['p99_cells'])} / {fmt(v['closest']['p99_cells'])} | "
+                     f"{fmt(o['closest']['max_cells'])} / {fmt(v['closest']['max_cells'])} | "
                      f"{true} | k={o['refine']}, {o['topology_cubes']} | {o['max_residual_rel']:.1e} |")
     print("\n".join(lines))
     print(json.dumps(meta))
