@@ -296,6 +296,86 @@ private slots:
         QVERIFY2(hits > 200, "the box must show the surface");
         QCOMPARE(differ, 0LL);
     }
+    // A host that leaves its own pipeline state set (a colour mask without red, culling of every
+    // face, blending with a MAX alpha equation, line polygons) gets the frame it gets without
+    // it, and its state back. Without the renderer's PipelineState the culled full-screen
+    // triangle is a black frame, and the masked red channel leaves the start pass's R32F target
+    // uncleared and unwritten (the previous view's entries: late starts, missed hits).
+    void hostPipelineStateIsIgnoredAndRestored()
+    {
+        const BuiltGrid g = analyticGrid("tangle", 40);
+        const double iso = makeAnalytic("tangle")->defaultIsovalue();
+        QVERIFY(m_renderer.setGrid(*g.grid, *g.pyramid));
+        m_renderer.setStartPassEnabled(true);
+        FrameParams p;
+        p.width = 113;
+        p.height = 97;
+        p.camera = Camera::orbit(g.grid->grid().box, 30.0, 20.0, 1.6, 30.0);
+        p.isovalue = iso;
+        p.outputHitDepth = true;
+        RenderImage plain, other, hosted;
+        QVERIFY(renderFrame(m_renderer, p, plain));
+        FrameParams q = p;
+        q.camera = Camera::orbit(g.grid->grid().box, 120.0, -30.0, 1.6, 30.0);
+        QVERIFY(renderFrame(m_renderer, q, other));
+        using EnableFn = void (*)(GLenum);
+        using IsEnabledFn = GLboolean (*)(GLenum);
+        using ColorMaskFn = void (*)(GLboolean, GLboolean, GLboolean, GLboolean);
+        using EnumFn = void (*)(GLenum);
+        using Enum2Fn = void (*)(GLenum, GLenum);
+        using GetBoolFn = void (*)(GLenum, GLboolean*);
+        using GetIntFn = void (*)(GLenum, GLint*);
+        const auto& res = m_ctx.resolver();
+        const auto enable = reinterpret_cast<EnableFn>(res("glEnable"));
+        const auto disable = reinterpret_cast<EnableFn>(res("glDisable"));
+        const auto isEnabled = reinterpret_cast<IsEnabledFn>(res("glIsEnabled"));
+        const auto colorMask = reinterpret_cast<ColorMaskFn>(res("glColorMask"));
+        const auto cullFace = reinterpret_cast<EnumFn>(res("glCullFace"));
+        const auto blendEq = reinterpret_cast<Enum2Fn>(res("glBlendEquationSeparate"));
+        const auto polygonMode = reinterpret_cast<Enum2Fn>(res("glPolygonMode"));
+        const auto getBool = reinterpret_cast<GetBoolFn>(res("glGetBooleanv"));
+        const auto getInt = reinterpret_cast<GetIntFn>(res("glGetIntegerv"));
+        QVERIFY(enable && disable && isEnabled && colorMask && cullFace && blendEq && polygonMode && getBool && getInt);
+        colorMask(GL_FALSE, GL_TRUE, GL_TRUE, GL_TRUE);
+        cullFace(GL_FRONT_AND_BACK);
+        enable(GL_CULL_FACE);
+        enable(GL_BLEND);
+        blendEq(GL_FUNC_ADD, GL_MAX);
+        polygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        const bool ok = renderFrame(m_renderer, p, hosted);
+        GLboolean mask[4] = {};
+        getBool(GL_COLOR_WRITEMASK, mask);
+        GLint eqRgb = 0, eqAlpha = 0, cullMode = 0, poly[2] = {0, 0};
+        getInt(GL_BLEND_EQUATION_RGB, &eqRgb);
+        getInt(GL_BLEND_EQUATION_ALPHA, &eqAlpha);
+        getInt(GL_CULL_FACE_MODE, &cullMode);
+        getInt(GL_POLYGON_MODE, poly);
+        const bool cull = isEnabled(GL_CULL_FACE), blend = isEnabled(GL_BLEND);
+        colorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        cullFace(GL_BACK);
+        disable(GL_CULL_FACE);
+        disable(GL_BLEND);
+        blendEq(GL_FUNC_ADD, GL_FUNC_ADD);
+        polygonMode(GL_FRONT_AND_BACK, GL_FILL);
+        QVERIFY(ok);
+        QVERIFY(!mask[0] && mask[1] && mask[2] && mask[3]);
+        QCOMPARE(eqRgb, GLint(GL_FUNC_ADD));
+        QCOMPARE(eqAlpha, GLint(GL_MAX));
+        QCOMPARE(cullMode, GLint(GL_FRONT_AND_BACK));
+        QCOMPARE(poly[0], GLint(GL_LINE));
+        QVERIFY(cull && blend);
+        long long hits = 0, differ = 0;
+        for (std::size_t i = 0; i < plain.depth.size(); ++i) {
+            hits += std::isfinite(plain.depth[i]);
+            const bool same = (std::isfinite(plain.depth[i]) == std::isfinite(hosted.depth[i]))
+                && (!std::isfinite(plain.depth[i]) || plain.depth[i] == hosted.depth[i]);
+            differ += !same;
+        }
+        qInfo("under the host's state: %lld hit pixels, %lld differ from the frame without it", hits, differ);
+        QVERIFY2(hits > 1000, "the frame must show the surface");
+        QCOMPARE(differ, 0LL);
+        QVERIFY(plain.rgba == hosted.rgba);
+    }
 };
 
 QTEST_GUILESS_MAIN(TstGlWorkCounters)

@@ -9,7 +9,7 @@ add_library(polyiso_gl STATIC
   gridupload.cpp
   heatmap.cpp heatmap.h
   raycastprogram.cpp raycastprogram.h
-  renderer.cpp renderer.h renderer_p.h startpass.cpp
+  pipelinestate.h renderer.cpp renderer.h renderer_p.h startpass.cpp
   shaderbuilder.cpp shaderbuilder.h)
 set_target_properties(polyiso_gl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(polyiso_gl PUBLIC "${PROJECT_SOURCE_DIR}/widget")

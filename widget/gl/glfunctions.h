@@ -82,7 +82,15 @@ using ProcResolver = std::function<void*(const char*)>;
     X(BlendEquation, PFNGLBLENDEQUATIONPROC)                                      \
     X(CullFace, PFNGLCULLFACEPROC)                                                \
     X(Scissor, PFNGLSCISSORPROC)                                                  \
-    X(ClearNamedFramebufferfv, PFNGLCLEARNAMEDFRAMEBUFFERFVPROC)
+    X(ClearNamedFramebufferfv, PFNGLCLEARNAMEDFRAMEBUFFERFVPROC)                  \
+    X(GetBooleani_v, PFNGLGETBOOLEANI_VPROC)                                      \
+    X(GetIntegeri_v, PFNGLGETINTEGERI_VPROC)                                      \
+    X(IsEnabledi, PFNGLISENABLEDIPROC)                                            \
+    X(Enablei, PFNGLENABLEIPROC)                                                  \
+    X(Disablei, PFNGLDISABLEIPROC)                                                \
+    X(ColorMaski, PFNGLCOLORMASKIPROC)                                            \
+    X(BlendEquationSeparatei, PFNGLBLENDEQUATIONSEPARATEIPROC)                    \
+    X(PolygonMode, PFNGLPOLYGONMODEPROC)
 
 /// The function table. Members are named like the GL functions without the "gl" prefix.
 struct GlFunctions {

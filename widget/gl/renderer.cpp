@@ -1,6 +1,7 @@
 #include "gl/renderer.h"
 
 #include "gl/colormaps.h"
+#include "gl/pipelinestate.h"
 #include "gl/renderer_p.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -461,6 +462,9 @@ bool Renderer::draw(const FrameParams& p)
             return false;
         m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.id());
     }
+    // Colour writes on, no culling or blending, filled polygons (the host's state back on every
+    // return): the frame is the ray caster's whatever the host left set.
+    const PipelineState state(m.f);
     const GLboolean depthTest = m.f.IsEnabled(GL_DEPTH_TEST);
     GLint depthFunc = GL_LESS, depthMask = GL_TRUE;
     m.f.GetIntegerv(GL_DEPTH_FUNC, &depthFunc);

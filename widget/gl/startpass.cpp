@@ -12,6 +12,7 @@
 // scale 4 (the base: 67-68 ms).
 #include "gl/renderer.h"
 
+#include "gl/pipelinestate.h"
 #include "gl/renderer_p.h"
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -287,6 +288,9 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const RayUniforms& rays
         startH = SH;
     }
     rect = glm::ivec4(0);
+    // Colour writes on, no culling, filled polygons, blending GL_MIN (the nearest entry), the
+    // host's state back on every return: its clear and draw must write every texel.
+    const PipelineState state(f, true);
     // The host's scissor box is in frame pixels; the start target is smaller, and its clear and
     // draw must cover all of it.
     const GLboolean hostScissor = f.IsEnabled(GL_SCISSOR_TEST);
@@ -364,27 +368,18 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const RayUniforms& rays
         // The fragment's entry is exact up to float rounding (the box is already inflated): only
         // the slack is taken off (the face-interpolating pass took off the whole margin again).
         f.ProgramUniform1f(id, proxyLoc.marginT, float(slack));
-        GLint prevDraw = 0, blendEq = GL_FUNC_ADD;
+        GLint prevDraw = 0;
         f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
-        f.GetIntegerv(GL_BLEND_EQUATION_RGB, &blendEq);
-        const GLboolean blend = f.IsEnabled(GL_BLEND), cull = f.IsEnabled(GL_CULL_FACE), depth = f.IsEnabled(GL_DEPTH_TEST);
+        const GLboolean depth = f.IsEnabled(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, startFbo.id());
         f.Viewport(0, 0, SW, SH);
         f.Disable(GL_DEPTH_TEST);
-        f.Enable(GL_BLEND);
-        f.BlendEquation(GL_MIN);
-        f.Disable(GL_CULL_FACE);
         f.BindTextureUnit(unit(TextureUnit::ProxyBoxes), proxyTex.id());
         f.UseProgram(id);
         f.BindVertexArray(vao.id());
         f.DrawArrays(GL_TRIANGLES, 0, GLsizei(texels.size() / 3 * 6));
         f.BindVertexArray(0);
         f.UseProgram(0);
-        f.BlendEquation(GLenum(blendEq));
-        if (!blend)
-            f.Disable(GL_BLEND);
-        if (cull)
-            f.Enable(GL_CULL_FACE);
         if (depth)
             f.Enable(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
