@@ -387,16 +387,22 @@ bool MainWindow::applyScene(const QJsonObject& scene, QString* error)
     if (props.contains(QStringLiteral("reconstruction"))) {
         const QVariant v = props.value(QStringLiteral("reconstruction")).toVariant();
         const QMetaEnum me = QMetaEnum::fromType<PolyIsoWidget::Reconstruction>();
+        QByteArray key;
         bool ok = false;
-        const int value = v.typeId() == QMetaType::QString ? me.keyToValue(v.toString().toLatin1().constData(), &ok) : v.toInt(&ok);
+        const int value = v.typeId() != QMetaType::QString ? v.toInt(&ok)
+                          : sceneName(v.toString(), &key) ? me.keyToValue(key.constData(), &ok)
+                                                          : -1;
         if (ok && value >= 0)
             m_view->setReconstruction(PolyIsoWidget::Reconstruction(value));
     }
     // And how a point set is fitted.
     if (props.contains(QStringLiteral("pointMethod"))) {
         const QMetaEnum me = QMetaEnum::fromType<PolyIsoWidget::PointMethod>();
+        QByteArray key;
         bool ok = false;
-        const int value = me.keyToValue(props.value(QStringLiteral("pointMethod")).toString().toLatin1().constData(), &ok);
+        const int value = sceneName(props.value(QStringLiteral("pointMethod")).toString(), &key)
+                              ? me.keyToValue(key.constData(), &ok)
+                              : -1;
         if (ok && value >= 0)
             m_view->setPointMethod(PolyIsoWidget::PointMethod(value));
     }

@@ -8,6 +8,15 @@
 #include <QPointF>
 #include <QVector3D>
 
+bool sceneName(const QString& key, QByteArray* out)
+{
+    for (const QChar c : key)
+        if (c.unicode() == 0 || c.unicode() > 0xff)
+            return false;
+    *out = key.toLatin1();
+    return true;
+}
+
 namespace {
 
 QJsonValue toJson(const QVariant& v, const QMetaProperty& p)
@@ -38,8 +47,9 @@ QJsonValue toJson(const QVariant& v, const QMetaProperty& p)
 bool fromJson(const QJsonValue& j, const QMetaProperty& p, QVariant& out)
 {
     if (p.isEnumType()) {
+        QByteArray key;
         bool ok = false;
-        const int value = p.enumerator().keyToValue(j.toString().toLatin1().constData(), &ok);
+        const int value = sceneName(j.toString(), &key) ? p.enumerator().keyToValue(key.constData(), &ok) : -1;
         if (!ok)
             return false;
         out = QVariant(p.metaType(), &value);
@@ -131,7 +141,8 @@ QJsonObject writable(const QObject* o, const QMetaObject& mo, int from)
 bool apply(QObject* o, const QMetaObject& mo, const QJsonObject& props, QString* error)
 {
     for (auto it = props.begin(); it != props.end(); ++it) {
-        const int idx = mo.indexOfProperty(it.key().toLatin1().constData());
+        QByteArray name;
+        const int idx = sceneName(it.key(), &name) ? mo.indexOfProperty(name.constData()) : -1;
         if (idx < 0)
             continue; // newer or older scene: ignore what we do not know
         const QMetaProperty p = mo.property(idx);

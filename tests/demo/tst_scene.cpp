@@ -77,6 +77,30 @@ private slots:
         QCOMPARE(w.isovalue(), 0.25);
     }
 
+    /// A key or enumerator with an embedded NUL or a character outside Latin-1 names nothing: Qt's
+    /// C-string lookups stop at the NUL (or see '?'), so "gridResolution\u0000c" had matched
+    /// gridResolution, which the caller applies before the build: the widget took 64 and the
+    /// scene it wrote read back as 0 (a fuzz_scene find, kept in fuzz-regressions).
+    void keysWithNulOrWideCharactersNameNothing()
+    {
+        PolyIsoWidget w;
+        const int resolution = w.gridResolution();
+        const double opacity = w.surfaceOpacity();
+        QString error;
+        QVERIFY2(applySceneProperties(&w,
+                                      parse("{'properties': {'gridResolution\\u0000c': 64, 'surfaceOpacity\\u0000': 0.5,"
+                                            " 'surfaceOpacit\\u0179': 0.25, 'isovalue': 0.125}}"),
+                                      &error),
+                 qPrintable(error));
+        QCOMPARE(w.gridResolution(), resolution);
+        QCOMPARE(w.surfaceOpacity(), opacity);
+        QCOMPARE(w.isovalue(), 0.125);
+        // An enumerator that only matches up to a NUL is a bad value, named.
+        QVERIFY(!applySceneProperties(&w, parse("{'properties': {'sliceAxis': 'Y\\u0000Z'}}"), &error));
+        QVERIFY2(error.contains(QLatin1String("sliceAxis")), qPrintable(error));
+        QVERIFY(!applySceneProperties(&w, parse("{'properties': {'sliceAxis': '\\u0179'}}"), &error));
+    }
+
     /// Values outside a property's range are clamped by its setter, and the clamped state is
     /// what the written scene holds and reads back.
     void outOfRangeValuesClampAndRoundTrip()
