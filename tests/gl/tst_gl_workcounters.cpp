@@ -297,9 +297,9 @@ private slots:
         QCOMPARE(differ, 0LL);
     }
     // A host that leaves its own pipeline state set (a colour mask without red, culling of every
-    // face, blending with a MAX alpha equation, line polygons) gets the frame it gets without
-    // it, and its state back. Without the renderer's PipelineState the culled full-screen
-    // triangle is a black frame, and the masked red channel leaves the start pass's R32F target
+    // face, blending with a MAX alpha equation, line polygons, a viewport, a vertex array and a
+    // depth test of its own) gets the frame it gets without it, and its state back. Without the
+    // renderer's PipelineState the culled full-screen triangle is a black frame, and the masked red channel leaves the start pass's R32F target
     // uncleared and unwritten (the previous view's entries: late starts, missed hits).
     void hostPipelineStateIsIgnoredAndRestored()
     {
@@ -342,7 +342,41 @@ private slots:
         enable(GL_BLEND);
         blendEq(GL_FUNC_ADD, GL_MAX);
         polygonMode(GL_FRONT_AND_BACK, GL_LINE);
+        // The host's viewport and vertex array (a program of its own would need shaders; 0 is
+        // what the passes leave bound, so the vertex array stands for both).
+        using ViewportFn = void (*)(GLint, GLint, GLsizei, GLsizei);
+        using GenVaoFn = void (*)(GLsizei, GLuint*);
+        using BindVaoFn = void (*)(GLuint);
+        const auto viewport = reinterpret_cast<ViewportFn>(res("glViewport"));
+        const auto genVao = reinterpret_cast<GenVaoFn>(res("glGenVertexArrays"));
+        const auto delVao = reinterpret_cast<GenVaoFn>(res("glDeleteVertexArrays"));
+        const auto bindVao = reinterpret_cast<BindVaoFn>(res("glBindVertexArray"));
+        QVERIFY(viewport && genVao && delVao && bindVao);
+        GLuint hostVao = 0;
+        genVao(1, &hostVao);
+        bindVao(hostVao);
+        viewport(5, 7, 31, 29);
+        // A depth test that would reject every ray-cast fragment, with depth writes off.
+        using DepthMaskFn = void (*)(GLboolean);
+        const auto depthFunc = reinterpret_cast<EnumFn>(res("glDepthFunc"));
+        const auto depthMask = reinterpret_cast<DepthMaskFn>(res("glDepthMask"));
+        QVERIFY(depthFunc && depthMask);
+        enable(GL_DEPTH_TEST);
+        depthFunc(GL_NEVER);
+        depthMask(GL_FALSE);
         const bool ok = renderFrame(m_renderer, p, hosted);
+        GLint vp[4] = {0, 0, 0, 0}, vao = 0, dFunc = 0;
+        GLboolean dMask = GL_TRUE;
+        getInt(GL_VIEWPORT, vp);
+        getInt(GL_VERTEX_ARRAY_BINDING, &vao);
+        getInt(GL_DEPTH_FUNC, &dFunc);
+        getBool(GL_DEPTH_WRITEMASK, &dMask);
+        const bool depthTest = isEnabled(GL_DEPTH_TEST);
+        disable(GL_DEPTH_TEST);
+        depthFunc(GL_LESS);
+        depthMask(GL_TRUE);
+        bindVao(0);
+        delVao(1, &hostVao);
         GLboolean mask[4] = {};
         getBool(GL_COLOR_WRITEMASK, mask);
         GLint eqRgb = 0, eqAlpha = 0, cullMode = 0, poly[2] = {0, 0};
@@ -364,6 +398,12 @@ private slots:
         QCOMPARE(cullMode, GLint(GL_FRONT_AND_BACK));
         QCOMPARE(poly[0], GLint(GL_LINE));
         QVERIFY(cull && blend);
+        QVERIFY(vp[0] == 5 && vp[1] == 7 && vp[2] == 31 && vp[3] == 29);
+        QVERIFY(hostVao != 0);
+        QCOMPARE(vao, GLint(hostVao));
+        QVERIFY(depthTest);
+        QCOMPARE(dFunc, GLint(GL_NEVER));
+        QVERIFY(!dMask);
         long long hits = 0, differ = 0;
         for (std::size_t i = 0; i < plain.depth.size(); ++i) {
             hits += std::isfinite(plain.depth[i]);

@@ -19,6 +19,7 @@ using ProcResolver = std::function<void*(const char*)>;
     X(GetString, PFNGLGETSTRINGPROC)                                              \
     X(GetIntegerv, PFNGLGETINTEGERVPROC)                                          \
     X(GetInteger64v, PFNGLGETINTEGER64VPROC)                                      \
+    X(GetBooleanv, PFNGLGETBOOLEANVPROC)                                          \
     X(GetError, PFNGLGETERRORPROC)                                                \
     X(IsEnabled, PFNGLISENABLEDPROC)                                              \
     X(Enable, PFNGLENABLEPROC)                                                    \

@@ -462,16 +462,10 @@ bool Renderer::draw(const FrameParams& p)
             return false;
         m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, m.fbo.id());
     }
-    // Colour writes on, no culling or blending, filled polygons (the host's state back on every
-    // return): the frame is the ray caster's whatever the host left set.
-    const PipelineState state(m.f);
-    const GLboolean depthTest = m.f.IsEnabled(GL_DEPTH_TEST);
-    GLint depthFunc = GL_LESS, depthMask = GL_TRUE;
-    m.f.GetIntegerv(GL_DEPTH_FUNC, &depthFunc);
-    m.f.GetIntegerv(GL_DEPTH_WRITEMASK, &depthMask);
-    m.f.Enable(GL_DEPTH_TEST); // depth writes (gl_FragDepth) need the test enabled
-    m.f.DepthFunc(GL_ALWAYS);
-    m.f.DepthMask(GL_TRUE);
+    // Colour writes on, no culling or blending, filled polygons, every fragment's depth written
+    // (the host's state back on every return): the frame is the ray caster's whatever the host
+    // left set.
+    const PipelineState state(m.f, PipelineState::Pass::Cast);
     m.f.Viewport(0, 0, W, H);
     // With the start pass and no slice, a pixel outside startRect is the background (its ray
     // meets no candidate brick): clear the frame, then cast rays inside the rectangle only.
@@ -512,8 +506,6 @@ bool Renderer::draw(const FrameParams& p)
             m.f.DrawArrays(GL_TRIANGLES, 0, 3);
         }
     }
-    m.f.BindVertexArray(0);
-    m.f.UseProgram(0);
     if (scissor) {
         m.f.Scissor(hostBox[0], hostBox[1], hostBox[2], hostBox[3]);
         if (!hostScissor)
@@ -524,10 +516,6 @@ bool Renderer::draw(const FrameParams& p)
         m.f.BlitNamedFramebuffer(m.fbo.id(), GLuint(prevDraw), 0, 0, W, H, 0, 0, W, H, GL_COLOR_BUFFER_BIT, GL_NEAREST);
         m.f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
     }
-    m.f.DepthFunc(GLenum(depthFunc));
-    m.f.DepthMask(GLboolean(depthMask));
-    if (!depthTest)
-        m.f.Disable(GL_DEPTH_TEST);
     m.lastOffscreen = offscreen;
     m.lastCounters = p.debugCounters;
     const std::string glErr = m.f.takeError();

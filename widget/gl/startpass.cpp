@@ -288,9 +288,9 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const RayUniforms& rays
         startH = SH;
     }
     rect = glm::ivec4(0);
-    // Colour writes on, no culling, filled polygons, blending GL_MIN (the nearest entry), the
-    // host's state back on every return: its clear and draw must write every texel.
-    const PipelineState state(f, true);
+    // Colour writes on, no culling or depth test, filled polygons, blending GL_MIN (the nearest
+    // entry), the host's state back on every return: its clear and draw must write every texel.
+    const PipelineState state(f, PipelineState::Pass::Start);
     // The host's scissor box is in frame pixels; the start target is smaller, and its clear and
     // draw must cover all of it.
     const GLboolean hostScissor = f.IsEnabled(GL_SCISSOR_TEST);
@@ -370,18 +370,12 @@ bool Renderer::Impl::drawStartPass(const FrameParams& p, const RayUniforms& rays
         f.ProgramUniform1f(id, proxyLoc.marginT, float(slack));
         GLint prevDraw = 0;
         f.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prevDraw);
-        const GLboolean depth = f.IsEnabled(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, startFbo.id());
         f.Viewport(0, 0, SW, SH);
-        f.Disable(GL_DEPTH_TEST);
         f.BindTextureUnit(unit(TextureUnit::ProxyBoxes), proxyTex.id());
         f.UseProgram(id);
         f.BindVertexArray(vao.id());
         f.DrawArrays(GL_TRIANGLES, 0, GLsizei(texels.size() / 3 * 6));
-        f.BindVertexArray(0);
-        f.UseProgram(0);
-        if (depth)
-            f.Enable(GL_DEPTH_TEST);
         f.BindFramebuffer(GL_DRAW_FRAMEBUFFER, GLuint(prevDraw));
     }
     if (hostScissor)
