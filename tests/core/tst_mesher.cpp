@@ -4,6 +4,7 @@
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/mesher.h"
+#include "core/mesherimpl.h"
 #include "core/meshio.h"
 #include "sparse/sparsegrid.h"
 #include "sparse/sparsemesh.h"
@@ -19,6 +20,7 @@
 #include <cstring>
 #include <map>
 #include <numeric>
+#include <random>
 
 using namespace polyiso;
 using polyiso::test::addColumns;
@@ -477,6 +479,121 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(BuildCancelled, writeMesh(m, target.toStdString(), &cancel));
         QCOMPARE(readAll(target), QByteArray("old"));
         QCOMPARE(QDir(dir.path()).entryList(QDir::Files), QStringList{QStringLiteral("keep.stl")});
+    }
+
+    /// netMonotone lets the mesher skip a cell's k^3 topology checks: where it holds, g sampled
+    /// densely in the cell must be strictly monotone along every axis (then the extremes of any
+    /// sub-box, face and edge are at its corners); it must fail for a cell with an extremum or a
+    /// saddle, and for a flat one. The random cells are a linear field plus noise, so both
+    /// answers occur.
+    void monotoneNetsAreMonotone()
+    {
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> noise(-1.0, 1.0);
+        int monotone = 0, notMonotone = 0;
+        for (int trial = 0; trial < 400; ++trial) {
+            const glm::dvec3 slope(noise(rng), noise(rng), noise(rng));
+            const double amp = 0.02 + 0.3 * std::abs(noise(rng));
+            double c[27], b[27];
+            for (int z = 0; z < 3; ++z)
+                for (int y = 0; y < 3; ++y)
+                    for (int x = 0; x < 3; ++x)
+                        c[x + 3 * y + 9 * z] = slope.x * x + slope.y * y + slope.z * z + amp * noise(rng);
+            cellBernstein27(c, b);
+            if (!meshimpl::netMonotone(b)) {
+                ++notMonotone;
+                continue;
+            }
+            ++monotone;
+            constexpr int S = 12;
+            for (int a = 0; a < 3; ++a) {
+                double sign = 0.0;
+                for (int i = 0; i <= S; ++i)
+                    for (int j = 0; j <= S; ++j)
+                        for (int m = 0; m < S; ++m) {
+                            glm::dvec3 u0(0.0), u1(0.0);
+                            u0[a] = double(m) / S;
+                            u1[a] = double(m + 1) / S;
+                            u0[(a + 1) % 3] = u1[(a + 1) % 3] = double(i) / S;
+                            u0[(a + 2) % 3] = u1[(a + 2) % 3] = double(j) / S;
+                            const double d = evalCell27(c, u1) - evalCell27(c, u0);
+                            QVERIFY2(d != 0.0 && (sign == 0.0 || (d > 0.0) == (sign > 0.0)),
+                                     qPrintable(QStringLiteral("trial %1 axis %2: not monotone").arg(trial).arg(a)));
+                            sign = d;
+                        }
+            }
+        }
+        qInfo("%d monotone cells, %d not", monotone, notMonotone);
+        QVERIFY(monotone > 50 && notMonotone > 50);
+        // An extremum (x^2 + y^2 + z^2 about the cell's centre), a saddle (x^2 - y^2 + z) and a
+        // constant: none is monotone along every axis.
+        double c[27], b[27];
+        for (int shape = 0; shape < 3; ++shape) {
+            for (int z = 0; z < 3; ++z)
+                for (int y = 0; y < 3; ++y)
+                    for (int x = 0; x < 3; ++x) {
+                        const double X = x - 1.0, Y = y - 1.0, Z = z - 1.0;
+                        c[x + 3 * y + 9 * z] = shape == 0 ? X * X + Y * Y + Z * Z : shape == 1 ? X * X - Y * Y + Z : 5.0;
+                    }
+            cellBernstein27(c, b);
+            QVERIFY2(!meshimpl::netMonotone(b), qPrintable(QString::number(shape)));
+        }
+    }
+
+    /// The refined lattice's cubes in monotone cells are not checked one by one: the topology
+    /// report must be what checking each cube gives (the mesh does not depend on it).
+    void monotoneCellsKeepTheTopologyReport()
+    {
+        QFETCH(QString, name);
+        QFETCH(int, n);
+        QFETCH(double, iso);
+        const BuiltGrid b = buildAnalytic(name.toLatin1().constData(), n);
+        MeshOptions opt;
+        opt.isovalue = iso;
+        opt.refine = 2;
+        const MeshResult r = extractMesh(*b.grid, opt);
+        // Every cube of every cell checked by itself with the full checks (no netMonotone
+        // shortcut, neither per cell nor per cube): the count of disagreeing cubes.
+        const meshimpl::Side side{iso, r.report.insideAbove};
+        const glm::ivec3 dims = b.grid->grid().dims;
+        std::int64_t disagree = 0, unresolved = 0;
+        for (int cz = 0; cz < dims.z; ++cz)
+            for (int cy = 0; cy < dims.y; ++cy)
+                for (int cx = 0; cx < dims.x; ++cx) {
+                    double c[27];
+                    b.grid->cellCoefficients({cx, cy, cz}, c);
+                    bool in[27];
+                    for (int q = 0; q < 27; ++q)
+                        in[q] = side(evalCell27(c, glm::dvec3(0.5 * (q % 3), 0.5 * (q / 3 % 3), 0.5 * (q / 9))));
+                    for (int sub = 0; sub < 8; ++sub) {
+                        const int s3[3] = {sub & 1, (sub >> 1) & 1, (sub >> 2) & 1};
+                        double ua[3], ub[3];
+                        for (int a = 0; a < 3; ++a) {
+                            ua[a] = 0.5 * s3[a];
+                            ub[a] = ua[a] + 0.5;
+                        }
+                        int config = 0;
+                        for (int corner = 0; corner < 8; ++corner)
+                            config |= int(in[(s3[0] + (corner & 1)) + 3 * (s3[1] + ((corner >> 1) & 1))
+                                             + 9 * (s3[2] + ((corner >> 2) & 1))])
+                                << corner;
+                        const int res = meshimpl::checkSubCube(side, c, ua, ub, std::uint8_t(config), false);
+                        disagree += res == 1;
+                        unresolved += res == 2;
+                    }
+                }
+        qInfo("%s: %lld cubes disagree (mesher %lld), %lld unresolved (mesher %lld)", qPrintable(name), (long long)disagree,
+              (long long)r.report.topologyCubes, (long long)unresolved, (long long)r.report.unresolvedCubes);
+        QCOMPARE(r.report.topologyCubes, disagree);
+        // Monotonicity can prove a cube that subdivision left undecided, never the reverse.
+        QVERIFY(r.report.unresolvedCubes <= unresolved);
+    }
+    void monotoneCellsKeepTheTopologyReport_data()
+    {
+        addColumns<QString, int, double>("name", "n", "iso");
+        QTest::newRow("thin-shell") << QStringLiteral("thin-shell") << 32 << 1e-4;
+        QTest::newRow("hydrogen") << QStringLiteral("hydrogen") << 32 << 0.05;
+        QTest::newRow("marschner-lobb") << QStringLiteral("marschner-lobb") << 40 << 0.5;
     }
 
     void cancelStopsTheMesher()

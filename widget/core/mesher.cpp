@@ -80,11 +80,12 @@ struct Mesher {
     int nbx = 0, nby = 0;                   // bricks per axis (of the whole grid)
     int bxFirst = 0, bxLast = -1;           // the bricks along x that hold lattice edges
     bool skip = true;                       // skip bricks by their coefficient hull
+    int k = 1;                              // lattice steps per cell edge
     glm::dvec3 cellSize;
     GridSpec spec;
 
     Mesher(const MeshField& f, const Side& s, int k, const glm::dvec3& lo, const glm::dvec3& hi)
-        : field(f), inside(s), skip(f.complete()), cellSize(f.grid().cellSizeWS()), spec(f.grid())
+        : field(f), inside(s), skip(f.complete()), k(k), cellSize(f.grid().cellSizeWS()), spec(f.grid())
     {
         for (int a = 0; a < 3; ++a)
             ax[a] = makeAxis(lo[a], hi[a], spec.dims[a], k);
@@ -268,6 +269,10 @@ struct Mesher {
         std::array<SlabMask, 3> masks;
         std::vector<double> q[3];
         Spans spans;
+        // With k > 1, per cell of the slab's current row of cells: -1 not yet known, else whether
+        // g is monotone along every axis in the cell (netMonotone: its k^3 cubes all agree).
+        std::vector<std::int8_t> monotone;
+        int monotoneRow = -1;
         Plane& plane(int sk)
         {
             for (Plane& p : planes)
@@ -315,7 +320,7 @@ struct Mesher {
     void layer(State& st, int L, Layer& layer, ChunkOut& out) const;
     void slab(State& st, int L, const Layer& bottom, const Layer& top, std::vector<std::int32_t>& zId, ChunkOut& out) const;
     void run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* intr) const;
-    int checkCube(const Plane* const p[3], int ix, int iy, int L, std::uint8_t corners) const;
+    int checkCube(const Plane* const p[3], int ix, int iy, int L, std::uint8_t corners, std::int8_t* monotone) const;
 };
 
 /// Lattice layer L: its values and inside bits at the points of the bricks of both slabs it
@@ -462,8 +467,13 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                                            {ax[0].pcell[std::size_t(ix)], ax[1].pcell[std::size_t(iy)], ez}, pz));
             }
     }
+    st.monotoneRow = -1;
     for (int iy = 0; iy < My; ++iy) {
         const int cyr = ax[1].ecell[std::size_t(iy)] - cy0;
+        if (k > 1 && cyr != st.monotoneRow) {
+            st.monotone.assign(std::size_t(ncx), -1);
+            st.monotoneRow = cyr;
+        }
         spansOf(&active[std::size_t(ax[1].ecell[std::size_t(iy)] / kBrick) * nbx], nullptr, spans);
         for (const auto& [ea, eb] : spans)
             for (int ix = ea; ix < eb; ++ix) {
@@ -476,7 +486,8 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                 const double lo = std::min(std::min(pz[0]->mn[hc], pz[1]->mn[hc]), pz[2]->mn[hc]);
                 const double hi = std::max(std::max(pz[0]->mx[hc], pz[1]->mx[hc]), pz[2]->mx[hc]);
                 if (lo <= inside.iso && inside.iso <= hi) {
-                    const int r = checkCube(pz, ix, iy, L, std::uint8_t(config));
+                    const int r = checkCube(pz, ix, iy, L, std::uint8_t(config),
+                                            k > 1 ? &st.monotone[std::size_t(ax[0].ecell[std::size_t(ix)] - cx0)] : nullptr);
                     if (r == 1) {
                         ++out.topologyCubes;
                         FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ez},
@@ -555,14 +566,28 @@ void Mesher::run(int z0, int z1, ChunkOut& out, Scratch& scratch, Interrupter* i
     }
 }
 
-int Mesher::checkCube(const Plane* const p[3], const int ix, const int iy, const int L, const std::uint8_t config) const
+int Mesher::checkCube(const Plane* const p[3], const int ix, const int iy, const int L, const std::uint8_t config,
+                      std::int8_t* monotone) const
 {
+    if (monotone && *monotone == 1)
+        return 0;
     const glm::ivec3 cell(ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ax[2].ecell[std::size_t(L)]);
     double c[27];
     if (field.complete())
         residentCell(p, cell.x, cell.y, c);
     else if (!field.cellCoefficients(cell, c))
         return 0;
+    // One test for the cell's k^3 cubes: where g is monotone along every axis in the whole cell,
+    // none of them can disagree with its corners.
+    if (monotone) {
+        if (*monotone < 0) {
+            double b[27];
+            cellBernstein27(c, b);
+            *monotone = netMonotone(b) ? 1 : 0;
+        }
+        if (*monotone)
+            return 0;
+    }
     const double ua[3] = {ax[0].eua[std::size_t(ix)], ax[1].eua[std::size_t(iy)], ax[2].eua[std::size_t(L)]};
     const double ub[3] = {ax[0].eub[std::size_t(ix)], ax[1].eub[std::size_t(iy)], ax[2].eub[std::size_t(L)]};
     return checkSubCube(inside, c, ua, ub, config);

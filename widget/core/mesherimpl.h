@@ -73,10 +73,20 @@ struct FlaggedCube {
     double ua[3], ub[3];
 };
 
+/// True when g is strictly monotone along each of the three axes in the whole box whose
+/// Bernstein net is b (x fastest): every one of the 3 x 18 differences of the net along an axis
+/// has that axis's sign, with a margin for the net's rounding. Then g attains its extremes over
+/// any axis-aligned box inside at the box's corners, on every box face at the face's corners
+/// and on every axis-parallel edge at its ends: no lattice cube there hides a crossing, a curve
+/// or a component from its corners (checkSubCube would return 0), and no face is ambiguous.
+bool netMonotone(const double b[27]);
+
 /// 0 = the cube agrees with the exact surface, 1 = disagrees (proven), 2 = undecided; c = the
 /// cell's coefficients, the cube [ua, ub] in its local coordinates, config = its corners'
 /// inside bits.
-int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], std::uint8_t config);
+/// `monotoneShortcut` false: without the netMonotone test (for tests: the checks it replaces).
+int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], std::uint8_t config,
+                 bool monotoneShortcut = true);
 
 /// How many of the halved sub-cubes of the flagged cubes still disagree (a cheap forecast of the
 /// count at twice the refinement, from the flagged cells alone; from an evenly spaced sample of

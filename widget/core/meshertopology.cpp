@@ -3,6 +3,7 @@
 #include "core/mesherimpl.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace polyiso::meshimpl {
@@ -167,7 +168,36 @@ int classifyPatch(const double* b, const int n[3], bool flag, int depth, int axi
 
 } // namespace
 
-int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], const std::uint8_t config)
+bool netMonotone(const double b[27])
+{
+    double scale = 0.0;
+    for (int i = 0; i < 27; ++i)
+        scale = std::max(scale, std::abs(b[i]));
+    // The net's rounding (a few operations from the coefficients, ~1e-16 relative each) cannot
+    // flip a difference larger than this.
+    const double eps = 1e-12 * scale;
+    const int st[3] = {1, 3, 9};
+    for (int a = 0; a < 3; ++a) {
+        const int o1 = a == 0 ? 1 : 0, o2 = a == 2 ? 1 : 2;
+        const double first = b[st[a]] - b[0];
+        if (!(std::abs(first) > eps))
+            return false;
+        const bool up = first > 0.0;
+        for (int q = 0; q < 3; ++q)
+            for (int p = 0; p < 3; ++p) {
+                const int base = p * st[o1] + q * st[o2];
+                for (int m = 0; m < 2; ++m) {
+                    const double d = b[base + (m + 1) * st[a]] - b[base + m * st[a]];
+                    if (!(up ? d > eps : d < -eps))
+                        return false;
+                }
+            }
+    }
+    return true;
+}
+
+int checkSubCube(const Side& inside, const double c[27], const double ua[3], const double ub[3], const std::uint8_t config,
+                 const bool monotoneShortcut)
 {
     // The cube's Bernstein net (the cell's, restricted to the lattice cube): its corners are the
     // values at the cube's corners, its edge rows, face nets and whole net bound g there.
@@ -185,13 +215,23 @@ int checkSubCube(const Side& inside, const double c[27], const double ua[3], con
                 restrict3(b[base], b[base + st], b[base + 2 * st], ua[a], ub[a]);
             }
     }
-    double lo = b[0], hi = b[0];
-    for (int i = 1; i < 27; ++i) {
-        lo = std::min(lo, b[i]);
-        hi = std::max(hi, b[i]);
+    // Four independent min/max chains (the one chain was latency-bound).
+    double lo4[4] = {b[0], b[1], b[2], b[3]}, hi4[4] = {b[0], b[1], b[2], b[3]};
+    for (int i = 4; i < 24; i += 4)
+        for (int j = 0; j < 4; ++j) {
+            lo4[j] = std::min(lo4[j], b[i + j]);
+            hi4[j] = std::max(hi4[j], b[i + j]);
+        }
+    for (int i = 24; i < 27; ++i) {
+        lo4[i - 24] = std::min(lo4[i - 24], b[i]);
+        hi4[i - 24] = std::max(hi4[i - 24], b[i]);
     }
+    const double lo = std::min(std::min(lo4[0], lo4[1]), std::min(lo4[2], lo4[3]));
+    const double hi = std::max(std::max(hi4[0], hi4[1]), std::max(hi4[2], hi4[3]));
     if (inside(lo) == inside(hi))
         return 0; // the net stays on one side: g does too
+    if (monotoneShortcut && netMonotone(b))
+        return 0; // extremes at the corners (netMonotone): nothing hides from them
     auto ins = [&inside](double v) { return inside(v); };
     // The net indices of each edge's row and each face's 3 x 3, and the corner bits of both.
     struct Tables {
