@@ -4,6 +4,7 @@
 #include "core/analytic.h"
 #include "core/build.h"
 #include "core/mesher.h"
+#include "core/memory.h"
 #include "core/mesherimpl.h"
 #include "core/meshio.h"
 #include "sparse/sparsegrid.h"
@@ -479,6 +480,40 @@ private slots:
         QVERIFY_THROWS_EXCEPTION(BuildCancelled, writeMesh(m, target.toStdString(), &cancel));
         QCOMPARE(readAll(target), QByteArray("old"));
         QCOMPARE(QDir(dir.path()).entryList(QDir::Files), QStringList{QStringLiteral("keep.stl")});
+    }
+
+    /// The chunks' output buffer: across its huge-page blocks, the runs from any start are the
+    /// elements pushed, in order, and nothing else (a 2,000,000-vertex mesh crosses blocks; the
+    /// tests' small meshes do not).
+    void blockBufferRunsAreThePushedElements()
+    {
+        meshimpl::BlockBuffer<glm::vec3> v;
+        meshimpl::BlockBuffer<std::uint32_t> u;
+        const std::size_t kv = meshimpl::BlockBuffer<glm::vec3>::kBlock, ku = meshimpl::BlockBuffer<std::uint32_t>::kBlock;
+        QVERIFY(kv * sizeof(glm::vec3) <= kHugePage && kv * sizeof(glm::vec3) + sizeof(glm::vec3) > kHugePage);
+        const std::size_t n = 2 * kv + kv / 2;
+        for (std::size_t i = 0; i < n; ++i)
+            v.push_back(glm::vec3(float(i), -float(i), 0.5f));
+        for (std::size_t i = 0; i < 2 * ku + 1; ++i)
+            u.push_back(std::uint32_t(i * 7));
+        QCOMPARE(v.size(), n);
+        for (const std::size_t from : {std::size_t(0), std::size_t(1), kv - 1, kv, kv + 3, n - 1, n}) {
+            std::size_t next = from, runs = 0;
+            bool ok = true;
+            v.forRuns(from, [&](const glm::vec3* p, std::size_t c) {
+                ++runs;
+                for (std::size_t i = 0; i < c; ++i, ++next)
+                    ok = ok && p[i] == glm::vec3(float(next), -float(next), 0.5f);
+            });
+            QVERIFY2(ok && next == n, qPrintable(QString::number(from)));
+            QCOMPARE(runs, from == n ? std::size_t(0) : (n - 1) / kv - from / kv + 1);
+        }
+        std::size_t next = ku;
+        u.forRuns(ku, [&](const std::uint32_t* p, std::size_t c) {
+            for (std::size_t i = 0; i < c; ++i, ++next)
+                QCOMPARE(p[i], std::uint32_t(next * 7));
+        });
+        QCOMPARE(next, 2 * ku + 1);
     }
 
     /// netMonotone lets the mesher skip a cell's k^3 topology checks: where it holds, g sampled

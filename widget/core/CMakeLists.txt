@@ -8,6 +8,7 @@ add_library(polyiso_core STATIC
   field.cpp field.h
   framebudget.cpp framebudget.h
   mesher.cpp mesher.h mesherimpl.h mesherlattice.cpp meshertopology.cpp
+  memory.cpp memory.h
   meshio.cpp meshio.h
   fielderror.cpp fielderror.h
   parallel.cpp parallel.h

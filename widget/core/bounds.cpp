@@ -1,5 +1,6 @@
 #include "core/bounds.h"
 
+#include "core/memory.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -54,6 +55,7 @@ BoundsPyramid BoundsPyramid::build(const CoefficientGrid& grid, int baseBrick, I
     Level l0;
     l0.brickCells = baseBrick;
     l0.dims = (d + baseBrick - 1) / baseBrick;
+    reserveHuge(l0.minMax, std::size_t(l0.dims.x) * l0.dims.y * l0.dims.z);
     l0.minMax.assign(std::size_t(l0.dims.x) * l0.dims.y * l0.dims.z, glm::vec2(0.0f));
     parallelFor(
         std::int64_t(l0.minMax.size()),

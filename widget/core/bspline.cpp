@@ -1,5 +1,6 @@
 #include "core/bspline.h"
 
+#include "core/memory.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -94,7 +95,9 @@ std::vector<double> extendByExtrapolation(const SampledField& samples)
 {
     const glm::ivec3 d = samples.grid.dims;
     const glm::ivec3 e = d + 2;
-    std::vector<double> ext(std::size_t(e.x) * e.y * e.z, 0.0);
+    std::vector<double> ext;
+    reserveHuge(ext, std::size_t(e.x) * e.y * e.z);
+    ext.assign(std::size_t(e.x) * e.y * e.z, 0.0);
     for (int k = 0; k < d.z; ++k)
         for (int j = 0; j < d.y; ++j)
             for (int i = 0; i < d.x; ++i)
@@ -140,7 +143,9 @@ void CoefficientGrid::cellCoefficients(const glm::ivec3& cell, double c[27]) con
 
 std::vector<float> CoefficientGrid::toFloat() const
 {
-    std::vector<float> f(m_c.size());
+    std::vector<float> f;
+    reserveHuge(f, m_c.size());
+    f.resize(m_c.size());
     std::transform(m_c.begin(), m_c.end(), f.begin(), [](double v) { return float(v); });
     return f;
 }
@@ -210,7 +215,13 @@ glm::dvec2 CoefficientGrid::cellBounds(const glm::ivec3& cell) const
 CoefficientGrid CoefficientGrid::fromSamples(const SampledField& samples, Interrupter* intr)
 {
     samples.validate();
-    std::vector<double> ext = samples.extendedValues.empty() ? extendByExtrapolation(samples) : samples.extendedValues;
+    std::vector<double> ext;
+    if (samples.extendedValues.empty()) {
+        ext = extendByExtrapolation(samples);
+    } else {
+        reserveHuge(ext, samples.extendedValues.size());
+        ext.assign(samples.extendedValues.begin(), samples.extendedValues.end());
+    }
     solveCollocation(ext, samples.grid.dims, intr);
     CoefficientGrid g;
     g.m_grid = samples.grid;

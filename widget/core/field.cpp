@@ -1,6 +1,7 @@
 #include "core/field.h"
 
 #include "core/bspline.h"
+#include "core/memory.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -147,11 +148,13 @@ SampledField sampleSource(const FieldSource& source, const GridSpec& grid, Inter
     out.grid = grid;
     out.description = source.description();
     const glm::ivec3 d = grid.dims;
+    reserveHuge(out.values, std::size_t(grid.cellCount()));
     out.values.resize(std::size_t(grid.cellCount()));
     const bool extended = source.definedOutside();
     if (extended) {
         // Collocation points per axis: 0 (face), i + 1/2, N (face), in grid coordinates.
         const glm::ivec3 e = d + 2;
+        reserveHuge(out.extendedValues, std::size_t(e.x) * e.y * e.z);
         out.extendedValues.resize(std::size_t(e.x) * e.y * e.z);
         parallelFor(
             std::int64_t(e.y) * e.z,
@@ -208,6 +211,7 @@ SampledField readAllBlocks(const BlockVolume& blocks, Interrupter* intr)
     }
     out.description = blocks.description();
     const glm::ivec3 d = out.grid.dims;
+    reserveHuge(out.values, std::size_t(out.grid.cellCount()));
     out.values.resize(std::size_t(out.grid.cellCount()));
     // One z slab at a time: each block is a contiguous part of the x-fastest array.
     parallelFor(

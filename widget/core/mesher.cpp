@@ -1,5 +1,6 @@
 #include "core/mesher.h"
 
+#include "core/memory.h"
 #include "core/mesherimpl.h"
 #include "core/parallel.h"
 
@@ -58,8 +59,8 @@ struct SlabMask {
 };
 
 struct ChunkOut {
-    std::vector<glm::vec3> positions, normals;
-    std::vector<std::uint32_t> indices;
+    BlockBuffer<glm::vec3> positions, normals;
+    BlockBuffer<std::uint32_t> indices;
     std::size_t bottomEnd = 0; // vertices [0, bottomEnd) of the bottom layer (the previous chunk's top)
     std::size_t topBegin = 0;  // the first vertex of the top layer
     double maxResidual = 0.0;
@@ -644,9 +645,6 @@ MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool
     }
     if (offset.back() >= std::numeric_limits<std::uint32_t>::max())
         throw InputError("the mesh would have " + std::to_string(offset.back()) + " vertices, more than 2^32 - 1");
-    res.mesh.positions.resize(std::size_t(offset.back()));
-    res.mesh.normals.resize(std::size_t(offset.back()));
-    res.mesh.indices.resize(triOffset.back());
     std::vector<std::size_t> topBegin(static_cast<std::size_t>(chunks));
     for (int c = 0; c < chunks; ++c)
         topBegin[std::size_t(c)] = outs[std::size_t(c)].topBegin;
@@ -661,20 +659,39 @@ MeshResult extractAt(const MeshField& field, const MeshOptions& opt, int k, bool
         if (flaggedOut)
             flaggedOut->insert(flaggedOut->end(), o.flagged.begin(), o.flagged.end());
     }
-    parallelFor(chunks, [&](std::int64_t b, std::int64_t e) {
-        for (std::int64_t c = b; c < e; ++c) {
-            ChunkOut& o = outs[std::size_t(c)];
-            const std::size_t d = dropped[std::size_t(c)];
-            std::copy(o.positions.begin() + std::ptrdiff_t(d), o.positions.end(), res.mesh.positions.begin() + std::ptrdiff_t(offset[std::size_t(c)]));
-            std::copy(o.normals.begin() + std::ptrdiff_t(d), o.normals.end(), res.mesh.normals.begin() + std::ptrdiff_t(offset[std::size_t(c)]));
-            // Chunk c - 1 dropped only its own bottom layer, which precedes its top layer.
-            const std::uint64_t prev = c > 0 ? offset[std::size_t(c) - 1] + topBegin[std::size_t(c) - 1] - dropped[std::size_t(c) - 1] : 0;
-            std::uint32_t* idx = res.mesh.indices.data() + triOffset[std::size_t(c)];
-            for (std::uint32_t v : o.indices)
-                *idx++ = std::uint32_t(v < d ? prev + v : offset[std::size_t(c)] + (v - d));
-            o = ChunkOut(); // free the chunk
-        }
+    // Positions, normals and indices are appended chunk by chunk, one array per task: reserved
+    // (on huge pages, memory.h) and inserted, never zero-filled first (that pass touched every
+    // page once more).
+    Mesh& mesh = res.mesh;
+    reserveHuge(mesh.positions, std::size_t(offset.back()));
+    reserveHuge(mesh.normals, std::size_t(offset.back()));
+    reserveHuge(mesh.indices, triOffset.back());
+    parallelFor(3, [&](std::int64_t b, std::int64_t e) {
+        for (std::int64_t part = b; part < e; ++part)
+            for (int c = 0; c < chunks; ++c) {
+                const ChunkOut& o = outs[std::size_t(c)];
+                const std::size_t d = dropped[std::size_t(c)];
+                if (part < 2) {
+                    std::vector<glm::vec3>& to = part == 0 ? mesh.positions : mesh.normals;
+                    (part == 0 ? o.positions : o.normals).forRuns(d, [&to](const glm::vec3* v, std::size_t n) {
+                        to.insert(to.end(), v, v + n);
+                    });
+                    continue;
+                }
+                // Chunk c - 1 dropped only its own bottom layer, which precedes its top layer.
+                const std::uint64_t prev = c > 0 ? offset[std::size_t(c) - 1] + topBegin[std::size_t(c) - 1] - dropped[std::size_t(c) - 1] : 0;
+                const std::uint64_t base = offset[std::size_t(c)];
+                o.indices.forRuns(0, [&](const std::uint32_t* v, std::size_t n) {
+                    const std::size_t at = mesh.indices.size();
+                    mesh.indices.insert(mesh.indices.end(), v, v + n);
+                    for (std::size_t i = at; i < at + n; ++i) {
+                        const std::uint32_t x = mesh.indices[i];
+                        mesh.indices[i] = std::uint32_t(x < d ? prev + x : base + (x - d));
+                    }
+                });
+            }
     });
+    outs.clear(); // free the chunks
     rep.refine = k;
     rep.insideAbove = insideAbove;
     rep.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -4,15 +4,66 @@
 // axes, edge roots and cell lookup (mesherlattice.cpp).
 #pragma once
 
+#include "core/memory.h"
 #include "core/mesher.h"
 
 #include <glm/glm.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 namespace polyiso::meshimpl {
+
+/// Append-only storage of trivially copyable T in fixed blocks of one huge page each, for a
+/// chunk's output. A vector's doubling moved each chunk's vertices and indices about once more
+/// and touched about twice their memory, 4 KiB at a time; on a virtual machine those page faults
+/// made up a third of an extraction. Here each element is written once, and every block after
+/// the first (a small mesh stays small) is advised onto a huge page before it is touched.
+template <class T>
+class BlockBuffer {
+    static_assert(std::is_trivially_copyable_v<T>, "blocks are raw memory");
+
+public:
+    static constexpr std::size_t kBlock = kHugePage / sizeof(T); // elements per block
+    void push_back(const T& v)
+    {
+        if (m_size % kBlock == 0) {
+            void* p = std::aligned_alloc(kHugePage, kHugePage);
+            if (!p)
+                throw std::bad_alloc();
+            m_blocks.emplace_back(static_cast<T*>(p));
+            if (m_blocks.size() > 1)
+                adviseHugePages(p, kHugePage);
+        }
+        m_blocks.back().get()[m_size % kBlock] = v;
+        ++m_size;
+    }
+    std::size_t size() const { return m_size; }
+    /// Calls f(pointer, count) on the runs of elements [from, size()) in order.
+    template <class F>
+    void forRuns(std::size_t from, F&& f) const
+    {
+        for (std::size_t i = from; i < m_size;) {
+            const std::size_t n = std::min(kBlock - i % kBlock, m_size - i);
+            f(m_blocks[i / kBlock].get() + i % kBlock, n);
+            i += n;
+        }
+    }
+
+private:
+    struct Free {
+        void operator()(T* p) const { std::free(p); }
+    };
+    std::vector<std::unique_ptr<T, Free>> m_blocks;
+    std::size_t m_size = 0;
+};
 
 /// Which side of iso is inside.
 struct Side {
