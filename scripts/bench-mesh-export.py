@@ -3,7 +3,8 @@
 
 For each dataset: polyiso-render --export-mesh (the mesh on the spline; its own mesh_ms, best of
 --repeats runs) and vtkFlyingEdges3D on the samples the spline interpolates (the cell centres of
-the same grid; best of --repeats Update() calls, normals on). Both meshes are then compared with
+the same grid, normals on; best of --repeats first Update() calls in fresh processes, as our
+exports run, and best of --repeats in-process calls after an untimed one). Both meshes are then compared with
 the ray-cast surface: the CPU reference tracer's --ortho depth (polyiso-render --reference
 --depth) against the first hit of the same rays on each mesh (vtkOBBTree), in cells; for the
 analytic sphere and torus also every vertex's distance to the true surface.
@@ -84,6 +85,48 @@ def read_ply(path):
         faces = np.frombuffer(f.read(nf * 13), dtype=np.uint8).reshape(nf, 13)
         tri = faces[:, 1:].copy().view("<u4").reshape(nf, 3)
     return verts[:, :3].astype(np.float64), tri
+
+
+COLD_FE = r"""
+import sys, time, numpy as np, vtk
+from vtk.util import numpy_support
+def image(a, origin, spacing):
+    img = vtk.vtkImageData()
+    img.SetDimensions(a.shape[2], a.shape[1], a.shape[0])
+    img.SetOrigin(*origin)
+    img.SetSpacing(*spacing)
+    img.GetPointData().SetScalars(numpy_support.numpy_to_vtk(a.ravel(), deep=True))
+    return img
+def fe(img, iso):
+    f = vtk.vtkFlyingEdges3D()
+    f.SetInputData(img)
+    f.SetValue(0, iso)
+    f.ComputeNormalsOn()
+    return f
+a = np.load(sys.argv[1])
+iso = float(sys.argv[2])
+origin = [float(v) for v in sys.argv[3:6]]
+spacing = [float(v) for v in sys.argv[6:9]]
+small = fe(image(np.ascontiguousarray(a[::16, ::16, ::16]), origin, spacing), iso)
+small.Update()  # loads the code and starts the thread pool, on 1/4096 of the samples
+f = fe(image(a, origin, spacing), iso)
+t0 = time.perf_counter()
+f.Update()
+print((time.perf_counter() - t0) * 1e3)
+"""
+
+
+def cold_flying_edges(samples, iso, origin, spacing, repeats, tmp):
+    """Flying edges' first Update() in a fresh process, as our export runs: its output arrays on
+    fresh pages. In one process the later calls reuse the freed memory and skip those page
+    faults (on these VMs 4-5x faster: 22 against 110 ms on Marschner-Lobb), which our
+    polyiso-render timings never get."""
+    path = os.path.join(tmp, "samples.npy")
+    np.save(path, samples)
+    args = [sys.executable, "-c", COLD_FE, path, repr(float(iso))] + [repr(float(v)) for v in origin] + \
+        [repr(float(v)) for v in spacing]
+    return [float(subprocess.run(args, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])
+            for _ in range(repeats)]
 
 
 def polydata(points, tris):
@@ -221,11 +264,15 @@ def main():
         fe.SetValue(0, iso_v)
         fe.ComputeNormalsOn()
         fe_ms = []
+        # One untimed run first: in a fresh process the first rows' Update() calls took 5x the
+        # later ones on the same samples (108 against 22 ms on Marschner-Lobb).
+        fe.Update()
         for _ in range(args.repeats):
             fe.Modified()
             t0 = time.perf_counter()
             fe.Update()
             fe_ms.append((time.perf_counter() - t0) * 1e3)
+        fe_cold = cold_flying_edges(samples, iso_v, lo + 0.5 * h, h, args.repeats, tmp)
         fe_out = fe.GetOutput()
         fe_pts = numpy_support.vtk_to_numpy(fe_out.GetPoints().GetData()).astype(np.float64)
         fe_tris = numpy_support.vtk_to_numpy(fe_out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
@@ -250,7 +297,8 @@ def main():
                      "write_ms": m["write_ms"], "all_mesh_ms": [r["mesh"]["mesh_ms"] for r in runs], "refine": m["refine"], "topology_cubes": m["topology_cubes"],
                      "max_residual_rel": m["max_residual_rel"], "ray": ours_d, "closest": ours_c},
             "vtk_flying_edges": {"vertices": int(fe_out.GetNumberOfPoints()), "triangles": int(fe_out.GetNumberOfCells()),
-                                 "ms": min(fe_ms), "all_ms": fe_ms, "ray": fe_d, "closest": fe_c},
+                                 "ms": min(fe_ms), "all_ms": fe_ms, "cold_ms": min(fe_cold), "all_cold_ms": fe_cold,
+                                 "ray": fe_d, "closest": fe_c},
         }
         if name and true_distance(name, pts) is not None:
             row["ours"]["true_max"] = float(true_distance(name, pts).max())
@@ -263,13 +311,13 @@ def main():
     with open(args.out + ".json", "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
     fmt = lambda v, p=3: "—" if v is None else f"{v:.{p}f}"
-    lines = ["| input | grid | iso | vertices ours / FE | ms ours (mesh) / FE | ratio | ray distance mean ours / FE (cells) | p99 ours / FE | max ours / FE | closest-point mean ours / FE (cells) | p99 ours / FE | max ours / FE | true max ours / FE | refine, topology cubes | residual (rel) |",
+    lines = ["| input | grid | iso | vertices ours / FE | ms ours (mesh) / FE cold / FE warm | ratio cold / warm | ray distance mean ours / FE (cells) | p99 ours / FE | max ours / FE | closest-point mean ours / FE (cells) | p99 ours / FE | max ours / FE | true max ours / FE | refine, topology cubes | residual (rel) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         o, v = r["ours"], r["vtk_flying_edges"]
         true = f"{o['true_max']:.2e} / {v['true_max']:.2e}" if "true_max" in o else "—"
         lines.append(f"| {r['input']} | {'x'.join(map(str, r['grid']))} | {r['iso']:g} | {o['vertices']} / {v['vertices']} | "
-                     f"{o['mesh_ms']:.0f} / {v['ms']:.0f} | {o['mesh_ms'] / v['ms']:.2f} | {fmt(o['ray']['mean_cells'], 4)} / {fmt(v['ray']['mean_cells'], 4)} | "
+                     f"{o['mesh_ms']:.0f} / {v['cold_ms']:.0f} / {v['ms']:.0f} | {o['mesh_ms'] / v['cold_ms']:.2f} / {o['mesh_ms'] / v['ms']:.2f} | {fmt(o['ray']['mean_cells'], 4)} / {fmt(v['ray']['mean_cells'], 4)} | "
                      f"{fmt(o['ray']['p99_cells'])} / {fmt(v['ray']['p99_cells'])} | {fmt(o['ray']['max_cells'])} / {fmt(v['ray']['max_cells'])} | "
                      f"{fmt(o['closest']['mean_cells'], 4)} / {fmt(v['closest']['mean_cells'], 4)} | {fmt(o['closest']['p99_cells'])} / {fmt(v['closest']['p99_cells'])} | "
                      f"{fmt(o['closest']['max_cells'])} / {fmt(v['closest']['max_cells'])} | "
