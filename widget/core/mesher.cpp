@@ -270,10 +270,11 @@ struct Mesher {
         std::array<SlabMask, 3> masks;
         std::vector<double> q[3];
         Spans spans;
-        // With k > 1, per cell of the slab's current row of cells: -1 not yet known, else whether
-        // g is monotone along every axis in the cell (netMonotone: its k^3 cubes all agree).
+        // With k > 1, per cell of the current cell z (shared by its k slabs, ncx x ncy): -1 not
+        // yet known, else whether g is monotone along every axis in the cell (netMonotone: its
+        // k^3 cubes all agree).
         std::vector<std::int8_t> monotone;
-        int monotoneRow = -1;
+        int monotoneZ = -1;
         Plane& plane(int sk)
         {
             for (Plane& p : planes)
@@ -468,13 +469,12 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                                            {ax[0].pcell[std::size_t(ix)], ax[1].pcell[std::size_t(iy)], ez}, pz));
             }
     }
-    st.monotoneRow = -1;
+    if (k > 1 && ez != st.monotoneZ) {
+        st.monotone.assign(std::size_t(ncx) * std::size_t(ncy), -1);
+        st.monotoneZ = ez;
+    }
     for (int iy = 0; iy < My; ++iy) {
         const int cyr = ax[1].ecell[std::size_t(iy)] - cy0;
-        if (k > 1 && cyr != st.monotoneRow) {
-            st.monotone.assign(std::size_t(ncx), -1);
-            st.monotoneRow = cyr;
-        }
         spansOf(&active[std::size_t(ax[1].ecell[std::size_t(iy)] / kBrick) * nbx], nullptr, spans);
         for (const auto& [ea, eb] : spans)
             for (int ix = ea; ix < eb; ++ix) {
@@ -488,7 +488,7 @@ void Mesher::slab(State& st, int L, const Layer& bottom, const Layer& top, std::
                 const double hi = std::max(std::max(pz[0]->mx[hc], pz[1]->mx[hc]), pz[2]->mx[hc]);
                 if (lo <= inside.iso && inside.iso <= hi) {
                     const int r = checkCube(pz, ix, iy, L, std::uint8_t(config),
-                                            k > 1 ? &st.monotone[std::size_t(ax[0].ecell[std::size_t(ix)] - cx0)] : nullptr);
+                                            k > 1 ? &st.monotone[std::size_t(cyr) * std::size_t(ncx) + std::size_t(ax[0].ecell[std::size_t(ix)] - cx0)] : nullptr);
                     if (r == 1) {
                         ++out.topologyCubes;
                         FlaggedCube fc{{ax[0].ecell[std::size_t(ix)], ax[1].ecell[std::size_t(iy)], ez},
