@@ -14,19 +14,15 @@ its vertices. This script measures J on the surfaces themselves: it exports the 
 (polyiso-render), takes the principal curvatures of the analytic field at its vertices (central
 differences of the closed form), weights each vertex by a third of its triangles' area, and
 prints J for kappa = max(|k1|, |k2|) and for the mean (|k1| + |k2|) / 2, with the vertex factor.
-It also times writing that many vertices (positions, normals, two triangles each) into fresh
-memory once, the floor under any mesher's time on this machine.
 
 Run from the repository root after building polyiso-render; needs /usr/bin/python3 with numpy.
 """
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
 import tempfile
-import time
 
 import numpy as np
 
@@ -94,20 +90,6 @@ def main():
         print(f"{name}: J = {row['max']['J']:.3f} (kappa max), {row['mean']['J']:.3f} (kappa mean); "
               f"10x closer than flying edges needs >= {row['max']['vertex_factor']:.2f} / "
               f"{row['mean']['vertex_factor']:.2f} x its vertices")
-    # The floor: V vertices (positions + normals) and 2V triangles written once into fresh memory.
-    v = 2_000_000
-    best = math.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        p = np.empty((v, 6), dtype=np.float32)
-        p.fill(1.0)
-        i = np.empty((2 * v, 3), dtype=np.uint32)
-        i.fill(1)
-        best = min(best, time.perf_counter() - t0)
-        del p, i
-    print(f"writing 2,000,000 vertices with normals and 4,000,000 triangles into fresh memory: "
-          f"{best * 1e3:.0f} ms (one thread, best of 3)")
-    out["fresh_memory_ms_2M_vertices"] = best * 1e3
     print(json.dumps(out, indent=1))
 
 
