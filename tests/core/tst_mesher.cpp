@@ -487,17 +487,22 @@ private slots:
     /// tests' small meshes do not).
     void blockBufferRunsAreThePushedElements()
     {
-        meshimpl::BlockBuffer<glm::vec3> v;
-        meshimpl::BlockBuffer<std::uint32_t> u;
-        const std::size_t kv = meshimpl::BlockBuffer<glm::vec3>::kBlock, ku = meshimpl::BlockBuffer<std::uint32_t>::kBlock;
-        QVERIFY(kv * sizeof(glm::vec3) <= kHugePage && kv * sizeof(glm::vec3) + sizeof(glm::vec3) > kHugePage);
-        const std::size_t n = 2 * kv + kv / 2;
+        using VB = meshimpl::BlockBuffer<glm::vec3>;
+        using UB = meshimpl::BlockBuffer<std::uint32_t>;
+        VB v;
+        UB u;
+        QVERIFY(VB::kBlock * sizeof(glm::vec3) <= kHugePage && (VB::kBlock + 1) * sizeof(glm::vec3) > kHugePage);
+        // Block 0 holds kFirst elements, block b >= 1 the kBlock from kFirst + (b - 1) kBlock.
+        const std::size_t n = VB::kFirst + 2 * VB::kBlock + VB::kBlock / 2;
         for (std::size_t i = 0; i < n; ++i)
             v.push_back(glm::vec3(float(i), -float(i), 0.5f));
-        for (std::size_t i = 0; i < 2 * ku + 1; ++i)
+        const std::size_t m = UB::kFirst + UB::kBlock + 1;
+        for (std::size_t i = 0; i < m; ++i)
             u.push_back(std::uint32_t(i * 7));
         QCOMPARE(v.size(), n);
-        for (const std::size_t from : {std::size_t(0), std::size_t(1), kv - 1, kv, kv + 3, n - 1, n}) {
+        auto blockOf = [](std::size_t i) { return i < VB::kFirst ? std::size_t(0) : 1 + (i - VB::kFirst) / VB::kBlock; };
+        for (const std::size_t from : {std::size_t(0), std::size_t(1), VB::kFirst - 1, VB::kFirst, VB::kFirst + 3,
+                                       VB::kFirst + VB::kBlock, n - 1, n}) {
             std::size_t next = from, runs = 0;
             bool ok = true;
             v.forRuns(from, [&](const glm::vec3* p, std::size_t c) {
@@ -506,14 +511,14 @@ private slots:
                     ok = ok && p[i] == glm::vec3(float(next), -float(next), 0.5f);
             });
             QVERIFY2(ok && next == n, qPrintable(QString::number(from)));
-            QCOMPARE(runs, from == n ? std::size_t(0) : (n - 1) / kv - from / kv + 1);
+            QCOMPARE(runs, from == n ? std::size_t(0) : blockOf(n - 1) - blockOf(from) + 1);
         }
-        std::size_t next = ku;
-        u.forRuns(ku, [&](const std::uint32_t* p, std::size_t c) {
+        std::size_t next = UB::kFirst - 2;
+        u.forRuns(next, [&](const std::uint32_t* p, std::size_t c) {
             for (std::size_t i = 0; i < c; ++i, ++next)
                 QCOMPARE(p[i], std::uint32_t(next * 7));
         });
-        QCOMPARE(next, 2 * ku + 1);
+        QCOMPARE(next, m);
     }
 
     /// netMonotone lets the mesher skip a cell's k^3 topology checks: where it holds, g sampled
@@ -627,7 +632,7 @@ private slots:
     {
         addColumns<QString, int, double>("name", "n", "iso");
         QTest::newRow("thin-shell") << QStringLiteral("thin-shell") << 32 << 1e-4;
-        QTest::newRow("hydrogen") << QStringLiteral("hydrogen") << 32 << 0.05;
+        QTest::newRow("torus") << QStringLiteral("torus") << 48 << 0.0625;
         QTest::newRow("marschner-lobb") << QStringLiteral("marschner-lobb") << 40 << 0.5;
     }
 

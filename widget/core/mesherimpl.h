@@ -13,7 +13,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
 #include <memory>
 #include <new>
 #include <type_traits>
@@ -21,28 +20,25 @@
 
 namespace polyiso::meshimpl {
 
-/// Append-only storage of trivially copyable T in fixed blocks of one huge page each, for a
-/// chunk's output. A vector's doubling moved each chunk's vertices and indices about once more
-/// and touched about twice their memory, 4 KiB at a time; on a virtual machine those page faults
-/// made up a third of an extraction. Here each element is written once, and every block after
-/// the first (a small mesh stays small) is advised onto a huge page before it is touched.
+/// Append-only storage of trivially copyable T in blocks, for a chunk's output. A vector's
+/// doubling moved each chunk's vertices and indices about once more and touched about twice
+/// their memory, 4 KiB at a time; on a virtual machine those page faults made up a third of an
+/// extraction. Here each element is written once. The first block is small (64 KiB: a small
+/// mesh stays small even where every aligned 2 MiB is backed by a huge page); the others are one
+/// huge page each, aligned to it and advised onto it before they are touched.
 template <class T>
 class BlockBuffer {
     static_assert(std::is_trivially_copyable_v<T>, "blocks are raw memory");
 
 public:
-    static constexpr std::size_t kBlock = kHugePage / sizeof(T); // elements per block
+    static constexpr std::size_t kFirst = (std::size_t(64) << 10) / sizeof(T); // elements of block 0
+    static constexpr std::size_t kBlock = kHugePage / sizeof(T);                // of the others
     void push_back(const T& v)
     {
-        if (m_size % kBlock == 0) {
-            void* p = std::aligned_alloc(kHugePage, kHugePage);
-            if (!p)
-                throw std::bad_alloc();
-            m_blocks.emplace_back(static_cast<T*>(p));
-            if (m_blocks.size() > 1)
-                adviseHugePages(p, kHugePage);
-        }
-        m_blocks.back().get()[m_size % kBlock] = v;
+        if (m_left == 0)
+            grow();
+        *m_next++ = v;
+        --m_left;
         ++m_size;
     }
     std::size_t size() const { return m_size; }
@@ -51,18 +47,34 @@ public:
     void forRuns(std::size_t from, F&& f) const
     {
         for (std::size_t i = from; i < m_size;) {
-            const std::size_t n = std::min(kBlock - i % kBlock, m_size - i);
-            f(m_blocks[i / kBlock].get() + i % kBlock, n);
-            i += n;
+            const std::size_t b = i < kFirst ? 0 : 1 + (i - kFirst) / kBlock;
+            const std::size_t begin = b == 0 ? 0 : kFirst + (b - 1) * kBlock;
+            const std::size_t end = std::min(b == 0 ? kFirst : begin + kBlock, m_size);
+            f(m_blocks[b].get() + (i - begin), end - i);
+            i = end;
         }
     }
 
 private:
     struct Free {
-        void operator()(T* p) const { std::free(p); }
+        std::size_t align;
+        void operator()(T* p) const { ::operator delete(static_cast<void*>(p), std::align_val_t(align)); }
     };
+    void grow()
+    {
+        const bool first = m_blocks.empty();
+        const std::size_t align = first ? alignof(std::max_align_t) : kHugePage;
+        const std::size_t bytes = first ? kFirst * sizeof(T) : kHugePage;
+        std::unique_ptr<T, Free> block(static_cast<T*>(::operator new(bytes, std::align_val_t(align))), Free{align});
+        if (!first)
+            adviseHugePages(block.get(), bytes);
+        m_blocks.push_back(std::move(block)); // may throw: then nothing changed
+        m_next = m_blocks.back().get();
+        m_left = first ? kFirst : kBlock;
+    }
     std::vector<std::unique_ptr<T, Free>> m_blocks;
-    std::size_t m_size = 0;
+    T* m_next = nullptr;
+    std::size_t m_left = 0, m_size = 0;
 };
 
 /// Which side of iso is inside.
