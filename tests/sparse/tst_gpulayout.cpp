@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 using namespace polyiso;
 using polyiso::test::addColumns;
@@ -194,26 +195,40 @@ private slots:
         QCOMPARE(kDefaultGpuBudget, std::int64_t(4) << 30);
     }
 
+    /// The dense cell ranges (computed a row of cells at a time, sharing the Bernstein net's
+    /// points between neighbours) are exactly each cell's own net, rounded outward: on
+    /// Marschner-Lobb 12^3 and on random coefficients over 7 x 5 x 3 cells, whose unequal axes
+    /// catch a stride or axis mix-up.
     void denseCellRangesContainEveryCell()
     {
-        const BuiltGrid& b = m_ml;
-        const CoefficientGrid& g = *b.grid;
-        const std::vector<float> cf = g.toFloat();
-        const std::vector<glm::vec2> r = cellRangesOutward(g, cf);
-        const glm::ivec3 d = g.dims();
-        QCOMPARE(r.size(), std::size_t(d.x) * d.y * d.z);
-        for (int z = 0; z < d.z; ++z)
-            for (int y = 0; y < d.y; ++y)
-                for (int x = 0; x < d.x; ++x) {
-                    double c[27], bz[27];
-                    for (int k = 0; k < 3; ++k)
-                        for (int j = 0; j < 3; ++j)
-                            for (int i = 0; i < 3; ++i)
-                                c[i + 3 * j + 9 * k] = double(cf[g.index(x + i, y + j, z + k)]);
-                    cellBernstein27(c, bz);
-                    const glm::vec2 got = r[at({x, y, z}, d)];
-                    QCOMPARE(got, floatOutward({*std::min_element(bz, bz + 27), *std::max_element(bz, bz + 27)}));
-                }
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<float> u(-3.0f, 5.0f);
+        GridSpec odd;
+        odd.dims = {7, 5, 3};
+        odd.box = Box3{glm::dvec3(0.0), glm::dvec3(7.0, 5.0, 3.0)};
+        std::vector<double> rc(std::size_t(9 * 7 * 5));
+        for (double& v : rc)
+            v = double(u(rng));
+        const CoefficientGrid random = CoefficientGrid::fromCoefficients(odd, rc);
+        for (const CoefficientGrid* gp : {m_ml.grid.get(), &random}) {
+            const CoefficientGrid& g = *gp;
+            const std::vector<float> cf = g.toFloat();
+            const std::vector<glm::vec2> r = cellRangesOutward(g, cf);
+            const glm::ivec3 d = g.dims();
+            QCOMPARE(r.size(), std::size_t(d.x) * d.y * d.z);
+            for (int z = 0; z < d.z; ++z)
+                for (int y = 0; y < d.y; ++y)
+                    for (int x = 0; x < d.x; ++x) {
+                        double c[27], bz[27];
+                        for (int k = 0; k < 3; ++k)
+                            for (int j = 0; j < 3; ++j)
+                                for (int i = 0; i < 3; ++i)
+                                    c[i + 3 * j + 9 * k] = double(cf[g.index(x + i, y + j, z + k)]);
+                        cellBernstein27(c, bz);
+                        const glm::vec2 got = r[at({x, y, z}, d)];
+                        QCOMPARE(got, floatOutward({*std::min_element(bz, bz + 27), *std::max_element(bz, bz + 27)}));
+                    }
+        }
     }
 
     void sparsePyramidAndSlotTable()

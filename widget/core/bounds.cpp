@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace polyiso {
 
@@ -30,18 +31,61 @@ std::vector<glm::vec2> cellRangesOutward(const CoefficientGrid& grid, const std:
 {
     const glm::ivec3 dims = grid.dims();
     const std::int64_t n = std::int64_t(dims.x) * dims.y * dims.z;
-    std::vector<glm::vec2> ranges(static_cast<std::size_t>(n));
-    parallelFor(n, [&](std::int64_t b, std::int64_t e) {
-        double c[27], bz[27];
-        for (std::int64_t i = b; i < e; ++i) {
-            const int x = int(i % dims.x), y = int((i / dims.x) % dims.y), z = int(i / (std::int64_t(dims.x) * dims.y));
+    // 8 bytes a cell (134 MB at 256^3), written once: on huge pages (memory.h), not zero-filled
+    // on 4 KiB faults first.
+    std::vector<glm::vec2> ranges;
+    reserveHuge(ranges, static_cast<std::size_t>(n));
+    ranges.resize(static_cast<std::size_t>(n));
+    const std::size_t sy = grid.index(0, 1, 0) - grid.index(0, 0, 0), sz = grid.index(0, 0, 1) - grid.index(0, 0, 0);
+    const int nx = dims.x, np = 2 * nx + 1;
+    // One row of cells along x at a time. Its cells' Bernstein nets are 3 x 3 x 3 windows of one
+    // (2N+1) x 3 x 3 net of the row: x positions 2i (the mean of coefficients i and i + 1) and
+    // 2i + 1 (coefficient i + 1), then the same per-axis step in y and in z, with the operations
+    // of cellBernstein27 in its order (the same doubles). The net's min and max over y and z at
+    // each x position, then over each cell's three positions, give the cell ranges.
+    parallelFor(std::int64_t(dims.y) * dims.z, [&](std::int64_t b, std::int64_t e) {
+        const std::size_t n9 = std::size_t(9) * std::size_t(np), n1 = std::size_t(np);
+        std::vector<double> X(n9), Y(n9), lo(n1), hi(n1);
+        for (std::int64_t row = b; row < e; ++row) {
+            const int y = int(row % dims.y), z = int(row / dims.y);
+            const float* base = coeffs.data() + grid.index(0, y, z);
             for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < 3; ++j)
-                    for (int a = 0; a < 3; ++a)
-                        c[a + 3 * j + 9 * k] = double(coeffs[grid.index(x + a, y + j, z + k)]);
-            cellBernstein27(c, bz);
-            const auto mm = std::minmax_element(bz, bz + 27);
-            ranges[std::size_t(i)] = floatOutward({*mm.first, *mm.second});
+                for (int j = 0; j < 3; ++j) {
+                    const float* r = base + j * sy + k * sz;
+                    double* x = &X[std::size_t(3 * k + j) * np];
+                    for (int i = 0; i <= nx; ++i) {
+                        x[2 * i] = 0.5 * (double(r[i]) + double(r[i + 1]));
+                        if (i < nx)
+                            x[2 * i + 1] = double(r[i + 1]);
+                    }
+                }
+            for (int k = 0; k < 3; ++k) { // y: rows (k, 0..2) of X -> (k, 0..2) of Y
+                const double* x0 = &X[std::size_t(3 * k) * np];
+                const double *x1 = x0 + np, *x2 = x1 + np;
+                double* y0 = &Y[std::size_t(3 * k) * np];
+                double *y1 = y0 + np, *y2 = y1 + np;
+                for (int p = 0; p < np; ++p) {
+                    y0[p] = 0.5 * (x0[p] + x1[p]);
+                    y1[p] = x1[p];
+                    y2[p] = 0.5 * (x1[p] + x2[p]);
+                }
+            }
+            for (int j = 0; j < 3; ++j) { // z: rows (0..2, j) of Y, then min/max over all nine
+                const double* a0 = &Y[std::size_t(j) * np];
+                const double *a1 = a0 + 3 * np, *a2 = a1 + 3 * np;
+                for (int p = 0; p < np; ++p) {
+                    const double z0 = 0.5 * (a0[p] + a1[p]), z1 = a1[p], z2 = 0.5 * (a1[p] + a2[p]);
+                    const double l = std::min(std::min(z0, z1), z2), h = std::max(std::max(z0, z1), z2);
+                    lo[std::size_t(p)] = j == 0 ? l : std::min(lo[std::size_t(p)], l);
+                    hi[std::size_t(p)] = j == 0 ? h : std::max(hi[std::size_t(p)], h);
+                }
+            }
+            glm::vec2* out = ranges.data() + std::size_t(row) * std::size_t(nx);
+            for (int x = 0; x < nx; ++x) {
+                const std::size_t p = std::size_t(2 * x);
+                out[x] = floatOutward({std::min(std::min(lo[p], lo[p + 1]), lo[p + 2]),
+                                       std::max(std::max(hi[p], hi[p + 1]), hi[p + 2])});
+            }
         }
     });
     return ranges;
