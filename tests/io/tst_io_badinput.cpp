@@ -319,6 +319,28 @@ private slots:
             auto b = dcm;
             poke<std::uint32_t>(b, 132 + 8, 0x7FFFFFF0u); // file meta group length
             add("dicom/dicom-metalength.dcm", b, "");
+            // The file meta group as GDCM's meta reader takes it (it asserts on each of these):
+            // its elements, from the group length at byte 132 to the first of another group.
+            auto u32At = [&](std::size_t at) { return std::uint32_t(dcm[at] | dcm[at + 1] << 8 | dcm[at + 2] << 16 | dcm[at + 3] << 24); };
+            const std::size_t metaEnd = 144 + u32At(140);
+            std::size_t lastMeta = 144;
+            for (std::size_t at = 144; at < metaEnd;) {
+                lastMeta = at;
+                const bool longForm = std::string("OBOWUNUTSQ").find(std::string{char(dcm[at + 4]), char(dcm[at + 5])}) != std::string::npos;
+                at += longForm ? 12 + u32At(at + 8) : 8 + std::size_t(dcm[at + 6] | dcm[at + 7] << 8);
+            }
+            QVERIFY(dcm[144] == 0x02 && dcm[146] == 0x01 && dcm[148] == 'O' && dcm[149] == 'B' && lastMeta > 144);
+            add("dicom/dicom-metaonly.dcm", truncated(dcm, metaEnd), "no data set");
+            auto nolen = dcm;
+            nolen.erase(nolen.begin() + 132, nolen.begin() + 144);
+            add("dicom/dicom-nogrouplength.dcm", nolen, "does not start with its group length");
+            auto sq = dcm; // (0002,0001) OB -> SQ, same layout, defined length
+            sq[148] = 'S';
+            sq[149] = 'Q';
+            add("dicom/dicom-metasq.dcm", sq, "(0002,0001) at byte 144 is a sequence");
+            auto past = dcm; // the group length ends before the last meta element
+            poke<std::uint32_t>(past, 140, std::uint32_t(lastMeta - 144));
+            add("dicom/dicom-metapast.dcm", past, "does not end where its group length says (byte " + std::to_string(lastMeta) + ")");
             QDir().mkpath(QString::fromStdString(path("dicom-single")));
             add("dicom-single/one.dcm", dcm, "single 2D DICOM image");
             writeDicomNonImage(path("dicom/dicom-sr.dcm"));
@@ -373,6 +395,7 @@ private slots:
             const std::string lt(vtk.begin(), vtk.end());
             addText("vtk-huge.vtk", replaceOnce(lt, "DIMENSIONS 5 4 3", "DIMENSIONS 1000000 1000000 1000000"), "1000000x1000000x1000000");
             addText("vtk-negative.vtk", replaceOnce(lt, "DIMENSIONS 5 4 3", "DIMENSIONS 5 -4 3"), "");
+            addText("vtk-pointsnegative.vtk", replaceOnce(lt, "POINT_DATA 60", "POINT_DATA -1e300"), "POINT_DATA on line");
         }
 
         // ------------------------------------------------------------ unknown, empty

@@ -57,36 +57,44 @@ public:
         try {
             std::size_t pos = 132;
             std::string ts;
-            // File meta group (0002): always explicit VR little endian, elements in ascending
-            // order, ending exactly where its group length (0002,0000) says (GDCM's meta reader
-            // trusts both and asserts otherwise).
-            std::size_t metaEnd = m_b.size();
-            bool haveGroupLength = false;
-            int prevElem = -1;
-            while (pos + 4 <= metaEnd && u16(pos, false) == 0x0002) {
+            // File meta group (0002): always explicit VR little endian. GDCM's meta reader
+            // (FileMetaInformation::Read) wants the group length (0002,0000) UL first (otherwise
+            // it guesses in a fallback that asserts), then reads every element of group 0002 that
+            // follows, whatever that length says, and asserts on a sequence, an undefined length,
+            // a value past the end, or a file that ends before the tag after the group. So the
+            // group must start with its length, its elements ascend, and it must end exactly
+            // where the length says, with a data set element after it.
+            need(pos, 12, m_b.size());
+            if (u16(pos, false) != 0x0002 || u16(pos + 2, false) != 0x0000 || m_b[pos + 4] != 'U' || m_b[pos + 5] != 'L' ||
+                u16(pos + 6, false) != 4)
+                throw std::string("the file meta information does not start with its group length (0002,0000), a UL of 4 bytes");
+            const std::size_t glen = u32(pos + 8, false);
+            need(pos + 12, glen, m_b.size());
+            const std::size_t metaEnd = pos + 12 + glen;
+            pos += 12;
+            int prevElem = 0;
+            while (pos + 4 <= m_b.size() && u16(pos, false) == 0x0002) {
                 const std::uint16_t elem = u16(pos + 2, false);
                 if (int(elem) <= prevElem)
                     throw std::string("the file meta elements are not in ascending order") + at(pos);
                 prevElem = int(elem);
                 std::size_t start = 0, len = 0;
+                const std::size_t headerAt = pos;
                 pos = header(pos, true, false, start, len);
+                if (m_b[headerAt + 4] == 'S' && m_b[headerAt + 5] == 'Q')
+                    throw std::string("the file meta element (0002,") + hex4(elem) + ")" + at(headerAt) + " is a sequence";
                 if (len == kUndefined)
                     throw std::string("a file meta element has an undefined length");
-                need(start, len, metaEnd);
-                if (elem == 0x0000) {
-                    if (len != 4)
-                        throw std::string("the file meta group length is not 4 bytes long");
-                    const std::size_t glen = u32(start, false);
-                    need(start + 4, glen, m_b.size());
-                    metaEnd = start + 4 + glen;
-                    haveGroupLength = true;
-                }
+                need(start, len, m_b.size());
                 if (elem == 0x0010)
                     ts = trimmedUid(std::string(reinterpret_cast<const char*>(&m_b[start]), len));
                 pos = start + len;
             }
-            if (haveGroupLength && pos != metaEnd)
-                throw std::string("the file meta group does not end where its group length says") + at(pos);
+            if (pos != metaEnd)
+                throw std::string("the file meta group does not end where its group length says (byte ") + std::to_string(metaEnd) +
+                    ")" + at(pos);
+            if (pos + 4 > m_b.size())
+                throw std::string("the file ends after its file meta information, with no data set");
             if (ts.empty())
                 throw std::string("the file meta information has no Transfer Syntax UID");
             if (ts == "1.2.840.10008.1.2.1.99") {

@@ -456,6 +456,8 @@ FileVolume readVtkLegacy(const std::string& path, const OpenOptions& opt)
         } else if (key == "POINT_DATA") {
             double n = 0;
             nums(in, 1, key, &n);
+            if (n < 0)
+                fail(path, "POINT_DATA on line " + std::to_string(lineNo) + " is negative");
             points = n > 1e15 ? std::int64_t(1e15) : std::int64_t(n);
         } else if (key == "CELL_DATA") {
             fail(path, "holds cell data before any point data; point data is needed");
