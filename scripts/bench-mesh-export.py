@@ -208,31 +208,39 @@ def main():
     ap.add_argument("--quick", action="store_true", help="small datasets only")
     ap.add_argument("--large-only", action="store_true", help="the 256^3 volumes and ch2bet only")
     ap.add_argument("--refined-only", action="store_true", help="only the rows at a fixed --mesh-refine")
+    ap.add_argument("--chords-only", action="store_true", help="only the rows with a --mesh-tolerance")
     ap.add_argument("--times-only", action="store_true",
                     help="times and vertex counts only, no ray distances (they depend on the mesh alone)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs/bench/mesh-export"))
     args = ap.parse_args()
 
     # (input, grid N or 0 for the file's own, iso or None for the default, --mesh-refine or 0 for
-    # automatic). The refine-2 rows show what a finer lattice buys against flying edges at its one
-    # resolution: the chords between vertices on the surface dominate the distance otherwise.
-    datasets = [("analytic:sphere", 48, None, 0), ("analytic:torus", 64, None, 0), ("analytic:hydrogen", 64, None, 0),
-                ("analytic:thin-shell", 64, None, 0)]
+    # automatic, --mesh-tolerance or None). The refine-2 rows show what a finer lattice buys
+    # against flying edges at its one resolution: the chords between vertices on the surface
+    # dominate the distance otherwise; the tolerance rows what chord refinement buys instead (new
+    # vertices only where the chords stray).
+    datasets = [("analytic:sphere", 48, None, 0, None), ("analytic:torus", 64, None, 0, None), ("analytic:hydrogen", 64, None, 0, None),
+                ("analytic:thin-shell", 64, None, 0, None)]
     if args.large_only:
         datasets = []
     if not args.quick:
-        datasets += [("analytic:marschner-lobb", 256, None, 0), ("analytic:marschner-lobb", 256, None, 2),
-                     ("analytic:tangle", 256, None, 0), ("analytic:tangle", 256, None, 2),
-                     (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0, 0),
-                     (os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz"), 0, 46.0, 2)]
+        ch2bet = os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz")
+        datasets += [("analytic:marschner-lobb", 256, None, 0, None), ("analytic:marschner-lobb", 256, None, 2, None),
+                     ("analytic:marschner-lobb", 256, None, 1, "0.1cells"), ("analytic:marschner-lobb", 256, None, 1, "0.03cells"),
+                     ("analytic:tangle", 256, None, 0, None), ("analytic:tangle", 256, None, 2, None),
+                     ("analytic:tangle", 256, None, 1, "0.1cells"), ("analytic:tangle", 256, None, 1, "0.03cells"),
+                     (ch2bet, 0, 46.0, 0, None), (ch2bet, 0, 46.0, 2, None), (ch2bet, 0, 46.0, 1, "0.1cells")]
     if args.refined_only:
-        datasets = [d for d in datasets if d[3]]
+        datasets = [d for d in datasets if d[3] and not d[4]]
+    if args.chords_only:
+        datasets = [d for d in datasets if d[4]]
     rows = []
     tmp = tempfile.mkdtemp(prefix="polyiso-mesh-bench-")
-    for inp, n, iso, refine in datasets:
+    for inp, n, iso, refine, tolerance in datasets:
         common = [inp] + (["--grid", str(n)] if n else []) + (["--iso", str(iso)] if iso is not None else [])
         ply = os.path.join(tmp, "m.ply")
-        export = ["--export-mesh", ply, "--json"] + (["--mesh-refine", str(refine)] if refine else [])
+        export = ["--export-mesh", ply, "--json"] + (["--mesh-refine", str(refine)] if refine else []) + \
+            (["--mesh-tolerance", tolerance] if tolerance else [])
         runs = [json.loads(run([args.render] + common + export)) for _ in range(args.repeats)]
         best = min(runs, key=lambda j: j["mesh"]["mesh_ms"])
         m = best["mesh"]
@@ -292,9 +300,9 @@ def main():
             ours_c = closest_distances(ours_pd, ref, lo, hi, args.size, args.size, cell)
             fe_c = closest_distances(fe_pd, ref, lo, hi, args.size, args.size, cell)
         row = {
-            "input": os.path.basename(inp), "grid": [int(d) for d in dims], "iso": iso_v,
+            "input": os.path.basename(inp), "grid": [int(d) for d in dims], "iso": iso_v, "cell": [float(v) for v in h],
             "ours": {"vertices": int(m["vertices"]), "triangles": int(m["triangles"]), "mesh_ms": m["mesh_ms"],
-                     "write_ms": m["write_ms"], "all_mesh_ms": [r["mesh"]["mesh_ms"] for r in runs], "refine": m["refine"], "topology_cubes": m["topology_cubes"],
+                     "write_ms": m["write_ms"], "all_mesh_ms": [r["mesh"]["mesh_ms"] for r in runs], "refine": m["refine"], "topology_cubes": m["topology_cubes"], "chords": m.get("chords"),
                      "max_residual_rel": m["max_residual_rel"], "ray": ours_d, "closest": ours_c},
             "vtk_flying_edges": {"vertices": int(fe_out.GetNumberOfPoints()), "triangles": int(fe_out.GetNumberOfCells()),
                                  "ms": min(fe_ms), "all_ms": fe_ms, "cold_ms": min(fe_cold), "all_cold_ms": fe_cold,
@@ -321,7 +329,7 @@ def main():
                      f"{fmt(o['ray']['p99_cells'])} / {fmt(v['ray']['p99_cells'])} | {fmt(o['ray']['max_cells'])} / {fmt(v['ray']['max_cells'])} | "
                      f"{fmt(o['closest']['mean_cells'], 4)} / {fmt(v['closest']['mean_cells'], 4)} | {fmt(o['closest']['p99_cells'])} / {fmt(v['closest']['p99_cells'])} | "
                      f"{fmt(o['closest']['max_cells'])} / {fmt(v['closest']['max_cells'])} | "
-                     f"{true} | k={o['refine']}, {o['topology_cubes']} | {o['max_residual_rel']:.1e} |")
+                     f"{true} | k={o['refine']}{', chords ' + str(o['chords']['tolerance'] / min(r['cell'])) + ' cells' if o.get('chords') else ''}, {o['topology_cubes']} | {o['max_residual_rel']:.1e} |")
     print("\n".join(lines))
     print(json.dumps(meta))
 

@@ -87,6 +87,8 @@ struct Options {
     QString exportMesh;               // --export-mesh FILE.{ply,obj,stl}: write the mesh, no rendering
     MeshInside meshInside = MeshInside::Auto; // --inside
     int meshRefine = 0;               // --mesh-refine (0 = automatic)
+    double meshTolerance = 0.0;       // --mesh-tolerance (world units; 0 = off)
+    bool meshToleranceCells = false;  // given as "Dcells": D grid cells
 };
 
 Options parseOptions(const QCoreApplication& app)
@@ -128,11 +130,12 @@ Options parseOptions(const QCoreApplication& app)
     const QCommandLineOption memBudget(QStringLiteral("memory-budget"), QStringLiteral("GPU bytes the grid may take (default 4 GiB); refused with the numbers when it does not fit"), QStringLiteral("BYTES"));
     const QCommandLineOption exportMeshOpt(QStringLiteral("export-mesh"), QStringLiteral("write the isosurface of the opaque --iso as a mesh on the spline (binary PLY with normals, OBJ or binary STL, by extension; cut at --clip) instead of rendering; needs no GL"), QStringLiteral("FILE"));
     const QCommandLineOption insideOpt(QStringLiteral("inside"), QStringLiteral("--export-mesh: the side the normals face away from: auto (default: the side away from the domain boundary), above (g > iso) or below (g < iso)"), QStringLiteral("auto|above|below"));
+    const QCommandLineOption meshToleranceOpt(QStringLiteral("mesh-tolerance"), QStringLiteral("--export-mesh: split every edge whose chord strays from the surface by more than D (world units, or grid cells as Dcells) with a vertex on the surface"), QStringLiteral("D"));
     const QCommandLineOption meshRefineOpt(QStringLiteral("mesh-refine"), QStringLiteral("--export-mesh: lattice steps per cell edge, 1-8 (default: automatic, 1 refined to 2 and 4 while cubes disagree with the exact surface in topology)"), QStringLiteral("K"));
     const QCommandLineOption heatmapOpt(QStringLiteral("heatmap"), QStringLiteral("Exact mode: render a second frame that counts the work of every pixel (cells visited, degree-6 polynomials built, root iterations, pyramid tests); --out gets the heat map of KIND (viridis from 0 to MAX, default the frame's largest; black = 0) and --json the totals, per-pixel means and the cost of divergence in 4x4 blocks"), QStringLiteral("cells|polys|roots|pyramid[:MAX]"));
     p.addOptions({iso, grid, size, ortho, camera, out, depth, json, reference, fieldError, samples, seed, memLimit, mode, maxSteps,
                   slice, slicePlane, clip, frames, sparse, dense, compareDense, isoRange, memBudget, errorTarget, sparseBuild, halfOpt,
-                  reconstructOpt, labelOpt, exportMeshOpt, insideOpt, meshRefineOpt, heatmapOpt});
+                  reconstructOpt, labelOpt, exportMeshOpt, insideOpt, meshRefineOpt, meshToleranceOpt, heatmapOpt});
     p.addOptions(tool::sourceOptionList());
     const QCommandLineOption info(QStringLiteral("info"), QStringLiteral("print what INPUT is (dimensions, spacing, value type and range, VDB grid names) and exit"));
     p.addOption(info);
@@ -327,8 +330,17 @@ Options parseOptions(const QCoreApplication& app)
     }
     if (p.isSet(meshRefineOpt))
         o.meshRefine = int(parseInteger(p.value(meshRefineOpt), "--mesh-refine", 1, 8));
-    if ((p.isSet(insideOpt) || p.isSet(meshRefineOpt)) && o.exportMesh.isEmpty())
-        throw UsageError("--inside and --mesh-refine need --export-mesh");
+    if (p.isSet(meshToleranceOpt)) {
+        QString v = p.value(meshToleranceOpt);
+        o.meshToleranceCells = v.endsWith(QLatin1String("cells"));
+        if (o.meshToleranceCells)
+            v.chop(5);
+        o.meshTolerance = parseNumber(v, "--mesh-tolerance");
+        if (!(o.meshTolerance > 0.0))
+            throw UsageError("--mesh-tolerance must be a positive length");
+    }
+    if ((p.isSet(insideOpt) || p.isSet(meshRefineOpt) || p.isSet(meshToleranceOpt)) && o.exportMesh.isEmpty())
+        throw UsageError("--inside, --mesh-refine and --mesh-tolerance need --export-mesh");
     if (p.isSet(heatmapOpt)) {
         const QStringList hv = p.value(heatmapOpt).split(QLatin1Char(':'));
         static const std::pair<const char*, gl::WorkCounter> kinds[] = {{"cells", gl::WorkCounter::CellsVisited},
@@ -505,6 +517,8 @@ int run(const Options& o)
         mo.regionWS = o.clip;
         mo.inside = o.meshInside;
         mo.refine = o.meshRefine;
+        const glm::dvec3 h = o.sparse ? sparseBuilt.grid->grid().cellSizeWS() : built.grid->grid().cellSizeWS();
+        mo.chordTolerance = o.meshTolerance * (o.meshToleranceCells ? std::min({h.x, h.y, h.z}) : 1.0);
         const auto tMesh = std::chrono::steady_clock::now();
         const MeshResult mr = o.sparse ? extractMesh(*sparseBuilt.grid, mo) : extractMesh(*built.grid, mo);
         const double meshMs = msSince(tMesh);
@@ -531,6 +545,12 @@ int run(const Options& o)
                       {QStringLiteral("mesh_ms"), meshMs},
                       {QStringLiteral("write_ms"), writeMs},
                       {QStringLiteral("export_ms"), meshMs + writeMs}};
+        if (mo.chordTolerance > 0.0)
+            m[QStringLiteral("chords")] = QJsonObject{{QStringLiteral("tolerance"), mo.chordTolerance},
+                                                      {QStringLiteral("split_edges"), double(mr.report.chords.splitEdges)},
+                                                      {QStringLiteral("kept_edges"), double(mr.report.chords.keptEdges)},
+                                                      {QStringLiteral("limited_edges"), double(mr.report.chords.limitedEdges)},
+                                                      {QStringLiteral("converged"), mr.report.chords.converged}};
         if (mr.report.topologyCubesAtRefine1 >= 0)
             m[QStringLiteral("topology_cubes_at_refine_1")] = double(mr.report.topologyCubesAtRefine1);
         j[QStringLiteral("mesh")] = m;

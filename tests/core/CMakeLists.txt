@@ -10,3 +10,4 @@ target_compile_definitions(tst_render_cli PRIVATE POLYISO_RENDER_EXE="$<TARGET_F
 add_dependencies(tst_render_cli polyiso-render)
 polyiso_add_test(tst_reconstruct SOURCES tst_reconstruct.cpp LIBS polyiso_core)
 polyiso_add_test(tst_mesher SOURCES tst_mesher.cpp LIBS polyiso_sparse)
+polyiso_add_test(tst_meshrefine SOURCES tst_meshrefine.cpp LIBS polyiso_sparse)

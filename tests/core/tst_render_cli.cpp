@@ -217,6 +217,21 @@ private slots:
         QCOMPARE(runTool({"analytic:sphere", "--export-mesh", "s.vtk"}).code, 2);
         QCOMPARE(runTool({"analytic:sphere", "--export-mesh", bad, "--reference"}).code, 2);
         QCOMPARE(runTool({"analytic:sphere", "--mesh-refine", "2"}).code, 2);
+        QCOMPARE(runTool({"analytic:sphere", "--mesh-tolerance", "0.01"}).code, 2);
+        QCOMPARE(runTool({"analytic:sphere", "--export-mesh", ply, "--mesh-tolerance", "-1"}).code, 2);
+        QCOMPARE(runTool({"analytic:sphere", "--export-mesh", ply, "--mesh-tolerance", "0cells"}).code, 2);
+        // Chord refinement: a tolerance in grid cells (2 / 24 world units each here), the sphere
+        // stays closed and genus 0 with more vertices.
+        const Result c = runTool({"analytic:sphere", "--grid", "24", "--export-mesh", ply, "--mesh-tolerance", "0.01cells", "--json"});
+        QCOMPARE(c.code, 0);
+        const QJsonObject cm = QJsonDocument::fromJson(c.out).object().value("mesh").toObject();
+        const QJsonObject chords = cm.value("chords").toObject();
+        QVERIFY2(std::abs(chords.value("tolerance").toDouble() - 0.01 * 2.0 / 24.0) < 1e-12, c.out.constData());
+        QVERIFY(chords.value("split_edges").toDouble() > 0);
+        QVERIFY(chords.value("converged").toBool());
+        QCOMPARE(cm.value("vertices").toDouble(), m.value("vertices").toDouble() + chords.value("split_edges").toDouble());
+        QCOMPARE(cm.value("triangles").toDouble(), 2 * cm.value("vertices").toDouble() - 4);
+        QVERIFY(cm.value("max_residual_rel").toDouble() < 1e-6);
     }
 };
 

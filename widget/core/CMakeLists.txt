@@ -7,7 +7,7 @@ add_library(polyiso_core STATIC
   camera.cpp camera.h
   field.cpp field.h
   framebudget.cpp framebudget.h
-  mesher.cpp mesher.h mesherimpl.h mesherlattice.cpp meshertopology.cpp
+  mesher.cpp mesher.h mesherimpl.h mesherlattice.cpp meshertopology.cpp meshrefine.cpp meshrefine.h
   memory.cpp memory.h
   meshio.cpp meshio.h
   fielderror.cpp fielderror.h

@@ -2,6 +2,7 @@
 
 #include "core/memory.h"
 #include "core/mesherimpl.h"
+#include "core/meshrefine.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -707,6 +708,7 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
     const double iso = opt.isovalue;
     if (!std::isfinite(iso))
         throw InputError("the isovalue must be finite");
+    checkChordOptions(opt.chordTolerance, opt.chordDepth);
     if (opt.refine < 0 || opt.refine > 8)
         throw InputError("mesh refinement must be between 1 and 8 lattice steps per cell (0 = automatic), not " +
                          std::to_string(opt.refine));
@@ -785,6 +787,11 @@ MeshResult extractMesh(const MeshField& field, const MeshOptions& opt, Interrupt
                              "]: the isosurface is empty");
         throw InputError("the isosurface at " + num(iso) + " is empty" + std::string(opt.regionWS ? " inside the clip box" : "") +
                          ": no cell crosses it");
+    }
+    if (opt.chordTolerance > 0.0) {
+        res.report.chords = refineChords(field, iso, insideAbove, opt.chordTolerance, opt.chordDepth,
+                                         Box3{spec.gridToWorld(lo), spec.gridToWorld(hi)}, res.mesh, intr);
+        res.report.maxResidual = std::max(res.report.maxResidual, res.report.chords.maxResidual);
     }
     res.report.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return res;

@@ -98,6 +98,12 @@ struct MeshOptions {
     /// lattice) and the lattice stays under maxAutoLatticePoints.
     int refine = 0;
     std::int64_t maxAutoLatticePoints = std::int64_t(1) << 26;
+    /// > 0: after extraction, split every edge whose chord strays from the surface by more than
+    /// this (world units) with a vertex on the surface, halving each edge at most chordDepth
+    /// times (refineChords, meshrefine.h): the mesh's distance to the surface falls where it is
+    /// curved, with vertices only there. 0 = off.
+    double chordTolerance = 0.0;
+    int chordDepth = 6;
 };
 
 /// An indexed triangle mesh in world space (floats, as written to files).
@@ -107,6 +113,15 @@ struct Mesh {
     std::vector<std::uint32_t> indices;  ///< 3 per triangle, counter-clockwise seen from outside
     std::size_t vertexCount() const { return positions.size(); }
     std::size_t triangleCount() const { return indices.size() / 3; }
+};
+
+/// What chord refinement (MeshOptions::chordTolerance, meshrefine.h) did.
+struct ChordRefineReport {
+    std::int64_t splitEdges = 0;   ///< edges (and pieces of edges) given a vertex on the surface
+    std::int64_t keptEdges = 0;    ///< over the tolerance, but no root near the midpoint: kept whole
+    std::int64_t limitedEdges = 0; ///< over the tolerance after chordDepth halvings
+    bool converged = false;        ///< no edge was left over the tolerance by the depth limit
+    double maxResidual = 0.0;      ///< max |g(v) - iso| at the new (float) vertex positions
 };
 
 struct MeshReport {
@@ -121,6 +136,7 @@ struct MeshReport {
     std::int64_t unresolvedCubes = 0;
     std::vector<glm::ivec3> topologyCells; ///< spline cells of the first 256 such cubes
     std::int64_t topologyCubesAtRefine1 = -1; ///< with refine = 0: the count at k = 1
+    ChordRefineReport chords;                 ///< with chordTolerance > 0
     double ms = 0.0;
 };
 
