@@ -36,6 +36,10 @@
 #include <optional>
 #include <random>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 using namespace polyiso;
 
 namespace {
@@ -372,6 +376,16 @@ double msSince(std::chrono::steady_clock::time_point t0)
 
 int run(const Options& o)
 {
+#ifdef __GLIBC__
+    if (!o.exportMesh.isEmpty()) {
+        // An export builds the grid, frees its temporaries (hundreds of MB at 256^3) and then
+        // meshes. glibc hands allocations over 32 MB to mmap and returns them on free, so the
+        // mesher would fault in fresh pages where freed ones are at hand (on these VMs a fault
+        // costs microseconds: 30-40 % of a 256^3 export). One job per process: keep the heap.
+        mallopt(M_MMAP_THRESHOLD, 1 << 30);
+        mallopt(M_TRIM_THRESHOLD, 1 << 30);
+    }
+#endif
     if (o.info) {
         QTextStream out(stdout);
         out << QString::fromStdString(formatInfo(inspectInput(o.input.toStdString(), o.sources.open)));

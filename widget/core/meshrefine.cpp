@@ -101,26 +101,38 @@ inline double sagitta(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3&
 
 
 
+/// g and its gradient at an edge's midpoint, when already evaluated there.
+struct MidSample {
+    bool have = false;
+    double v = 0.0;
+    glm::dvec3 g{0.0};
+};
+
 /// Projects the midpoint of p0-p1 (unit normals n0, n1 pointing out of the inside) onto g = iso
 /// along the mean normal: safeguarded Newton, at most half the chord away, g changing along the
 /// direction as the normals say at every step. False where no such root is found.
 bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, const Box3& region, const glm::vec3& p0f,
-                     const glm::vec3& p1f, const glm::vec3& n0, const glm::vec3& n1, glm::vec3& pOut, glm::vec3& nOut, double& residual)
+                     const glm::vec3& p1f, const glm::vec3& n0, const glm::vec3& n1, MidSample at0, glm::vec3& pOut, glm::vec3& nOut,
+                     double& residual)
 {
     const glm::dvec3 p0(p0f), p1(p1f);
     const glm::dvec3 mid = 0.5 * (p0 + p1);
+    double t = 0.0, v = 0.0;
+    glm::dvec3 g;
     glm::dvec3 d = glm::dvec3(n0) + glm::dvec3(n1);
     const double dl = glm::length(d);
     if (!(dl > 1e-3))
         return false; // normals nearly opposite: no direction to search along
     d /= dl;
     const double reach = 0.5 * glm::length(p1 - p0);
-    double t = 0.0, v = 0.0;
-    glm::dvec3 g;
     bool found = false;
     for (int it = 0; it < 12 && !found; ++it) {
-        if (!ev.at(mid + t * d, v, g))
+        if (it == 0 && at0.have) {
+            v = at0.v;
+            g = at0.g;
+        } else if (!ev.at(mid + t * d, v, g)) {
             return false;
+        }
         const double slope = glm::dot(g, d);
         if (!(orient * slope > 0.0))
             return false;
@@ -128,7 +140,7 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
         t += step;
         if (!(std::abs(t) <= reach))
             return false;
-        found = std::abs(step) <= 1e-12 * hMin;
+        found = std::abs(step) <= 1e-7 * hMin; // far below a float's spacing; the next error is ~ step^2
     }
     if (!found)
         return false;
@@ -174,23 +186,39 @@ struct Counts {
     }
 };
 
+constexpr double kCheckBelow = 0.25; // estimates from this fraction of the tolerance up are checked at the midpoint
+
+/// sagitta(...) > bound, mostly without square roots: with x = (1 - cos theta) / 2, tan(theta/4)
+/// lies in [sqrt(x) / 2, sqrt(x)], so L^2 x / 16 < bound^2 proves it false and L^2 x / 4 ... true.
+inline bool candidate(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& n0, const glm::vec3& n1, double bound)
+{
+    const glm::vec3 e = p1 - p0;
+    const double L2 = double(glm::dot(e, e)), x = 0.5 * (1.0 - std::clamp(double(glm::dot(n0, n1)), -1.0, 1.0));
+    const double b2 = bound * bound, s2hi = 0.25 * L2 * x; // (L/2)^2 x: the square of the upper bound
+    if (s2hi <= b2)
+        return false;
+    if (0.25 * s2hi > b2)
+        return true;
+    return sagitta(p0, p1, n0, n1) > bound;
+}
+
 /// Whether the chord a-b strays from the surface by more than the tolerance: the circular-arc
 /// estimate from the end normals, and where that is within 4x of the tolerance (a surface whose
 /// curvature peaks between the ends strays more than the arc), the first-order distance at the
 /// midpoint, |g - iso| / |grad g|. A chord whose end normals say less than a quarter of the
 /// tolerance is taken as within it.
-bool overTolerance(const Sweep& s, Evaluator& ev, const glm::vec3& pa, const glm::vec3& na, const glm::vec3& pb, const glm::vec3& nb)
+bool overTolerance(const Sweep& s, Evaluator& ev, const glm::vec3& pa, const glm::vec3& na, const glm::vec3& pb, const glm::vec3& nb,
+                   MidSample& mid)
 {
     const double est = sagitta(pa, pb, na, nb);
     if (est > s.tol)
         return true;
-    if (!(est > 0.25 * s.tol))
+    if (!(est > kCheckBelow * s.tol))
         return false;
-    double v = 0.0;
-    glm::dvec3 g;
-    if (!ev.at(0.5 * (glm::dvec3(pa) + glm::dvec3(pb)), v, g))
+    if (!ev.at(0.5 * (glm::dvec3(pa) + glm::dvec3(pb)), mid.v, mid.g))
         return false;
-    return std::abs(v - s.iso) > s.tol * glm::length(g);
+    mid.have = true;
+    return std::abs(mid.v - s.iso) > s.tol * glm::length(mid.g);
 }
 
 /// Step 2 for the edges of one chunk: appends their points (in edge order) to the chunk's arrays.
@@ -204,7 +232,8 @@ struct EdgeChunk {
 void splitEdge(const Sweep& s, Evaluator& ev, EdgeChunk& out, const glm::vec3& pa, const glm::vec3& na, const glm::vec3& pb,
                const glm::vec3& nb, int lo, int hi, std::uint8_t& n)
 {
-    if (!overTolerance(s, ev, pa, na, pb, nb))
+    MidSample at0;
+    if (!overTolerance(s, ev, pa, na, pb, nb, at0))
         return;
     if (hi - lo < 2) {
         ++out.c.limited;
@@ -212,7 +241,7 @@ void splitEdge(const Sweep& s, Evaluator& ev, EdgeChunk& out, const glm::vec3& p
     }
     glm::vec3 pm, nm;
     double r = 0.0;
-    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.region, pa, pb, na, nb, pm, nm, r)) {
+    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.region, pa, pb, na, nb, at0, pm, nm, r)) {
         ++out.c.kept;
         return;
     }
@@ -317,12 +346,13 @@ private:
         if (!n.decided) {
             n.decided = true;
             const glm::vec3 pp = P(n.p), pq = P(n.q), np = N(n.p), nq = N(n.q);
-            if (overTolerance(m_s, m_ev, pp, np, pq, nq)) {
+            MidSample at0;
+            if (overTolerance(m_s, m_ev, pp, np, pq, nq, at0)) {
                 glm::vec3 pm, nm;
                 double r = 0.0;
                 if (n.depthLeft <= 0) {
                     ++c.limited;
-                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.region, pp, pq, np, nq, pm, nm, r)) {
+                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.region, pp, pq, np, nq, at0, pm, nm, r)) {
                     ++c.kept;
                 } else {
                     const std::uint32_t id = kLocal | std::uint32_t(pos.size());
@@ -475,15 +505,14 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
         std::int64_t(triChunks),
         [&](std::int64_t c0, std::int64_t c1) {
             for (std::int64_t c = c0; c < c1; ++c) {
-                Evaluator ev(field); // per chunk: the same cached cells, so the same rounding, for any thread count
                 const std::size_t h0 = std::size_t(c) * kChunk * 3, h1 = std::min(3 * T, h0 + 3 * kChunk);
                 for (std::size_t hs = h0; hs < h1; ++hs) {
                     s.ofSide[hs] = kNone;
                     const std::uint32_t p = mesh.indices[hs], q = mesh.indices[hs - hs % 3 + (hs % 3 + 1) % 3];
                     const std::uint32_t a = std::min(p, q), b = std::max(p, q);
-                    // Both triangles at an edge ask this of the same end points; should rounding ever
-                    // make them disagree, the side left without a partner keeps its chord.
-                    if (overTolerance(s, ev, mesh.positions[a], mesh.normals[a], mesh.positions[b], mesh.normals[b])) {
+                    // The candidates: the estimate alone (step 2 checks the midpoints, once per edge).
+                    // Both triangles at an edge compute it from the same end points in the same order.
+                    if (candidate(mesh.positions[a], mesh.positions[b], mesh.normals[a], mesh.normals[b], kCheckBelow * toleranceWS)) {
                         overKeys[std::size_t(c)].push_back(std::uint64_t(a) << 32 | b);
                         overSides[std::size_t(c)].push_back(std::uint32_t(hs));
                     }
@@ -536,7 +565,7 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
         std::int64_t(edgeChunks),
         [&](std::int64_t c0, std::int64_t c1) {
             for (std::int64_t c = c0; c < c1; ++c) {
-                Evaluator ev(field);
+                Evaluator ev(field); // per chunk: the same cached cells, so the same rounding, for any thread count
                 EdgeChunk& out = ec[std::size_t(c)];
                 const std::size_t e0 = std::size_t(c) * kChunk, e1 = std::min(E, e0 + kChunk);
                 out.count.assign(e1 - e0, 0);
