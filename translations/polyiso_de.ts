@@ -390,6 +390,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
         <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
         <translation>Alle unterstützten Dateien (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumen (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Punktmengen (*.xyz *.pwn *.ply *.csv *.txt *.pts);;Alle Dateien (*)</translation>
     </message>
+    <message>
+        <source>Chord tolerance in grid cells (0: one vertex per lattice edge):</source>
+        <translation>Sehnentoleranz in Gitterzellen (0: ein Eckpunkt je Gitterkante):</translation>
+    </message>
 </context>
 <context>
     <name>PointFitPanel</name>
@@ -563,6 +567,10 @@ Esc: Erstellung abbrechen    %1: Öffnen    %2: Szene öffnen    %3: Szene speic
     <message>
         <source>%1: mean %2, max %3 per pixel</source>
         <translation>%1: Mittel %2, Maximum %3 je Pixel</translation>
+    </message>
+    <message>
+        <source>The chord tolerance must be 0 or a positive number of grid cells</source>
+        <translation>Die Sehnentoleranz muss 0 oder eine positive Anzahl Gitterzellen sein</translation>
     </message>
 </context>
 <context>

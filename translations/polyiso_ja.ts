@@ -390,6 +390,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
         <source>All supported (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;Volumes (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;Point sets (*.xyz *.pwn *.ply *.csv *.txt *.pts);;All files (*)</source>
         <translation>サポートされているすべてのファイル (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.vdb *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk *.xyz *.pwn *.ply *.csv *.txt *.pts);;ボリューム (*.nrrd *.nhdr *.nii *.nii.gz *.mhd *.mha *.mrc *.map *.ccp4 *.cube *.raw *.dcm *.tif *.tiff *.vti *.vtk);;OpenVDB (*.vdb);;点群 (*.xyz *.pwn *.ply *.csv *.txt *.pts);;すべてのファイル (*)</translation>
     </message>
+    <message>
+        <source>Chord tolerance in grid cells (0: one vertex per lattice edge):</source>
+        <translation>弦の許容誤差（格子セル単位。0: 格子の辺ごとに頂点1つ）:</translation>
+    </message>
 </context>
 <context>
     <name>PointFitPanel</name>
@@ -563,6 +567,10 @@ Esc: 構築をキャンセル    %1: 開く    %2: シーンを開く    %3: シ
     <message>
         <source>%1: mean %2, max %3 per pixel</source>
         <translation>%1: ピクセルあたり平均 %2、最大 %3</translation>
+    </message>
+    <message>
+        <source>The chord tolerance must be 0 or a positive number of grid cells</source>
+        <translation>弦の許容誤差は 0 または正の格子セル数でなければなりません</translation>
     </message>
 </context>
 <context>

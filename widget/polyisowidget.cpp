@@ -752,7 +752,7 @@ void PolyIsoWidget::keyPressEvent(QKeyEvent* e)
         QOpenGLWidget::keyPressEvent(e);
 }
 
-bool PolyIsoWidget::exportMesh(const QString& path, double isovalue)
+bool PolyIsoWidget::exportMesh(const QString& path, double isovalue, double chordToleranceCells)
 {
     QString why;
     if (!d->shown().valid())
@@ -761,6 +761,8 @@ bool PolyIsoWidget::exportMesh(const QString& path, double isovalue)
         why = tr("An export is already running");
     else if (!std::isfinite(isovalue))
         why = tr("The isovalue must be finite");
+    else if (!(chordToleranceCells >= 0.0 && std::isfinite(chordToleranceCells)))
+        why = tr("The chord tolerance must be 0 or a positive number of grid cells");
     else if (d->shown().sparse && !d->shown().sparse->covers(isovalue))
         why = tr("The sparse grid on screen does not cover the isovalue %1").arg(isovalue);
     if (!why.isEmpty()) {
@@ -771,6 +773,8 @@ bool PolyIsoWidget::exportMesh(const QString& path, double isovalue)
     job->dense = d->shown().sparse ? nullptr : d->shown().dense;
     job->sparse = d->shown().sparse;
     job->options.isovalue = isovalue;
+    const glm::dvec3 h = d->shown().spec().cellSizeWS();
+    job->options.chordTolerance = chordToleranceCells * std::min({h.x, h.y, h.z});
     if (d->clipEnabled) {
         const Box3 box = d->domain();
         job->options.regionWS = Box3{box.lo + toGlm(d->clipMin) * box.extent(), box.lo + toGlm(d->clipMax) * box.extent()};

@@ -188,6 +188,14 @@ void MainWindow::buildMenus()
         const QString suffix = QFileInfo(path).suffix().toLower();
         if (suffix != QLatin1String("ply") && suffix != QLatin1String("obj") && suffix != QLatin1String("stl"))
             path += QStringLiteral(".ply");
+        // How far a chord may stray from the surface: vertices are added where it curves.
+        bool ok = false;
+        const double tolerance = QInputDialog::getDouble(
+            this, tr("Export surface"), tr("Chord tolerance in grid cells (0: one vertex per lattice edge):"),
+            QSettings().value(QStringLiteral("exportChordTolerance"), 0.05).toDouble(), 0.0, 1.0, 3, &ok);
+        if (!ok)
+            return;
+        QSettings().setValue(QStringLiteral("exportChordTolerance"), tolerance);
         auto* progress = new QProgressDialog(tr("Exporting the surface at %1...").arg(m_view->isovalue()), tr("Cancel"), 0, 100, this);
         progress->setWindowTitle(tr("Export surface"));
         progress->setAttribute(Qt::WA_DeleteOnClose);
@@ -205,7 +213,7 @@ void MainWindow::buildMenus()
             else
                 showError(tr("Export surface"), why);
         });
-        m_view->exportMesh(path, m_view->isovalue()); // a refusal arrives as exportFailed (closes the dialog)
+        m_view->exportMesh(path, m_view->isovalue(), tolerance); // a refusal arrives as exportFailed (closes the dialog)
     });
     file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);

@@ -52,6 +52,17 @@ private slots:
         QVERIFY(f.readLine().startsWith("ply"));
         QVERIFY(f.readLine().startsWith("format binary_little_endian"));
 
+        // With a chord tolerance: more vertices, still closed and genus 0; a bad tolerance is refused.
+        finished.clear();
+        QVERIFY(w.exportMesh(dir.filePath(QStringLiteral("fine.ply")), 0.36, 0.01));
+        QVERIFY(finished.wait(20000));
+        QVERIFY(finished.at(0).at(1).toLongLong() > vertices);
+        QCOMPARE(finished.at(0).at(2).toLongLong(), 2 * finished.at(0).at(1).toLongLong() - 4);
+        failed.clear();
+        QVERIFY(!w.exportMesh(dir.filePath(QStringLiteral("bad-tolerance.ply")), 0.36, -1.0));
+        QCOMPARE(failed.count(), 1);
+        QVERIFY(!QFile::exists(dir.filePath(QStringLiteral("bad-tolerance.ply"))));
+
         // Clipped on screen: the export is cut at the clip box (fewer vertices, an open mesh).
         w.setClipEnabled(true);
         w.setClipMax(QVector3D(0.5f, 1.0f, 1.0f));

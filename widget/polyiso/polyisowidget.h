@@ -409,9 +409,13 @@ public:
     /// the spline (binary PLY with normals, OBJ or binary STL by the extension of `path`), cut at
     /// the clip box when clipping is on, on a background thread: exportProgressChanged(),
     /// then exportFinished() or exportFailed() (cancelExport() gives "cancelled"). The file
-    /// appears only when complete. Returns false, after emitting exportFailed(), when there is
-    /// no grid, an export is already running, or a sparse grid does not cover the isovalue.
-    bool exportMesh(const QString& path, double isovalue);
+    /// appears only when complete. `chordToleranceCells` > 0 adds vertices on the surface
+    /// wherever a chord strays from it by more than that many grid cells (the mesh's distance to
+    /// the surface then stays about that small, with vertices only where it curves; 0: the
+    /// lattice's chords). Returns false, after emitting exportFailed(), when there is no grid,
+    /// an export is already running, the tolerance is negative or not finite, or a sparse grid
+    /// does not cover the isovalue.
+    bool exportMesh(const QString& path, double isovalue, double chordToleranceCells = 0.0);
     /// True while an export runs.
     bool isExporting() const;
 
