@@ -192,7 +192,7 @@ void MainWindow::buildMenus()
         bool ok = false;
         const double tolerance = QInputDialog::getDouble(
             this, tr("Export surface"), tr("Chord tolerance in grid cells (0: one vertex per lattice edge):"),
-            QSettings().value(QStringLiteral("exportChordTolerance"), 0.05).toDouble(), 0.0, 1.0, 3, &ok);
+            QSettings().value(QStringLiteral("exportChordTolerance"), 0.1).toDouble(), 0.0, 1.0, 3, &ok);
         if (!ok)
             return;
         QSettings().setValue(QStringLiteral("exportChordTolerance"), tolerance);
