@@ -121,7 +121,7 @@ struct ChordRefineReport {
     std::int64_t keptEdges = 0;    ///< over the tolerance, but no root near the midpoint: kept whole
     std::int64_t limitedEdges = 0; ///< over the tolerance after chordDepth halvings
     bool converged = false;        ///< no edge was left over the tolerance by the depth limit
-    double maxResidual = 0.0;      ///< max |g(v) - iso| at the new (float) vertex positions
+    double maxResidual = 0.0;      ///< max |g(v) - iso| at the new (float) vertex positions (to first order in their rounding)
 };
 
 struct MeshReport {

@@ -35,17 +35,43 @@ constexpr std::uint32_t kLocal = 0x80000000u; // a triangle chunk's own vertex (
 /// Value and world gradient of g at world points, keeping the last cell's coefficients.
 class Evaluator {
 public:
-    Evaluator(const MeshField& field) : m_field(field), m_spec(field.grid()), m_h(field.grid().cellSizeWS()) {}
+    Evaluator(const MeshField& field) : m_field(field), m_spec(field.grid()), m_h(field.grid().cellSizeWS())
+    {
+        // A complete store with contiguous planes (the dense grid) is read in place.
+        std::size_t rs0 = 0, rs1 = 0;
+        const double* p0 = field.complete() ? field.storedPlane(0, rs0) : nullptr;
+        const double* p1 = p0 ? field.storedPlane(1, rs1) : nullptr;
+        if (p1 && rs0 == rs1 && p1 > p0) {
+            m_plane0 = p0;
+            m_rowStride = std::ptrdiff_t(rs0);
+            m_planeStride = p1 - p0;
+        }
+    }
     bool at(const glm::dvec3& pWS, double& v, glm::dvec3& gWS)
     {
         const glm::dvec3 s = m_spec.worldToGrid(pWS);
         if (!(s.x >= 0.0 && s.y >= 0.0 && s.z >= 0.0 && s.x <= m_spec.dims.x && s.y <= m_spec.dims.y && s.z <= m_spec.dims.z))
             return false; // outside the domain
-        glm::dvec3 u = s - glm::dvec3(m_cell);
-        if (!m_have || u.x < 0.0 || u.y < 0.0 || u.z < 0.0 || u.x > 1.0 || u.y > 1.0 || u.z > 1.0) {
-            m_have = gatherCell(m_field, s, m_c, m_cell, u);
-            if (!m_have)
-                return false;
+        glm::dvec3 u;
+        const double* rows[9]; // coefficient rows (x fastest), 3 j per k
+        if (m_plane0) {
+            glm::ivec3 cell;
+            for (int a = 0; a < 3; ++a)
+                cell[a] = std::clamp(int(std::floor(s[a])), 0, m_spec.dims[a] - 1);
+            u = s - glm::dvec3(cell);
+            const double* base = m_plane0 + cell.z * m_planeStride + cell.y * m_rowStride + cell.x;
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < 3; ++j)
+                    rows[3 * k + j] = base + k * m_planeStride + j * m_rowStride;
+        } else {
+            u = s - glm::dvec3(m_cell);
+            if (!m_have || u.x < 0.0 || u.y < 0.0 || u.z < 0.0 || u.x > 1.0 || u.y > 1.0 || u.z > 1.0) {
+                m_have = gatherCell(m_field, s, m_c, m_cell, u);
+                if (!m_have)
+                    return false;
+            }
+            for (int r = 0; r < 9; ++r)
+                rows[r] = m_c + 3 * r;
         }
         // Separable: collapse x (weights and derivative weights), then y, then z.
         double wx[3], wy[3], wz[3], dx[3], dy[3], dz[3];
@@ -59,7 +85,7 @@ public:
         for (int k = 0; k < 3; ++k) {
             double a = 0.0, b = 0.0, c = 0.0;
             for (int j = 0; j < 3; ++j) {
-                const double* r = m_c + 3 * j + 9 * k;
+                const double* r = rows[3 * k + j];
                 const double x0 = wx[0] * r[0] + wx[1] * r[1] + wx[2] * r[2];
                 const double x1 = dx[0] * r[0] + dx[1] * r[1] + dx[2] * r[2];
                 a += wy[j] * x0;
@@ -80,7 +106,9 @@ private:
     const MeshField& m_field;
     const GridSpec& m_spec;
     glm::dvec3 m_h;
-    double m_c[27];
+    const double* m_plane0 = nullptr; // in-place reads: stored coefficient (0, 0, 0), its strides
+    std::ptrdiff_t m_rowStride = 0, m_planeStride = 0;
+    double m_c[27];                   // otherwise the last gathered cell
     glm::ivec3 m_cell{0};
     bool m_have = false;
 };
@@ -126,6 +154,7 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
     d /= dl;
     const double reach = 0.5 * glm::length(p1 - p0);
     bool found = false;
+    double step = 0.0;
     for (int it = 0; it < 12 && !found; ++it) {
         if (it == 0 && at0.have) {
             v = at0.v;
@@ -136,11 +165,13 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
         const double slope = glm::dot(g, d);
         if (!(orient * slope > 0.0))
             return false;
-        const double step = -(v - iso) / slope;
+        step = -(v - iso) / slope;
         t += step;
         if (!(std::abs(t) <= reach))
             return false;
-        found = std::abs(step) <= 1e-7 * hMin; // far below a float's spacing; the next error is ~ step^2
+        // Converged: the error after this step is ~ curvature x step^2, below 1e-10 of a cell
+        // and far below a float's spacing.
+        found = std::abs(step) <= 1e-5 * hMin;
     }
     if (!found)
         return false;
@@ -148,12 +179,12 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
     const glm::vec3 lo(region.lo), hi(region.hi);
     if (glm::any(glm::lessThan(pOut, lo)) || glm::any(glm::greaterThan(pOut, hi)))
         return false; // outside the clip box (or the domain): the cut stays at its faces
-    if (!ev.at(glm::dvec3(pOut), v, g))
-        return false;
+    // g and its gradient at the last iterate, one tiny step back: the normal, and the residual at
+    // the float position to first order (the second-order term is below 1e-10 of a cell's).
     const double gl = glm::length(g);
-    if (!(gl > 0.0) || orient * glm::dot(g, d) <= 0.0)
+    if (!(gl > 0.0))
         return false;
-    residual = std::abs(v - iso);
+    residual = std::abs(v - iso + glm::dot(g, glm::dvec3(pOut) - (mid + (t - step) * d)));
     nOut = glm::vec3(orient * g / gl);
     return true;
 }
