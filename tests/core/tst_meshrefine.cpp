@@ -196,23 +196,32 @@ private slots:
 
     void sameMeshForAnyThreadCountAndStore()
     {
+        // Marschner-Lobb at 96^3: 135k triangles, 9 fixed chunks of the sweep, so the threads
+        // really share the work.
         const QByteArray saved = qgetenv("POLYISO_THREADS");
-        const BuiltGrid torus = buildAnalytic("torus", 40);
+        const BuiltGrid ml = buildAnalytic("marschner-lobb", 96);
         MeshOptions opt;
-        opt.isovalue = 0.0625;
-        opt.chordTolerance = 0.003 * torus.grid->grid().cellSizeWS().x;
+        opt.isovalue = 0.5;
+        opt.refine = 1;
+        opt.chordTolerance = 0.02 * ml.grid->grid().cellSizeWS().x;
         std::vector<Mesh> meshes;
-        for (const char* threads : {"1", "2", "3", "7"}) {
+        for (const char* threads : {"1", "2", "7"}) {
             qputenv("POLYISO_THREADS", threads);
-            meshes.push_back(extractMesh(*torus.grid, opt).mesh);
+            meshes.push_back(extractMesh(*ml.grid, opt).mesh);
         }
         if (saved.isNull())
             qunsetenv("POLYISO_THREADS");
         else
             qputenv("POLYISO_THREADS", saved);
+        QVERIFY(meshes[0].triangleCount() > 3 * 16384);
         for (std::size_t i = 1; i < meshes.size(); ++i)
             QVERIFY(meshes[i].positions == meshes[0].positions && meshes[i].normals == meshes[0].normals &&
                     meshes[i].indices == meshes[0].indices);
+        const BuiltGrid torus = buildAnalytic("torus", 40);
+        opt.isovalue = 0.0625;
+        opt.refine = 0;
+        opt.chordTolerance = 0.003 * torus.grid->grid().cellSizeWS().x;
+        meshes = {extractMesh(*torus.grid, opt).mesh};
         // A sparse store of the same coefficients: the same refined mesh.
         RangeOfInterest roi;
         roi.isovalues = {0.0625};
@@ -223,6 +232,65 @@ private slots:
         QVERIFY(s.indices == meshes[0].indices);
         for (std::size_t v = 0; v < s.vertexCount(); ++v)
             QVERIFY(glm::length(s.positions[v] - meshes[0].positions[v]) < 1e-6f);
+    }
+
+    void fewFoldsWhereTheFieldOutrunsTheGrid()
+    {
+        // Marschner-Lobb at 96^3: its outer rings are narrower than two cells, the surface has
+        // creases the lattice does not resolve. Triangles facing more than 120 degrees away from
+        // one of their vertex normals: 1496 unrefined; splitting the templates' inner edges
+        // across creases made 10852 at 0.02 cells, keeping them whole 2552.
+        const BuiltGrid ml = buildAnalytic("marschner-lobb", 96);
+        MeshOptions opt;
+        opt.isovalue = 0.5;
+        opt.refine = 1;
+        auto folds = [](const Mesh& m) {
+            std::int64_t n = 0;
+            for (std::size_t t = 0; t < m.triangleCount(); ++t) {
+                const std::uint32_t* v = &m.indices[3 * t];
+                const glm::dvec3 a(m.positions[v[0]]), b(m.positions[v[1]]), c(m.positions[v[2]]);
+                const glm::dvec3 f = glm::cross(b - a, c - a);
+                if (glm::length(f) == 0.0)
+                    continue;
+                bool fold = false;
+                for (int k = 0; k < 3; ++k)
+                    fold = fold || glm::dot(glm::normalize(f), glm::dvec3(m.normals[v[k]])) < -0.5;
+                n += fold;
+            }
+            return n;
+        };
+        const std::int64_t before = folds(extractMesh(*ml.grid, opt).mesh);
+        opt.chordTolerance = 0.02 * ml.grid->grid().cellSizeWS().x;
+        const MeshResult r = extractMesh(*ml.grid, opt);
+        const std::int64_t after = folds(r.mesh);
+        QVERIFY2(r.report.chords.splitEdges > 20000, qPrintable(QString::number(r.report.chords.splitEdges)));
+        QVERIFY2(before > 0 && after <= 2 * before, qPrintable(QStringLiteral("%1 -> %2").arg(before).arg(after)));
+        const EdgeStats e = edgeStats(r.mesh);
+        QCOMPARE(e.nonManifold + e.misoriented, 0);
+    }
+
+    void degenerateTrianglesAreLeftAlone()
+    {
+        // A needle (a, a, c) on a closed sphere's edge a-c: that edge has four sides now and is
+        // left whole (no T-junction at the needle), the rest is refined, and the needle stays.
+        const BuiltGrid b = buildAnalytic("sphere", 24);
+        MeshOptions opt;
+        opt.isovalue = 0.36;
+        Mesh m = extractMesh(*b.grid, opt).mesh;
+        const std::uint32_t a = m.indices[0], c = m.indices[1];
+        m.indices.insert(m.indices.end(), {a, a, c});
+        const EdgeStats e0 = edgeStats(m);
+        const DenseMeshField f(*b.grid);
+        const ChordRefineReport rep = refineChords(f, 0.36, false, 0.002 * b.grid->grid().cellSizeWS().x, 4, b.grid->grid().box, m);
+        QVERIFY(rep.splitEdges > 0);
+        const EdgeStats e1 = edgeStats(m);
+        QCOMPARE(e1.nonManifold, e0.nonManifold);
+        QCOMPARE(e1.misoriented, e0.misoriented);
+        QCOMPARE(e1.boundary, e0.boundary);
+        bool needle = false;
+        for (std::size_t t = 0; t < m.triangleCount(); ++t)
+            needle = needle || (m.indices[3 * t] == a && m.indices[3 * t + 1] == a && m.indices[3 * t + 2] == c);
+        QVERIFY(needle);
     }
 
     void depthLimitIsReported()

@@ -137,12 +137,20 @@ struct MidSample {
 };
 
 /// Projects the midpoint of p0-p1 (unit normals n0, n1 pointing out of the inside) onto g = iso
-/// along the mean normal: safeguarded Newton, at most half the chord away, g changing along the
-/// direction as the normals say at every step. False where no such root is found.
-bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, const Box3& region, const glm::vec3& p0f,
-                     const glm::vec3& p1f, const glm::vec3& n0, const glm::vec3& n1, MidSample at0, glm::vec3& pOut, glm::vec3& nOut,
-                     double& residual)
+/// along the mean normal: safeguarded Newton, g changing along the direction as the normals say
+/// at every step, at most half the chord away and at most 4x the larger of the tolerance and the
+/// chord's estimated deviation (a root farther off belongs to geometry the chord does not see).
+/// False where no such root is found, and, unless `acrossCreases`, where the end normals are more
+/// than 90 degrees apart: the edges the templates make inside a triangle are kept whole there
+/// (splitting such diagonals folded triangles: on Marschner-Lobb 256^3 at 0.06 cells 448
+/// triangles facing more than 120 degrees from a vertex normal when no edge crossed a crease, 28
+/// when all did, 28 as here; at 96^3, where its rings outrun the grid, 2204, 10852 and 2552).
+bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, double tol, bool acrossCreases, const Box3& region,
+                     const glm::vec3& p0f, const glm::vec3& p1f, const glm::vec3& n0, const glm::vec3& n1, MidSample at0, glm::vec3& pOut,
+                     glm::vec3& nOut, double& residual)
 {
+    if (!acrossCreases && !(glm::dot(n0, n1) > 0.0))
+        return false;
     const glm::dvec3 p0(p0f), p1(p1f);
     const glm::dvec3 mid = 0.5 * (p0 + p1);
     double t = 0.0, v = 0.0;
@@ -152,7 +160,7 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
     if (!(dl > 1e-3))
         return false; // normals nearly opposite: no direction to search along
     d /= dl;
-    const double reach = 0.5 * glm::length(p1 - p0);
+    const double reach = std::min(0.5 * glm::length(p1 - p0), 4.0 * std::max(tol, sagitta(p0f, p1f, n0, n1)));
     bool found = false;
     double step = 0.0;
     for (int it = 0; it < 12 && !found; ++it) {
@@ -176,8 +184,7 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, cons
     if (!found)
         return false;
     pOut = glm::vec3(mid + t * d);
-    const glm::vec3 lo(region.lo), hi(region.hi);
-    if (glm::any(glm::lessThan(pOut, lo)) || glm::any(glm::greaterThan(pOut, hi)))
+    if (glm::any(glm::lessThan(glm::dvec3(pOut), region.lo)) || glm::any(glm::greaterThan(glm::dvec3(pOut), region.hi)))
         return false; // outside the clip box (or the domain): the cut stays at its faces
     // g and its gradient at the last iterate, one tiny step back: the normal, and the residual at
     // the float position to first order (the second-order term is below 1e-10 of a cell's).
@@ -272,7 +279,7 @@ void splitEdge(const Sweep& s, Evaluator& ev, EdgeChunk& out, const glm::vec3& p
     }
     glm::vec3 pm, nm;
     double r = 0.0;
-    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.region, pa, pb, na, nb, at0, pm, nm, r)) {
+    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.tol, true, s.region, pa, pb, na, nb, at0, pm, nm, r)) {
         ++out.c.kept;
         return;
     }
@@ -383,7 +390,7 @@ private:
                 double r = 0.0;
                 if (n.depthLeft <= 0) {
                     ++c.limited;
-                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.region, pp, pq, np, nq, at0, pm, nm, r)) {
+                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.tol, false, m_s.region, pp, pq, np, nq, at0, pm, nm, r)) {
                     ++c.kept;
                 } else {
                     const std::uint32_t id = kLocal | std::uint32_t(pos.size());
@@ -422,7 +429,7 @@ private:
         return glm::dot(d, d);
     }
     /// Triangle (c0, c1, c2), counter-clockwise, side k from c_k to c_{k+1}; `level` = templates
-    /// applied above it (inner edges made here may be halved depth - 1 - level more times).
+    /// applied above it.
     void split(std::uint32_t c0, std::uint32_t c1, std::uint32_t c2, const Side* S, int level)
     {
         const std::uint32_t c[3] = {c0, c1, c2};
@@ -524,6 +531,8 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
     Sweep s{field, iso, insideAbove ? -1.0 : 1.0, toleranceWS, std::min({h.x, h.y, h.z}), regionWS, depth, mesh, {}, {}, {}, {}, {}, {}, {}, {}};
     const std::size_t V = mesh.positions.size(), T = mesh.indices.size() / 3;
     const int K = 1 << depth;
+    if (3 * T > std::size_t(kNone))
+        throw InputError("the mesh has too many triangles for chord refinement (3 x " + std::to_string(T) + " sides)");
     constexpr std::size_t kChunk = std::size_t(1) << 14;
 
     // Step 1: the sides over the tolerance, per chunk of triangles, then sorted by end points.
@@ -540,6 +549,9 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
                 for (std::size_t hs = h0; hs < h1; ++hs) {
                     s.ofSide[hs] = kNone;
                     const std::uint32_t p = mesh.indices[hs], q = mesh.indices[hs - hs % 3 + (hs % 3 + 1) % 3];
+                    if (p == q)
+                        continue; // a degenerate triangle's collapsed side; its others count, so an edge
+                                  // it shares has more than two sides and is left whole
                     const std::uint32_t a = std::min(p, q), b = std::max(p, q);
                     // The candidates: the estimate alone (step 2 checks the midpoints, once per edge).
                     // Both triangles at an edge compute it from the same end points in the same order.

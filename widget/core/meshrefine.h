@@ -27,7 +27,8 @@ namespace polyiso {
 
 /// Splits the edges of `mesh` (vertices on g = iso, normals pointing away from the inside side
 /// `insideAbove`) whose estimated chord deviation exceeds `toleranceWS` (world units, > 0), each
-/// at most `depth` (1-7) times. New vertices stay inside `regionWS` (the box the mesh was cut
+/// mesh edge at most `depth` (1-7) times (an edge the templates make inside a triangle as often,
+/// down to 2 x depth template levels). New vertices stay inside `regionWS` (the box the mesh was cut
 /// to); edges on the mesh's boundary (domain or clip faces) and edges whose midpoint no stored
 /// cell holds keep their chords. Parallel; the same mesh for any thread count. Throws
 /// InputError on a bad tolerance or depth, BuildCancelled.
