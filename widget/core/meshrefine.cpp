@@ -140,17 +140,19 @@ struct MidSample {
 /// along the mean normal: safeguarded Newton, g changing along the direction as the normals say
 /// at every step, at most half the chord away and at most 4x the larger of the tolerance and the
 /// chord's estimated deviation (a root farther off belongs to geometry the chord does not see).
-/// False where no such root is found, and, unless `acrossCreases`, where the end normals are more
-/// than 90 degrees apart: the edges the templates make inside a triangle are kept whole there
-/// (splitting such diagonals folded triangles: on Marschner-Lobb 256^3 at 0.06 cells 448
-/// triangles facing more than 120 degrees from a vertex normal when no edge crossed a crease, 28
-/// when all did, 28 as here; at 96^3, where its rings outrun the grid, 2204, 10852 and 2552).
-bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, double tol, bool acrossCreases, const Box3& region,
+/// False where no such root is found, and for an edge the templates made inside a triangle
+/// (`inner`) across a crease (end normals more than 90 degrees apart) unless the new normal lies
+/// within 90 degrees of both: splitting such diagonals onto another fold of the surface folded
+/// triangles where the field outruns the grid (Marschner-Lobb 96^3 at 0.02 cells, triangles
+/// facing more than 120 degrees from a vertex normal: 1496 unrefined, 10852 with every crease
+/// split, 3964 with this rule, 2552 with no inner edge split across a crease; at 256^3 and
+/// 0.06 cells 28 with this rule or with every split, where refusing all inner crease splits left
+/// 448 and 30 % fewer split edges).
+bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, double tol, bool inner, const Box3& region,
                      const glm::vec3& p0f, const glm::vec3& p1f, const glm::vec3& n0, const glm::vec3& n1, MidSample at0, glm::vec3& pOut,
                      glm::vec3& nOut, double& residual)
 {
-    if (!acrossCreases && !(glm::dot(n0, n1) > 0.0))
-        return false;
+    const bool crease = !(glm::dot(n0, n1) > 0.0);
     const glm::dvec3 p0(p0f), p1(p1f);
     const glm::dvec3 mid = 0.5 * (p0 + p1);
     double t = 0.0, v = 0.0;
@@ -193,7 +195,7 @@ bool projectMidpoint(Evaluator& ev, double iso, double orient, double hMin, doub
         return false;
     residual = std::abs(v - iso + glm::dot(g, glm::dvec3(pOut) - (mid + (t - step) * d)));
     nOut = glm::vec3(orient * g / gl);
-    return true;
+    return !(inner && crease) || (glm::dot(nOut, n0) > 0.0f && glm::dot(nOut, n1) > 0.0f);
 }
 
 /// What the sweep shares: the inputs, the mesh, the edges to split and their points.
@@ -279,7 +281,7 @@ void splitEdge(const Sweep& s, Evaluator& ev, EdgeChunk& out, const glm::vec3& p
     }
     glm::vec3 pm, nm;
     double r = 0.0;
-    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.tol, true, s.region, pa, pb, na, nb, at0, pm, nm, r)) {
+    if (!projectMidpoint(ev, s.iso, s.orient, s.hMin, s.tol, false, s.region, pa, pb, na, nb, at0, pm, nm, r)) {
         ++out.c.kept;
         return;
     }
@@ -390,7 +392,7 @@ private:
                 double r = 0.0;
                 if (n.depthLeft <= 0) {
                     ++c.limited;
-                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.tol, false, m_s.region, pp, pq, np, nq, at0, pm, nm, r)) {
+                } else if (!projectMidpoint(m_ev, m_s.iso, m_s.orient, m_s.hMin, m_s.tol, true, m_s.region, pp, pq, np, nq, at0, pm, nm, r)) {
                     ++c.kept;
                 } else {
                     const std::uint32_t id = kLocal | std::uint32_t(pos.size());
