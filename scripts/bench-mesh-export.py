@@ -226,7 +226,7 @@ def main():
     if not args.quick:
         ch2bet = os.path.join(ROOT, "tests/data/volumes/ch2bet.nii.gz")
         datasets += [("analytic:marschner-lobb", 256, None, 0, None), ("analytic:marschner-lobb", 256, None, 2, None),
-                     ("analytic:marschner-lobb", 256, None, 1, "0.06cells"), ("analytic:marschner-lobb", 256, None, 1, "0.03cells"),
+                     ("analytic:marschner-lobb", 256, None, 1, "0.06cells"), ("analytic:marschner-lobb", 256, None, 1, "0.04cells"),
                      ("analytic:tangle", 256, None, 0, None), ("analytic:tangle", 256, None, 2, None),
                      ("analytic:tangle", 256, None, 1, "0.003cells"),
                      (ch2bet, 0, 46.0, 0, None), (ch2bet, 0, 46.0, 2, None), (ch2bet, 0, 46.0, 1, "0.1cells")]
