@@ -11,7 +11,8 @@
 #   3. fuzz: the fuzzing gate from that build (scripts/run-fuzzers.sh): every reader and the
 #      scene JSON, seed 1, a fixed number of inputs each (60-120 s here, 150 s cap), two at a time;
 #   4. tsan: a ThreadSanitizer build ($TSAN_BUILD_DIR, default build-tsan) of only the grid
-#      builder, mesher and sparse test targets, and those tests under TSan (see TSAN_TESTS).
+#      builder, mesher (and its chord refinement) and sparse test targets, and those tests under
+#      TSan (see TSAN_TESTS).
 # Each stage prints its wall time. Usage: scripts/ci-sanitizers.sh [STAGE...] (default: all of
 # asan-build asan-test fuzz tsan). Environment: JOBS (default: number of cores), ASAN_SKIP (a
 # ctest -E regex), FUZZ_EACH (the cap), FUZZ_GATE (the gate's NAME:RUNS list), SOAK_OPS.
@@ -108,7 +109,7 @@ stage_fuzz() {
 # not here: Debian's Qt is not built with TSan, and its queued connections hand jobs between
 # threads through futexes TSan cannot see, so every signal with an argument reads as a race (28
 # reports in tst_widget_export alone, all on Qt's side of the hand-off).
-TSAN_TESTS=(tst_builder_threads tst_mesher tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
+TSAN_TESTS=(tst_builder_threads tst_mesher tst_meshrefine tst_sparsebuild tst_sparsegrid tst_resolution tst_gpulayout)
 stage_tsan() {
   cmake -S . -B "$TSAN" -G Ninja \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
