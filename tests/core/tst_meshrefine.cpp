@@ -271,14 +271,19 @@ private slots:
 
     void degenerateTrianglesAreLeftAlone()
     {
-        // A needle (a, a, c) on a closed sphere's edge a-c: that edge has four sides now and is
-        // left whole (no T-junction at the needle), the rest is refined, and the needle stays.
+        // Needles (a, a, c): one on the sphere's edge a-c (that edge then has four sides), one
+        // between two vertices that share no edge (its own two sides would pair up). Both edges
+        // are left whole, the rest is refined, and the needles stay as they were.
         const BuiltGrid b = buildAnalytic("sphere", 24);
         MeshOptions opt;
         opt.isovalue = 0.36;
         Mesh m = extractMesh(*b.grid, opt).mesh;
-        const std::uint32_t a = m.indices[0], c = m.indices[1];
-        m.indices.insert(m.indices.end(), {a, a, c});
+        const std::uint32_t a = m.indices[0], c = m.indices[1], far = std::uint32_t(m.vertexCount() / 2);
+        for (std::size_t t = 0; t < m.triangleCount(); ++t)
+            for (int k = 0; k < 3; ++k)
+                QVERIFY(m.indices[3 * t + std::size_t(k)] != far || (m.indices[3 * t + std::size_t((k + 1) % 3)] != a &&
+                                                                      m.indices[3 * t + std::size_t((k + 2) % 3)] != a));
+        m.indices.insert(m.indices.end(), {a, a, c, a, a, far});
         const EdgeStats e0 = edgeStats(m);
         const DenseMeshField f(*b.grid);
         const ChordRefineReport rep = refineChords(f, 0.36, false, 0.002 * b.grid->grid().cellSizeWS().x, 4, b.grid->grid().box, m);
@@ -287,10 +292,10 @@ private slots:
         QCOMPARE(e1.nonManifold, e0.nonManifold);
         QCOMPARE(e1.misoriented, e0.misoriented);
         QCOMPARE(e1.boundary, e0.boundary);
-        bool needle = false;
+        int needles = 0;
         for (std::size_t t = 0; t < m.triangleCount(); ++t)
-            needle = needle || (m.indices[3 * t] == a && m.indices[3 * t + 1] == a && m.indices[3 * t + 2] == c);
-        QVERIFY(needle);
+            needles += m.indices[3 * t] == a && m.indices[3 * t + 1] == a && (m.indices[3 * t + 2] == c || m.indices[3 * t + 2] == far);
+        QCOMPARE(needles, 2);
     }
 
     void depthLimitIsReported()

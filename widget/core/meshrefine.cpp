@@ -552,8 +552,7 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
                     s.ofSide[hs] = kNone;
                     const std::uint32_t p = mesh.indices[hs], q = mesh.indices[hs - hs % 3 + (hs % 3 + 1) % 3];
                     if (p == q)
-                        continue; // a degenerate triangle's collapsed side; its others count, so an edge
-                                  // it shares has more than two sides and is left whole
+                        continue; // a degenerate triangle's collapsed side (its others count: see the pairing)
                     const std::uint32_t a = std::min(p, q), b = std::max(p, q);
                     // The candidates: the estimate alone (step 2 checks the midpoints, once per edge).
                     // Both triangles at an edge compute it from the same end points in the same order.
@@ -591,7 +590,14 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
         std::size_t j = i + 1;
         while (j < keys.size() && keys[j] == keys[i])
             ++j;
-        if (j - i == 2) { // an interior edge (one side: on the boundary; more: not manifold, left alone)
+        auto degenerate = [&](std::uint32_t side) {
+            const std::uint32_t* tv = &mesh.indices[side - side % 3];
+            return tv[0] == tv[1] || tv[1] == tv[2] || tv[2] == tv[0];
+        };
+        // An interior edge: two sides, of proper triangles (one side: on the boundary; more: not
+        // manifold; a side of a degenerate triangle, which could pair with its own other side:
+        // left whole).
+        if (j - i == 2 && !degenerate(sides[i]) && !degenerate(sides[i + 1])) {
             const std::uint32_t e = std::uint32_t(s.edgeA.size());
             s.edgeA.push_back(std::uint32_t(keys[i] >> vbits));
             s.edgeB.push_back(std::uint32_t(keys[i] & ((std::uint64_t(1) << vbits) - 1)));
