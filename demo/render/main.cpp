@@ -564,7 +564,7 @@ int run(const Options& o)
                                                       {QStringLiteral("split_edges"), double(mr.report.chords.splitEdges)},
                                                       {QStringLiteral("kept_edges"), double(mr.report.chords.keptEdges)},
                                                       {QStringLiteral("limited_edges"), double(mr.report.chords.limitedEdges)},
-                                                      {QStringLiteral("converged"), mr.report.chords.converged}};
+                                                      {QStringLiteral("converged"), mr.report.chords.converged()}};
         if (mr.report.topologyCubesAtRefine1 >= 0)
             m[QStringLiteral("topology_cubes_at_refine_1")] = double(mr.report.topologyCubesAtRefine1);
         j[QStringLiteral("mesh")] = m;

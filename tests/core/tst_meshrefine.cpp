@@ -129,7 +129,7 @@ private slots:
         QVERIFY(c.splitEdges > 0);
         QCOMPARE(c.keptEdges, 0);
         QCOMPARE(c.limitedEdges, 0);
-        QVERIFY(c.converged);
+        QVERIFY(c.converged());
         QCOMPARE(std::int64_t(m.vertexCount()), std::int64_t(plain.mesh.vertexCount()) + c.splitEdges);
         // The old vertices stay as they were, in their order.
         for (std::size_t v = 0; v < plain.mesh.vertexCount(); ++v)
@@ -309,7 +309,7 @@ private slots:
         opt.chordDepth = 1;
         const MeshResult shallow = extractMesh(*b.grid, opt);
         QVERIFY(shallow.report.chords.limitedEdges > 0);
-        QVERIFY(!shallow.report.chords.converged);
+        QVERIFY(!shallow.report.chords.converged());
         opt.chordDepth = 3;
         const MeshResult deeper = extractMesh(*b.grid, opt);
         QVERIFY(deeper.report.chords.splitEdges > shallow.report.chords.splitEdges);

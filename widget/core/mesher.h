@@ -120,7 +120,8 @@ struct ChordRefineReport {
     std::int64_t splitEdges = 0;   ///< edges (and pieces of edges) given a vertex on the surface
     std::int64_t keptEdges = 0;    ///< over the tolerance, but no root near the midpoint: kept whole
     std::int64_t limitedEdges = 0; ///< over the tolerance after chordDepth halvings
-    bool converged = false;        ///< no edge was left over the tolerance by the depth limit
+    /// No edge was left over the tolerance by the depth limit.
+    bool converged() const { return limitedEdges == 0; }
     double maxResidual = 0.0;      ///< max |g(v) - iso| at the new (float) vertex positions (to first order in their rounding)
 };
 

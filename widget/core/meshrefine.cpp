@@ -1,10 +1,10 @@
 // Chord refinement (see meshrefine.h) in one sweep, parallel and deterministic (fixed chunks):
 //  1. every triangle side's sagitta estimate, from its end points in vertex order (so both
-//     triangles at a mesh edge compute the same number); the sides over the tolerance, sorted by
-//     their end points, pair up into the edges to split (a side without a partner lies on the
+//     triangles at a mesh edge compute the same number); the candidates (estimate over a quarter
+//     of the tolerance), sorted by their end points, pair up into the edges to look at (a side without a partner lies on the
 //     mesh's boundary, a domain or clip face, and keeps its chord there);
-//  2. per such edge, its subdivision: halved while the estimate exceeds the tolerance and the
-//     depth allows, every new point the root of g = iso near the piece's midpoint, kept in order
+//  2. per such edge, its subdivision: halved while it strays by more than the tolerance
+//     (overTolerance: the estimate, checked at the midpoint) and the depth allows, every new point the root of g = iso near the piece's midpoint, kept in order
 //     with its dyadic position along the edge;
 //  3. per triangle, the recursive split by the templates of its split sides: a side is a piece of
 //     a mesh edge (split where step 2 put a point) or an edge the templates made inside the
@@ -688,7 +688,6 @@ ChordRefineReport refineChords(const MeshField& field, double iso, bool insideAb
     rep.splitEdges = total.split;
     rep.keptEdges = total.kept;
     rep.limitedEdges = total.limited;
-    rep.converged = total.limited == 0;
     rep.maxResidual = total.residual;
     if (total.split == 0)
         return rep;
